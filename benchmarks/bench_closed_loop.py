@@ -209,8 +209,10 @@ def controller_block_alone(e: Experiment, index: int, signals: dict[str, np.ndar
 
 
 def reference_block_alone(e: Experiment) -> float:
-    """Seconds per ``TrajectoryBlock.do_step`` (the reference into its output buffers)."""
+    """Seconds per ``TrajectoryBlock.do_step`` (the reference into its output buffers,
+    evaluated ahead in chunks)."""
     block = TrajectoryBlock("ref", e.trajectory.build())
+    block.bind(L)  # evaluated ahead as in a run
     do_step = block.do_step
     start = CLOCK()
     for k in range(e.n_steps):

@@ -63,20 +63,60 @@ class Block(ABC):
 
 
 class TrajectoryBlock(Block):
-    """The reference: outputs ``q_d`` [rad], ``qd_d`` [rad/s], ``qdd_d`` [rad/s2], shape (n,)."""
+    """The reference: outputs ``q_d`` [rad], ``qd_d`` [rad/s], ``qdd_d`` [rad/s2], shape (n,).
 
-    def __init__(self, name: str, trajectory: Trajectory) -> None:
+    The reference does not depend on the plant, so it is evaluated ahead, ``chunk``
+    communication points at a time, with the trajectory's vectorised
+    :meth:`~tdcim_cosim.trajectories.base.Trajectory.sample_times` at t_k = t0 + k L (the
+    master's instants, bit for bit); a step then copies one row. A call at any other
+    time evaluates from that time on.
+
+    Parameters
+    ----------
+    name : str
+        block name
+    trajectory : Trajectory
+        the reference
+    chunk : int
+        communication points evaluated at once
+    """
+
+    def __init__(self, name: str, trajectory: Trajectory, *, chunk: int = 1000) -> None:
         n = trajectory.n
         super().__init__(name, inputs={}, outputs={"q_d": n, "qd_d": n, "qdd_d": n})
         # the three outputs are views of one buffer: a recorder copies them in one piece
-        buffer = np.zeros(3 * n)
-        self.outputs = {p: buffer[i * n:(i + 1) * n]
+        self._buffer = np.zeros(3 * n)
+        self.outputs = {p: self._buffer[i * n:(i + 1) * n]
                         for i, p in enumerate(("q_d", "qd_d", "qdd_d"))}
         self.trajectory = trajectory
-        self._outputs = tuple(self.outputs[p] for p in ("q_d", "qd_d", "qdd_d"))
+        self.chunk = chunk
+        self.bind(0.0)
+
+    def bind(self, period: float) -> None:
+        self._period = period
+        self._t0, self._k0 = 0.0, 0   # the grid t0 + k L of the rows evaluated
+        self._times: list[float] = []  # t_k of the rows, k = k0 ... k0 + chunk - 1
+        self._rows = np.zeros((0, self._buffer.size))
+        self._i = 0  # the row expected at the next call
 
     def do_step(self, t: float) -> None:
-        self.trajectory.sample_into(t, *self._outputs)
+        i = self._i
+        if i >= len(self._times) or t != self._times[i]:
+            i = self._evaluate_ahead(t)
+        self._buffer[...] = self._rows[i]
+        self._i = i + 1
+
+    def _evaluate_ahead(self, t: float) -> int:
+        """Evaluate the rows from t [s] on; the index of t's row (0)."""
+        if self._times and self._i == len(self._times):  # the grid goes on
+            self._k0 += len(self._times)
+        if not self._times or self._t0 + self._k0 * self._period != t:
+            self._t0, self._k0 = t, 0  # a new grid from t
+        m = self.chunk if self._period > 0 else 1
+        times = self._t0 + (self._k0 + np.arange(m)) * self._period
+        self._rows = np.concatenate(self.trajectory.sample_times(times), axis=1)
+        self._times = times.tolist()
+        return 0
 
 
 class ControllerBlock(Block):

@@ -3,14 +3,13 @@
     x = l1 cos q1 + l2 cos(q1 + q2)
     y = l1 sin q1 + l2 sin(q1 + q2)
 
-:func:`joint_motion_floats` is the closed form the reference evaluates at every step, on
-Python floats (the 2 x 2 Jacobian inverted explicitly; ``math`` instead of numpy calls on
-scalars, which cost about a microsecond each); :func:`joint_motion` is the same on arrays.
+:func:`joint_motion_times` is the closed form the circle reference evaluates, on arrays of
+many instants at once (the 2 x 2 Jacobian inverted explicitly); :func:`joint_motion` is
+the same at one instant.
 """
 
 from __future__ import annotations
 
-import math
 from typing import Literal
 
 import numpy as np
@@ -65,31 +64,36 @@ def joint_motion(p: Vector, pd: Vector, pdd: Vector, l: Vector,
                  elbow: Elbow = "up") -> tuple[Vector, Vector, Vector]:
     """Joint angles [rad], velocities [rad/s] and accelerations [rad/s2] for an end-effector
     position p [m], velocity pd [m/s] and acceleration pdd [m/s2]; shapes (2,)."""
-    q1, q2, qd1, qd2, qdd1, qdd2 = joint_motion_floats(
-        float(p[0]), float(p[1]), float(pd[0]), float(pd[1]), float(pdd[0]), float(pdd[1]),
+    q1, q2, qd1, qd2, qdd1, qdd2 = joint_motion_times(
+        *(np.atleast_1d(np.asarray(v, dtype=float)) for v in (p[0], p[1], pd[0], pd[1],
+                                                              pdd[0], pdd[1])),
         float(l[0]), float(l[1]), elbow)
-    return np.array([q1, q2]), np.array([qd1, qd2]), np.array([qdd1, qdd2])
+    return (np.concatenate([q1, q2]), np.concatenate([qd1, qd2]),
+            np.concatenate([qdd1, qdd2]))
 
 
-def joint_motion_floats(px: float, py: float, vx: float, vy: float, ax: float, ay: float,
-                        l1: float, l2: float, elbow: Elbow = "up"
-                        ) -> tuple[float, float, float, float, float, float]:
-    """:func:`joint_motion` on floats: (q1, q2 [rad], qd1, qd2 [rad/s], qdd1, qdd2 [rad/s2])
-    for the end effector at (px, py) [m] with velocity (vx, vy) [m/s] and acceleration
-    (ax, ay) [m/s2], links l1, l2 [m].
+def joint_motion_times(px: Vector, py: Vector, vx: Vector, vy: Vector, ax: Vector,
+                       ay: Vector, l1: float, l2: float, elbow: Elbow = "up"
+                       ) -> tuple[Vector, Vector, Vector, Vector, Vector, Vector]:
+    """:func:`joint_motion` at m instants: (q1, q2 [rad], qd1, qd2 [rad/s], qdd1, qdd2
+    [rad/s2]), each shape (m,), for the end effector at (px, py) [m] with velocity
+    (vx, vy) [m/s] and acceleration (ax, ay) [m/s2], each shape (m,); links l1, l2 [m].
 
     qd = J^-1 pd and qdd = J^-1 (pdd - Jdot qd) with the explicit inverse of the 2 x 2
     Jacobian, J^-1 = [[J11, -J01], [-J10, J00]] / det J (det J = l1 l2 sin q2, nonzero
-    away from the singularities q2 = 0, pi). Raises ValueError when p is out of reach.
+    away from the singularities q2 = 0, pi). Raises ValueError naming the first point
+    out of reach.
     """
     c2 = (px * px + py * py - l1 * l1 - l2 * l2) / (2.0 * l1 * l2)
-    if not -1.0 <= c2 <= 1.0:
-        raise ValueError(f"point ({px:.4f}, {py:.4f}) m is out of reach of links {l1} m and "
-                         f"{l2} m")
-    q2 = math.acos(c2) if elbow == "up" else -math.acos(c2)
-    q1 = math.atan2(py, px) - math.atan2(l2 * math.sin(q2), l1 + l2 * math.cos(q2))
-    s1, c1 = math.sin(q1), math.cos(q1)
-    s12, c12 = math.sin(q1 + q2), math.cos(q1 + q2)
+    outside = np.flatnonzero(~((c2 >= -1.0) & (c2 <= 1.0)))
+    if outside.size:
+        i = outside[0]
+        raise ValueError(f"point ({px[i]:.4f}, {py[i]:.4f}) m is out of reach of links "
+                         f"{l1} m and {l2} m")
+    q2 = np.arccos(c2) if elbow == "up" else -np.arccos(c2)
+    q1 = np.arctan2(py, px) - np.arctan2(l2 * np.sin(q2), l1 + l2 * np.cos(q2))
+    s1, c1 = np.sin(q1), np.cos(q1)
+    s12, c12 = np.sin(q1 + q2), np.cos(q1 + q2)
     j00, j01 = -l1 * s1 - l2 * s12, -l2 * s12
     j10, j11 = l1 * c1 + l2 * c12, l2 * c12
     det = j00 * j11 - j01 * j10

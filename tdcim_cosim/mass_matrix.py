@@ -55,8 +55,8 @@ def mass_matrices(experiment: Experiment, times: NDArray[np.float64],
         if missing:
             raise ExperimentError(f"{experiment.source}: plant: {experiment.plant.label} has no "
                                   f"variable(s) {missing} needed to evaluate M(q)")
-        for k, t in enumerate(times):
-            q, qd, _ = trajectory.sample(float(t))
+        q_d, qd_d, _ = trajectory.sample_times(np.asarray(times, dtype=float))
+        for k, (t, q, qd) in enumerate(zip(times, q_d, qd_d, strict=True)):
             slave = model.instantiate(f"mass_matrix_{k}")
             try:
                 slave.setup(start_time=float(t),

@@ -177,13 +177,14 @@ def plot_xy(result: ExperimentResult, path: Path) -> Path | None:
     """The paper's Fig. 13: end-effector path in the plane against the reference, the
     deviation from the reference magnified by one factor for all runs, so that it is
     visible and the runs compare fairly. Needs the plant's recorded ``x``, ``y`` outputs
-    and a trajectory with a Cartesian reference (``cartesian(t)``); None otherwise."""
+    and a trajectory with a Cartesian reference (``cartesian(t)`` at an array of m times,
+    position first, shape (m, 2)); None otherwise."""
     trajectory = result.experiment.trajectory.build()
     runs = [r for r in result.runs if {"x", "y"} <= set(r.recording.signals)]
     if not runs or not hasattr(trajectory, "cartesian"):
         return None
     t = max((r.recording.time for r in runs), key=len)
-    ref = np.array([trajectory.cartesian(ti)[0] for ti in t])
+    ref = trajectory.cartesian(t)[0]
     deviations = [_xy(run) - ref[: len(run.recording.time)] for run in runs]
     worst = max(float(np.max(np.hypot(d[:, 0], d[:, 1]))) for d in deviations)
     k = _magnification(worst, float(np.ptp(ref[:, 0]) / 2) or 1e-3)

@@ -21,6 +21,7 @@ import tempfile
 import warnings
 from collections import deque
 from collections.abc import Callable, Mapping, Sequence
+from ctypes import c_double
 from dataclasses import dataclass
 from functools import lru_cache, partial
 from pathlib import Path
@@ -576,10 +577,19 @@ class _Adapter:
         n = len(vrs)
         vr_array = (ctypes.c_uint32 * n)(*vrs)
         buf = (self._ctypes_by_kind[kind] * n)()
-        call = self._partial(self.fmu._functions[function], vr_array, n, buf)
+        call = self._partial(self._fast(function), vr_array, ctypes.c_size_t(n), buf)
         return call, function, np.ctypeslib.as_array(buf)
 
-    def _partial(self, f, vr_array, n: int, buf) -> Callable[[], int]:
+    def _fast(self, function: str):
+        """The FMI function ``function`` without ctypes argument types, for the per-step
+        calls: with fmpy's prototypes ctypes converts every argument at every call
+        (~1 us per call, a tenth of a step; benchmarks/bench_fmu_step.py); here the
+        caller passes ctypes objects of the C types, made once (``_partial``)."""
+        prototyped = self.fmu._functions[function]  # the library stays loaded with self.fmu
+        address = ctypes.cast(prototyped, ctypes.c_void_p).value
+        return type(prototyped)(address)  # argtypes None, restype c_int (fmi2/3Status)
+
+    def _partial(self, f, vr_array, n: ctypes.c_size_t, buf) -> Callable[[], int]:
         raise NotImplementedError
 
     def initialization(self, start_time: float, stop_time: float | None
@@ -619,8 +629,9 @@ class _FMI2(_Adapter):
         self._callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
         addLoggerProxy(ctypes.byref(self._callbacks))
         self.fmu.instantiate(callbacks=self._callbacks, loggingOn=logging_on)
-        self._component = self.fmu.component
-        self._f_do_step = self.fmu._functions.get("fmi2DoStep")
+        self._component = ctypes.c_void_p(self.fmu.component)
+        self._f_do_step = self._fast("fmi2DoStep") if self.fmu._functions.get("fmi2DoStep") \
+            else None
 
     def _make(self, model: FMUModel, name: str) -> FMU2Slave:
         """The fmpy object of the FMU (an FMU2Model for model exchange)."""
@@ -640,7 +651,7 @@ class _FMI2(_Adapter):
         ]
 
     def do_step(self, t: float, h: float) -> int:
-        return self._f_do_step(self._component, t, h, 1)
+        return self._f_do_step(self._component, c_double(t), c_double(h), 1)
 
 
 class _FMI3(_Adapter):
@@ -658,8 +669,10 @@ class _FMI3(_Adapter):
         self.fmu = self._make(model, name)
         self.fmu.instantiate(loggingOn=logging_on, logMessage=(
             lambda env, status, category, message: log(status, category, message)))
-        self._component = self.fmu.component
-        self._f_do_step = self.fmu._functions.get("fmi3DoStep")
+        self._component = ctypes.c_void_p(self.fmu.component)
+        self._f_do_step = self._fast("fmi3DoStep") if self.fmu._functions.get("fmi3DoStep") \
+            else None
+        self._no_set_state = ctypes.c_bool(True)
         self._event = fmi3Boolean()
         self._terminate = fmi3Boolean()
         self._early_return = fmi3Boolean()
@@ -686,7 +699,8 @@ class _FMI3(_Adapter):
         ]
 
     def do_step(self, t: float, h: float) -> int:
-        status = self._f_do_step(self._component, t, h, True, *self._out)
+        status = self._f_do_step(self._component, c_double(t), c_double(h),
+                                 self._no_set_state, *self._out)
         if self._terminate.value and status <= 1:
             return TERMINATED
         return status

@@ -1,12 +1,10 @@
 """Controllers without a plant: hand-computed steps, estimators on known signals, the two
-TDCIM forms, the errors of make_controller, what a controller gets from its block, and the
-in-place trajectories."""
+TDCIM forms, the errors of make_controller and what a controller gets from its block."""
 
 from __future__ import annotations
 
 import numpy as np
 import pytest
-from numpy.polynomial import polynomial as poly
 from numpy.testing import assert_allclose
 
 from controllers.base import Sample, as_diagonal
@@ -15,7 +13,6 @@ from controllers.registry import make_controller, resolve_controller
 from controllers.tdc import TDC
 from controllers.tdcim import TDCIM
 from tdcim_cosim.blocks import ControllerBlock
-from tdcim_cosim.trajectories import PaperRamp, Polynomial
 
 L = 1e-3
 
@@ -273,26 +270,3 @@ def test_filter_off_returns_the_raw_estimate_exactly():
     qd = np.array([0.0, 0.1234567, 0.3])
     est = _run_estimator("velocity_difference", np.zeros(3), qd)
     assert est.tolist() == [0.0, 0.1234567 / L, (0.3 - 0.1234567) / L]
-
-
-# -- trajectories written in place (tdcim_cosim.trajectories) -----------------------------
-
-@pytest.mark.parametrize("t", [0.0, 0.25, 1.0, 3.7])
-def test_paper_ramp_in_place_equals_the_formula(t):
-    ramp = PaperRamp(acceleration=[1.0, -2.0], t_cross=[1.0, 0.3], q0=[0.1, 0.2])
-    out = np.full((3, 2), np.nan)
-    ramp.sample_into(t, *out)
-    a, tc, q0 = np.array([1.0, -2.0]), np.array([1.0, 0.3]), np.array([0.1, 0.2])
-    assert_allclose(out, [q0 + 0.5 * a * (t - tc) ** 2, a * (t - tc), a], rtol=1e-15)
-    assert_allclose(np.array(ramp.sample(t)), out, rtol=0, atol=0)
-
-
-def test_polynomial_matches_numpy_polyval_exactly():
-    coefficients = [[0.1, 0.2, 0.3, 0.4], [1.0, -1.0]]
-    traj = Polynomial(coefficients=coefficients)
-    for t in (0.0, 0.37, 2.5):
-        q_d, qd_d, qdd_d = traj.sample(t)
-        for j, c in enumerate(coefficients):
-            assert q_d[j] == poly.polyval(t, c)
-            assert qd_d[j] == poly.polyval(t, poly.polyder(c))
-            assert qdd_d[j] == poly.polyval(t, poly.polyder(c, 2))

@@ -13,10 +13,10 @@ Vector = NDArray[np.float64]
 class Trajectory(ABC):
     """A desired joint trajectory for n joints, defined for all t >= 0 [s].
 
-    A subclass implements :meth:`sample`. The master calls :meth:`sample_into` once per
-    communication step; a trajectory that is cheap to evaluate may override it to write
-    its values in place, and then define ``sample`` with :func:`sample_via_into`, so that
-    the law is written once.
+    A subclass implements :meth:`sample`. The reference block evaluates the trajectory
+    ahead, many communication points at once, through :meth:`sample_times`; a
+    trajectory that vectorises may override it and then define ``sample`` with
+    :func:`sample_via_times`, so that the law is written once.
     """
 
     n: int
@@ -25,16 +25,19 @@ class Trajectory(ABC):
     def sample(self, t: float) -> tuple[Vector, Vector, Vector]:
         """(q_d [rad], qd_d [rad/s], qdd_d [rad/s2]) at time t [s], each shape (n,)."""
 
-    def sample_into(self, t: float, q_d: Vector, qd_d: Vector, qdd_d: Vector) -> None:
-        """Write :meth:`sample` at time t [s] into the arrays ``q_d``, ``qd_d``, ``qdd_d``,
-        shape (n,) (the reference block's output buffers)."""
-        q_d[...], qd_d[...], qdd_d[...] = self.sample(t)
+    def sample_times(self, t: Vector) -> tuple[Vector, Vector, Vector]:
+        """:meth:`sample` at the m times ``t`` [s], shape (m,): (q_d, qd_d, qdd_d), each
+        shape (m, n), row i at time t[i]."""
+        q_d, qd_d, qdd_d = np.empty((3, t.size, self.n))
+        for i, ti in enumerate(t.tolist()):
+            q_d[i], qd_d[i], qdd_d[i] = self.sample(ti)
+        return q_d, qd_d, qdd_d
 
     def events(self, t_end: float) -> list[tuple[float, int]]:
         """Instants in [0, t_end] [s] where joint i's desired velocity crosses zero, as
         (t, i) pairs; found numerically on a 1 ms grid and refined by bisection."""
         ts = np.arange(0.0, t_end + 1e-12, 1e-3)
-        v = np.array([self.sample(t)[1] for t in ts])
+        v = self.sample_times(ts)[1]
         found: list[tuple[float, int]] = []
         for i in range(self.n):
             s = np.sign(v[:, i])
@@ -55,11 +58,11 @@ class Trajectory(ABC):
         return 0.5 * (a + b)
 
 
-def sample_via_into(trajectory: Trajectory, t: float) -> tuple[Vector, Vector, Vector]:
-    """``trajectory.sample(t)`` as new arrays, from its :meth:`Trajectory.sample_into`."""
-    q_d, qd_d, qdd_d = np.empty((3, trajectory.n))
-    trajectory.sample_into(t, q_d, qd_d, qdd_d)
-    return q_d, qd_d, qdd_d
+def sample_via_times(trajectory: Trajectory, t: float) -> tuple[Vector, Vector, Vector]:
+    """``trajectory.sample(t)`` from its :meth:`Trajectory.sample_times`, as new arrays of
+    shape (n,)."""
+    q_d, qd_d, qdd_d = trajectory.sample_times(np.array([float(t)]))
+    return q_d[0], qd_d[0], qdd_d[0]
 
 
 def _zeros_between_signs(s: Vector) -> list[int]:

@@ -13,12 +13,10 @@ communication step: :meth:`CircleTrajectory.sample_into`).
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 
 from tdcim_cosim import kinematics
-from tdcim_cosim.trajectories.base import Trajectory, Vector, sample_via_into
+from tdcim_cosim.trajectories.base import Trajectory, Vector, sample_via_times
 
 # Table II link lengths [m]; the default centre puts the elbow near 90 deg, far from the
 # singularities at q2 = 0 and q2 = pi.
@@ -77,36 +75,40 @@ class CircleTrajectory(Trajectory):
                 f"workspace {inner:.3f} m < r < {outer:.3f} m of links {tuple(self.l)} m"
             )
 
-    def phase(self, t: float) -> tuple[float, float, float]:
-        """Angle along the circle [rad] and its first two time derivatives."""
-        x = min(max(t / self.period, 0.0), 1.0)
+    def phase(self, t: float | Vector) -> tuple[float | Vector, float | Vector,
+                                                  float | Vector]:
+        """Angle along the circle [rad] and its first two time derivatives at t [s] (a
+        float or an array of times)."""
+        x = np.clip(np.asarray(t, dtype=float) / self.period, 0.0, 1.0)
         s = x**3 * (10 - 15 * x + 6 * x**2)
-        inside = 0.0 < t / self.period < 1.0
-        sd = 30 * x**2 * (1 - x) ** 2 / self.period if inside else 0.0
-        sdd = 60 * x * (1 - x) * (1 - 2 * x) / self.period**2 if inside else 0.0
+        inside = (x > 0.0) & (x < 1.0)
+        sd = np.where(inside, 30 * x**2 * (1 - x) ** 2 / self.period, 0.0)
+        sdd = np.where(inside, 60 * x * (1 - x) * (1 - 2 * x) / self.period**2, 0.0)
         k = 2.0 * np.pi * self.direction
         return self.start_angle + k * s, k * sd, k * sdd
 
-    def cartesian(self, t: float) -> tuple[Vector, Vector, Vector]:
-        """End-effector position [m], velocity [m/s] and acceleration [m/s2] at t [s]."""
-        px, py, vx, vy, ax, ay = self._cartesian_floats(t)
-        return np.array([px, py]), np.array([vx, vy]), np.array([ax, ay])
+    def cartesian(self, t: float | Vector) -> tuple[Vector, Vector, Vector]:
+        """End-effector position [m], velocity [m/s] and acceleration [m/s2] at t [s]:
+        shapes (2,) for a float t, (m, 2) for an array of m times."""
+        px, py, vx, vy, ax, ay = self._cartesian_times(np.asarray(t, dtype=float))
+        return (np.stack([px, py], axis=-1), np.stack([vx, vy], axis=-1),
+                np.stack([ax, ay], axis=-1))
 
-    def _cartesian_floats(self, t: float) -> tuple[float, float, float, float, float, float]:
-        """:meth:`cartesian` as (px, py, vx, vy, ax, ay): p = c + r e, pd = r w e_t,
-        pdd = r (wd e_t - w^2 e), e = (cos phi, sin phi), e_t = (-sin phi, cos phi)."""
+    def _cartesian_times(self, t: Vector) -> tuple[Vector, ...]:
+        """:meth:`cartesian` at the times t as (px, py, vx, vy, ax, ay): p = c + r e,
+        pd = r w e_t, pdd = r (wd e_t - w^2 e), e = (cos phi, sin phi),
+        e_t = (-sin phi, cos phi)."""
         phi, w, wd = self.phase(t)
-        c, s = math.cos(phi), math.sin(phi)
+        c, s = np.cos(phi), np.sin(phi)
         r, rw, w2 = self.radius, self.radius * w, w**2
         return (self._cx + r * c, self._cy + r * s, rw * -s, rw * c,
                 r * (wd * -s - w2 * c), r * (wd * c - w2 * s))
 
     def sample(self, t: float) -> tuple[Vector, Vector, Vector]:
-        return sample_via_into(self, t)
+        return sample_via_times(self, t)
 
-    def sample_into(self, t: float, q_d: Vector, qd_d: Vector, qdd_d: Vector) -> None:
-        q1, q2, qd1, qd2, qdd1, qdd2 = kinematics.joint_motion_floats(
-            *self._cartesian_floats(t), self._l1, self._l2, self.elbow)
-        q_d[0], q_d[1] = q1, q2
-        qd_d[0], qd_d[1] = qd1, qd2
-        qdd_d[0], qdd_d[1] = qdd1, qdd2
+    def sample_times(self, t: Vector) -> tuple[Vector, Vector, Vector]:
+        q1, q2, qd1, qd2, qdd1, qdd2 = kinematics.joint_motion_times(
+            *self._cartesian_times(t), self._l1, self._l2, self.elbow)
+        return (np.stack([q1, q2], axis=1), np.stack([qd1, qd2], axis=1),
+                np.stack([qdd1, qdd2], axis=1))

@@ -7,7 +7,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from tdcim_cosim.trajectories.base import Trajectory, Vector, sample_via_into
+from tdcim_cosim.trajectories.base import Trajectory, Vector, sample_via_times
 
 
 class PaperRamp(Trajectory):
@@ -36,18 +36,14 @@ class PaperRamp(Trajectory):
             raise ValueError("acceleration, t_cross, q0: expected finite numbers")
         self.n = a.size
         self.acceleration, self.t_cross, self.q0 = a.copy(), tc.copy(), q0_.copy()
-        self._joints = list(zip(a.tolist(), tc.tolist(), q0_.tolist(), strict=True))
 
     def sample(self, t: float) -> tuple[Vector, Vector, Vector]:
-        return sample_via_into(self, t)
+        return sample_via_times(self, t)
 
-    def sample_into(self, t: float, q_d: Vector, qd_d: Vector, qdd_d: Vector) -> None:
-        # per joint on floats: a few times faster than numpy calls for a few joints
-        for j, (a, t_cross, q0) in enumerate(self._joints):
-            dt = t - t_cross
-            q_d[j] = q0 + 0.5 * a * dt * dt
-            qd_d[j] = a * dt
-            qdd_d[j] = a
+    def sample_times(self, t: Vector) -> tuple[Vector, Vector, Vector]:
+        dt = t[:, None] - self.t_cross
+        a = np.broadcast_to(self.acceleration, dt.shape)
+        return self.q0 + 0.5 * a * dt * dt, a * dt, a.copy()
 
     def events(self, t_end: float) -> list[tuple[float, int]]:
         """Zero-velocity crossings: at ``t_cross`` for every joint with a != 0."""

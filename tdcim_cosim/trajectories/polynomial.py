@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 from numpy.polynomial import polynomial as poly
 
-from tdcim_cosim.trajectories.base import Trajectory, Vector, sample_via_into
+from tdcim_cosim.trajectories.base import Trajectory, Vector, sample_via_times
 
 
 class Polynomial(Trajectory):
@@ -34,16 +34,20 @@ class Polynomial(Trajectory):
                         for ci in c]
 
     def sample(self, t: float) -> tuple[Vector, Vector, Vector]:
-        return sample_via_into(self, t)
+        return sample_via_times(self, t)
 
-    def sample_into(self, t: float, q_d: Vector, qd_d: Vector, qdd_d: Vector) -> None:
+    def sample_times(self, t: Vector) -> tuple[Vector, Vector, Vector]:
+        out = np.empty((3, t.size, self.n))
         for j, coefficients in enumerate(self._joints):
-            q_d[j], qd_d[j], qdd_d[j] = (_horner(c, t) for c in coefficients)
+            for d, c in enumerate(coefficients):
+                out[d, :, j] = _horner(c, t)
+        return out[0], out[1], out[2]
 
 
-def _horner(c: list[float], t: float) -> float:
-    """sum_i c[-1-i] t^i by Horner's rule (the operations of numpy's ``polyval``)."""
-    value = c[0]
+def _horner(c: list[float], t: Vector) -> Vector:
+    """sum_i c[-1-i] t^i at the times t by Horner's rule (the operations of numpy's
+    ``polyval``)."""
+    value = np.full(t.shape, c[0])
     for ci in c[1:]:
         value = ci + value * t
     return value

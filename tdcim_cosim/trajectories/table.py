@@ -19,7 +19,7 @@ from typing import ClassVar
 import numpy as np
 from scipy.interpolate import CubicSpline
 
-from tdcim_cosim.trajectories.base import Trajectory, Vector
+from tdcim_cosim.trajectories.base import Trajectory, Vector, sample_via_times
 
 
 class Table(Trajectory):
@@ -60,7 +60,10 @@ class Table(Trajectory):
         self._d2 = self._spline.derivative(2)
 
     def sample(self, t: float) -> tuple[Vector, Vector, Vector]:
-        if t < self._t0 or t > self._t1:
-            end = self._t0 if t < self._t0 else self._t1
-            return self._spline(end), np.zeros(self.n), np.zeros(self.n)
-        return self._spline(t), self._d1(t), self._d2(t)
+        return sample_via_times(self, t)
+
+    def sample_times(self, t: Vector) -> tuple[Vector, Vector, Vector]:
+        inside = ((t >= self._t0) & (t <= self._t1))[:, None]
+        held = np.clip(t, self._t0, self._t1)  # outside: the end value, at rest
+        return (self._spline(held), np.where(inside, self._d1(held), 0.0),
+                np.where(inside, self._d2(held), 0.0))
