@@ -263,23 +263,26 @@ def main() -> None:
     args = parser.parse_args()
     load_before = os.getloadavg()[0]
     results = {plant: bench_plant(plant, args) for plant in args.plant or PLANTS}
-    worst = {"bare": 0.0, "replay": 0.0}
+    worst = {"bare": 0.0, "reals": 0.0, "replay": 0.0}
     for plant, rows in results.items():
-        bare = rows[0][1]
+        bare, reals_only = rows[0][1], rows[1][1]
         print(f"\n{plant}, FMI {args.fmi_version}, {args.steps} steps, best of {args.repeat}; "
               f"the bare loops get {', '.join(OUTPUTS)} (Real) + mode (Integer) as the "
               "closed loop does, unless 'reals only'")
-        print(f"{'':<40} {'us/step':>8} {'ratio to bare':>14} {'to replay':>10} {'spread':>7}")
+        print(f"{'':<40} {'us/step':>8} {'ratio to bare':>14} {'to replay':>10} "
+              f"{'to reals only':>14} {'spread':>7}")
         for name, best, median, replay in rows:
             to_replay = f"{best / replay:10.2f}" if replay is not None else " " * 10
             print(f"{name:<40} {best * 1e6:8.2f} {best / bare:14.2f} {to_replay} "
-                  f"{median / best - 1:7.0%}")
+                  f"{best / reals_only:14.2f} {median / best - 1:7.0%}")
             if name.startswith("closed loop"):
                 worst["bare"] = max(worst["bare"], best / bare)
+                worst["reals"] = max(worst["reals"], best / reals_only)
                 worst["replay"] = max(worst["replay"], best / replay)
     print(f"\nworst closed loop / bare = {worst['bare']:.2f}, / bare with the same torques "
-          f"replayed = {worst['replay']:.2f} (target <= 1.5); whole loops timed in process "
-          "CPU time, blocks alone per call with perf_counter")
+          f"replayed = {worst['replay']:.2f}, / bare getting the reals only = "
+          f"{worst['reals']:.2f} (target <= 1.5); whole loops timed in process CPU time, "
+          "blocks alone per call with perf_counter")
     print(f"machine: load average {load_before:.2f} before, {os.getloadavg()[0]:.2f} after, "
           f"{os.cpu_count()} CPUs; spread = median / best - 1 over the repetitions; "
           f"numpy {np.__version__}")

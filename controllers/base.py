@@ -110,9 +110,10 @@ class DiscreteController(ABC):
         array the caller owns. ``sample``'s arrays are read-only and valid during the
         call only (module docstring)."""
 
-    def _step_floats(self) -> Callable[[Sample], Sequence[float]] | None:
-        """Internal fast path of the controller block: a call giving the same torques as
-        :meth:`step` as n floats (not a new array) that the block copies at once into
-        its output, or None (the block then calls :meth:`step`). A user controller
-        needs nothing of it."""
+    def _step_floats(self) -> Callable[..., Sequence[float]] | None:
+        """Internal fast path of the controller block: a call of the sample's arrays
+        (q_d, qd_d, qdd_d, q, qd, qdd: :class:`Sample`'s fields without t, no Sample
+        made) giving the same torques as :meth:`step` as n floats (not a new array) that
+        the block copies at once into its output, or None (the block then calls
+        :meth:`step`). A user controller needs nothing of it."""
         return None

@@ -26,7 +26,7 @@ from abc import ABC, abstractmethod
 from collections.abc import Sequence
 from typing import Literal
 
-from controllers.base import Sample
+from controllers.base import Vector
 
 EstimatorName = Literal["plant", "velocity_difference", "position_difference"]
 
@@ -52,12 +52,15 @@ class AccelerationEstimator(ABC):
         self._filtered: list[float] | None = None
         self._reset_history()
 
-    def update(self, sample: Sample, qd: Sequence[float]) -> list[float]:
-        """Estimate thdd[k-1] from the sample at t_k; ``qd`` is the velocity in use [rad/s].
+    def update(self, q: list[float], qd: list[float], qdd: Vector | None) -> list[float]:
+        """Estimate thdd[k-1] from the sample at t_k: measured angles ``q`` [rad], the
+        velocity in use ``qd`` [rad/s] (n floats each; the estimator may keep them, do
+        not change them afterwards) and the plant's acceleration ``qdd`` [rad/s2] (None
+        when not connected).
 
         The list returned belongs to the estimator: read it, do not change it.
         """
-        raw = self._raw(sample, qd)
+        raw = self._raw(q, qd, qdd)
         if not self._filter or self._filtered is None:
             self._filtered = raw
         else:
@@ -70,7 +73,7 @@ class AccelerationEstimator(ABC):
     def _reset_history(self) -> None: ...
 
     @abstractmethod
-    def _raw(self, sample: Sample, qd: Sequence[float]) -> list[float]: ...
+    def _raw(self, q: list[float], qd: list[float], qdd: Vector | None) -> list[float]: ...
 
 
 class PlantAcceleration(AccelerationEstimator):
@@ -79,13 +82,13 @@ class PlantAcceleration(AccelerationEstimator):
     def _reset_history(self) -> None:
         pass
 
-    def _raw(self, sample: Sample, qd: Sequence[float]) -> list[float]:
-        if sample.qdd is None:
+    def _raw(self, q, qd, qdd):
+        if qdd is None:
             raise ValueError(
                 "acceleration estimator 'plant' needs the plant's acceleration output 'qdd', "
                 "which is not connected; use 'velocity_difference' or map 'qdd'"
             )
-        return sample.qdd.tolist()
+        return qdd.tolist()
 
 
 class VelocityDifference(AccelerationEstimator):
@@ -94,9 +97,9 @@ class VelocityDifference(AccelerationEstimator):
     def _reset_history(self) -> None:
         self._qd_prev: list[float] | None = None
 
-    def _raw(self, sample: Sample, qd: Sequence[float]) -> list[float]:
+    def _raw(self, q, qd, qdd):
         prev = qd if self._qd_prev is None else self._qd_prev
-        self._qd_prev = list(qd)
+        self._qd_prev = qd
         L, raw = self.period, [0.0] * self.n
         for j in range(self.n):
             raw[j] = (qd[j] - prev[j]) / L
@@ -109,8 +112,8 @@ class PositionDifference(AccelerationEstimator):
     def _reset_history(self) -> None:
         self._q_hist: list[list[float]] = []  # q[k-2], q[k-1] (the last two samples)
 
-    def _raw(self, sample: Sample, qd: Sequence[float]) -> list[float]:
-        q0 = sample.q.tolist()
+    def _raw(self, q, qd, qdd):
+        q0 = q
         hist, self._q_hist = self._q_hist, [*self._q_hist[-1:], q0]
         if len(hist) < 2:
             return [0.0] * self.n

@@ -7,7 +7,7 @@ i.e. the TDC of eq. (8) with the estimate of H dropped (H_hat = 0).
 
 from __future__ import annotations
 
-from controllers.base import Sample, as_diagonal
+from controllers.base import as_diagonal
 from controllers.tde import JointSpaceController
 
 
@@ -17,12 +17,11 @@ class PD(JointSpaceController):
     Parameters as :class:`controllers.tde.JointSpaceController`.
     """
 
-    def _torque(self, sample: Sample) -> list[float]:
-        s = self._measured(sample)
-        tau = [0.0] * self.n
-        for j in range(self.n):
-            tau[j] = self._Mbar[j] * self.u_pd(s, j)
-        return tau
+    def _law(self, q_d, qd_d, qdd_d, q, qd, thdd_prev):
+        u = self.u_pd(q_d, qd_d, qdd_d, q, qd)
+        for j, M in enumerate(self._Mbar):
+            u[j] = M * u[j]
+        return u
 
 
 class PID(JointSpaceController):
@@ -36,10 +35,10 @@ class PID(JointSpaceController):
     def _reset_state(self) -> None:
         self._integral = [0.0] * self.n
 
-    def _torque(self, sample: Sample) -> list[float]:
-        s = self._measured(sample)
+    def _law(self, q_d, qd_d, qdd_d, q, qd, thdd_prev):
+        u = self.u_pd(q_d, qd_d, qdd_d, q, qd)
         L, integral, tau = self.period or 1.0, self._integral, [0.0] * self.n
         for j in range(self.n):
-            integral[j] = integral[j] + (s.q_d[j] - s.q[j]) * L
-            tau[j] = self._Mbar[j] * (self.u_pd(s, j) + self._KI[j] * integral[j])
+            integral[j] = integral[j] + (q_d[j] - q[j]) * L
+            tau[j] = self._Mbar[j] * (u[j] + self._KI[j] * integral[j])
         return tau

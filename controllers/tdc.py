@@ -7,7 +7,6 @@ where tau[k-1] - Mbar thdd[k-1] is the time-delay estimate of H (eq. 7).
 
 from __future__ import annotations
 
-from controllers.base import Sample
 from controllers.tde import JointSpaceController
 
 
@@ -20,11 +19,10 @@ class TDC(JointSpaceController):
     def _reset_state(self) -> None:
         self._tau_prev = [0.0] * self.n
 
-    def _torque(self, sample: Sample) -> list[float]:
-        s = self._measured(sample)
+    def _law(self, q_d, qd_d, qdd_d, q, qd, thdd_prev):
+        u = self.u_pd(q_d, qd_d, qdd_d, q, qd)
         tau = self._tau_prev  # updated in place: joint j's tau[k-1] becomes tau[k]
-        for j in range(self.n):
-            M = self._Mbar[j]
-            H_hat = tau[j] - M * s.thdd_prev[j]
-            tau[j] = H_hat + M * self.u_pd(s, j)
+        for j, M in enumerate(self._Mbar):
+            H_hat = tau[j] - M * thdd_prev[j]
+            tau[j] = H_hat + M * u[j]
         return tau

@@ -29,8 +29,8 @@ from typing import Literal
 
 import numpy as np
 
-from controllers.base import Sample, Vector
-from controllers.tde import JointSignals, JointSpaceController
+from controllers.base import Vector
+from controllers.tde import JointSpaceController
 
 
 class TDCIM(JointSpaceController):
@@ -74,43 +74,42 @@ class TDCIM(JointSpaceController):
     def thd_m(self) -> Vector:
         return np.array(self._thd_m)
 
-    def _torque(self, sample: Sample) -> list[float]:
-        s = self._measured(sample)
-        law = self._step_compact if self.form == "compact" else self._step_internal_model
-        tau = law(s)
+    def _law(self, q_d, qd_d, qdd_d, q, qd, thdd_prev):
+        law = self._law_compact if self.form == "compact" else self._law_internal_model
+        tau = law(q_d, qd_d, qdd_d, q, qd, thdd_prev)
         self._tau_prev = tau
         return tau
 
-    def _step_compact(self, s: JointSignals) -> list[float]:
+    def _law_compact(self, q_d, qd_d, qdd_d, q, qd, thdd_prev) -> list[float]:
+        u = self.u_pd(q_d, qd_d, qdd_d, q, qd)
         tau = [0.0] * self.n
-        for j in range(self.n):
-            M = self._Mbar[j]
-            H_prev = self._tau_prev[j] - M * s.thdd_prev[j]  # tau[k-1] - Mbar thdd[k-1]
-            tau[j] = 2.0 * H_prev - self._H_prev[j] + M * self.u_pd(s, j)
+        for j, M in enumerate(self._Mbar):
+            H_prev = self._tau_prev[j] - M * thdd_prev[j]  # tau[k-1] - Mbar thdd[k-1]
+            tau[j] = 2.0 * H_prev - self._H_prev[j] + M * u[j]
             self._H_prev[j] = H_prev
         return tau
 
-    def _step_internal_model(self, s: JointSignals) -> list[float]:
+    def _law_internal_model(self, q_d, qd_d, qdd_d, q, qd, thdd_prev) -> list[float]:
         n, L = self.n, self.period or 1.0
         if self._prev is None:  # k = 0: model starts at the plant, no IMC feedback yet
-            self._theta_m, self._thd_m = list(s.q), list(s.qd)
-            e_q, e_qd, thdd_m_prev = [0.0] * n, [0.0] * n, list(s.thdd_prev)
+            self._theta_m, self._thd_m = list(q), list(qd)
+            e_q, e_qd, thdd_m_prev = [0.0] * n, [0.0] * n, list(thdd_prev)
         else:
             e_q, e_qd, thdd_m_prev = self._prev
         tau, theta_m, thd_m = [0.0] * n, self._theta_m, self._thd_m
         errors = ([0.0] * n, [0.0] * n, [0.0] * n)
         for j in range(n):
-            M, KD, KP, thdd_prev = self._Mbar[j], self._KD[j], self._KP[j], s.thdd_prev[j]
-            theta_delta = s.q_d[j] + e_q[j]                         # eq. (19)
-            thd_delta = s.qd_d[j] + e_qd[j]
-            thdd_delta = s.qdd_d[j] + (thdd_m_prev[j] - thdd_prev)
-            u = thdd_delta + KD * (thd_delta - s.qd[j]) + KP * (theta_delta - s.q[j])
-            tau[j] = self._tau_prev[j] - M * thdd_prev + M * u        # eq. (20)
+            M, KD, KP = self._Mbar[j], self._KD[j], self._KP[j]
+            theta_delta = q_d[j] + e_q[j]                           # eq. (19)
+            thd_delta = qd_d[j] + e_qd[j]
+            thdd_delta = qdd_d[j] + (thdd_m_prev[j] - thdd_prev[j])
+            u = thdd_delta + KD * (thd_delta - qd[j]) + KP * (theta_delta - q[j])
+            tau[j] = self._tau_prev[j] - M * thdd_prev[j] + M * u     # eq. (20)
             # internal model G_m driven by v_delta; record the signals at k, advance to k+1
             v_delta = thdd_delta + KD * thd_delta + KP * theta_delta
             thdd_m = v_delta - KD * thd_m[j] - KP * theta_m[j]
-            errors[0][j], errors[1][j], errors[2][j] = (theta_m[j] - s.q[j],
-                                                        thd_m[j] - s.qd[j], thdd_m)
+            errors[0][j], errors[1][j], errors[2][j] = (theta_m[j] - q[j],
+                                                        thd_m[j] - qd[j], thdd_m)
             thd_m[j] = thd_m[j] + L * thdd_m
             theta_m[j] = theta_m[j] + L * thd_m[j]
         self._prev = errors

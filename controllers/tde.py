@@ -2,42 +2,21 @@
 and the measurement conditioning (velocity when the plant gives none, acceleration estimate).
 
 The laws are diagonal — joint j's torque depends on joint j's signals only — so they are
-written as a loop over the joints on Python floats (:class:`JointSignals`): for the one
-to a few joints of an arm this costs a fraction of numpy calls on arrays of size n
+written as a loop over the joints on Python floats: for the one to a few joints of an arm
+this costs a fraction of numpy calls on arrays of size n
 (``benchmarks/bench_closed_loop.py``), and the loop body reads as the paper's scalar
-equations. The sample's arrays are turned into lists once per step; ``step`` returns a new
-ndarray (the controller block takes the floats directly, see ``_step_floats``).
+equations. A subclass writes its law as ``_law(q_d, qd_d, qdd_d, q, qd, thdd_prev)`` on
+lists of n floats (the sample's arrays turned into lists once per step, the velocity in
+use and the acceleration estimate); ``step`` returns a new ndarray (the controller block
+takes the floats directly, see ``_step_floats``).
 """
 
 from __future__ import annotations
-
-from typing import NamedTuple
 
 import numpy as np
 
 from controllers.base import DiscreteController, Sample, Vector, as_diagonal
 from controllers.estimators import AccelerationEstimator, VelocityFromPosition, make_estimator
-
-
-class JointSignals(NamedTuple):
-    """One sample per joint, as lists of n floats (built by ``_measured`` for every step).
-
-    Attributes
-    ----------
-    q_d, qd_d, qdd_d : list of float
-        desired angles [rad], velocities [rad/s], accelerations [rad/s2] at t_k
-    q, qd : list of float
-        measured angles [rad] and velocity in use [rad/s] at t_k
-    thdd_prev : list of float
-        acceleration estimate thdd[k-1] [rad/s2]
-    """
-
-    q_d: list[float]
-    qd_d: list[float]
-    qdd_d: list[float]
-    q: list[float]
-    qd: list[float]
-    thdd_prev: list[float]
 
 
 class JointSpaceController(DiscreteController):
@@ -102,13 +81,8 @@ class JointSpaceController(DiscreteController):
         """Clear the controller's own delayed signals (subclasses)."""
 
     def step(self, sample: Sample) -> Vector:
-        return np.array(self._torque(sample))
-
-    def _torque(self, sample: Sample) -> list[float]:
-        """tau[k] [N.m] as n floats (what :meth:`step` returns as an array): the law of a
-        subclass (a subclass may instead override :meth:`step`). The list may be the
-        controller's own state: the caller copies it at once."""
-        raise NotImplementedError(f"{type(self).__name__} implements neither step nor _torque")
+        return np.array(self._torque(sample.q_d, sample.qd_d, sample.qdd_d, sample.q,
+                                     sample.qd, sample.qdd))
 
     def _step_floats(self):
         # Only when step is this class's: a subclass that overrides step gets it called.
@@ -116,16 +90,31 @@ class JointSpaceController(DiscreteController):
             return self._torque
         return None
 
-    def _measured(self, sample: Sample) -> JointSignals:
-        """The sample as floats, with the velocity in use qd[k] [rad/s] (measured, or from
-        the angles) and the acceleration estimate thdd[k-1] [rad/s2]."""
+    def _torque(self, q_d: Vector, qd_d: Vector, qdd_d: Vector, q: Vector,
+                qd: Vector | None, qdd: Vector | None) -> list[float]:
+        """tau[k] [N.m] as n floats from the sample's arrays (``Sample``'s fields): the
+        velocity in use qd[k] [rad/s] (measured, or from the angles), the acceleration
+        estimate thdd[k-1] [rad/s2], then the subclass's law. The list may be the
+        controller's own state: the caller copies it at once."""
         if self._estimator is None:
             self.reset()
-        q = sample.q.tolist()
-        qd = sample.qd.tolist() if sample.qd is not None else self._velocity.update(q)
-        return JointSignals(sample.q_d.tolist(), sample.qd_d.tolist(), sample.qdd_d.tolist(),
-                            q, qd, self._estimator.update(sample, qd))
+        q_ = q.tolist()
+        qd_ = qd.tolist() if qd is not None else self._velocity.update(q_)
+        return self._law(q_d.tolist(), qd_d.tolist(), qdd_d.tolist(), q_, qd_,
+                         self._estimator.update(q_, qd_, qdd))
 
-    def u_pd(self, s: JointSignals, j: int) -> float:
-        """u_TDC[k] of eq. (21) for joint j: qdd_d + KD (qd_d - qd) + KP (q_d - q) [rad/s2]."""
-        return s.qdd_d[j] + self._KD[j] * (s.qd_d[j] - s.qd[j]) + self._KP[j] * (s.q_d[j] - s.q[j])
+    def _law(self, q_d: list[float], qd_d: list[float], qdd_d: list[float], q: list[float],
+             qd: list[float], thdd_prev: list[float]) -> list[float]:
+        """tau[k] [N.m] from the desired angles [rad], velocities [rad/s], accelerations
+        [rad/s2], the measured angles [rad], the velocity in use [rad/s] and the
+        acceleration estimate thdd[k-1] [rad/s2], each n floats (a subclass may instead
+        override :meth:`step`)."""
+        raise NotImplementedError(f"{type(self).__name__} implements neither step nor _law")
+
+    def u_pd(self, q_d: list[float], qd_d: list[float], qdd_d: list[float], q: list[float],
+             qd: list[float]) -> list[float]:
+        """u_TDC[k] of eq. (21) per joint: qdd_d + KD (qd_d - qd) + KP (q_d - q) [rad/s2]."""
+        KD, KP, u = self._KD, self._KP, [0.0] * self.n
+        for j in range(self.n):  # a loop: cheaper than a comprehension for a few joints
+            u[j] = qdd_d[j] + KD[j] * (qd_d[j] - qd[j]) + KP[j] * (q_d[j] - q[j])
+        return u

@@ -148,7 +148,7 @@ class ControllerBlock(Block):
         super().__init__(name, inputs=inputs, outputs={"tau": n})
         self.controller = controller
         self._tau = self.outputs["tau"]
-        self._step = controller.step
+        self._fast = None
         self._make_views()
         self._every = 1
         self._k = 0
@@ -176,14 +176,17 @@ class ControllerBlock(Block):
         self._k = 0
         self._tau[...] = 0.0
         # the torque as floats straight into the output when the controller offers it
-        # (built-in laws), else its step's new array: one copy either way
-        self._step = self.controller._step_floats() or self.controller.step
+        # (built-in laws, no Sample made), else its step's new array: one copy either way
+        self._fast = self.controller._step_floats()
 
     def do_step(self, t: float) -> None:
         k, self._k = self._k, self._k + 1
         if k % self._every:
             return  # hold tau between samples
-        self._tau[...] = self._step(Sample(t, *self._views))
+        if self._fast is not None:
+            self._tau[...] = self._fast(*self._views)
+        else:
+            self._tau[...] = self.controller.step(Sample(t, *self._views))
 
 
 def _read_only(buf: Vector) -> Vector:

@@ -109,9 +109,8 @@ def test_pd_and_pid_values():
 def _run_estimator(name, qs, qds, **kwargs):
     est = make_estimator(name, n=1, period=L, **kwargs)
     out = []
-    for k, (q, qd) in enumerate(zip(qs, qds, strict=True)):
-        s = sample(k * L, 0, 0, 0, q, qd)
-        out.append(est.update(s, s.qd)[0])
+    for q, qd in zip(qs, qds, strict=True):
+        out.append(est.update([float(q)], [float(qd)], None)[0])
     return np.array(out)
 
 
@@ -148,7 +147,7 @@ def test_velocity_from_position():
 def test_measured_acceleration_estimator_needs_qdd():
     est = make_estimator("plant", n=1, period=L)
     with pytest.raises(ValueError, match="needs the plant's acceleration output 'qdd'"):
-        est.update(sample(0, 0, 0, 0, 0, 0), np.zeros(1))
+        est.update([0.0], [0.0], None)
 
 
 # -- registry errors ----------------------------------------------------------------------

@@ -7,8 +7,8 @@ The angle along the circle follows a quintic time scaling
 so the motion starts and ends at rest with zero acceleration: no velocity or torque step
 at t = 0. After T the reference stays at the end point. Joint references come from the
 inverse kinematics of :mod:`tdcim_cosim.kinematics`, with velocities and accelerations
-from the Jacobian and its derivative, in closed form on floats (evaluated once per
-communication step: :meth:`CircleTrajectory.sample_into`).
+from the Jacobian and its derivative, in closed form on arrays of many instants at once
+(:meth:`CircleTrajectory.sample_times`; the reference block evaluates ahead).
 """
 
 from __future__ import annotations
