@@ -117,7 +117,8 @@ def csv_columns(run: RunResult) -> tuple[list[str], np.ndarray]:
             columns.append((f"{name}{j + 1 if n > 1 else ''} [{unit}]", values[:, j:j + 1]))
     for name, values in s.items():
         if name not in SIGNAL_UNITS:
-            columns.append((name, values))
+            unit = run.units.get(name)
+            columns.append((name if unit is None else f"{name} [{unit}]", values))
     header = [c[0] for c in columns]
     return header, np.hstack([c[1] for c in columns])
 

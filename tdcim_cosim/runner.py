@@ -68,6 +68,9 @@ class RunResult:
         ``qd``, ``tau_f``, ``mode`` and the extra recorded outputs; shape (m, n)
     metrics : TrackingMetrics
         error and torque figures
+    units : dict of str to str
+        unit of each extra recorded plant output (the FMU's unit; values as the FMU
+        gives them), where the FMU declares one
     """
 
     label: str
@@ -76,6 +79,7 @@ class RunResult:
     failure: Failure | None
     recording: Recording
     metrics: TrackingMetrics
+    units: dict[str, str] = field(default_factory=dict)
 
 
 @dataclass(frozen=True)
@@ -220,14 +224,21 @@ def run_controller(experiment: Experiment, index: int, *, model: FMUModel | None
                                    algorithm=experiment.algorithm)
     except SimulationError as err:  # the FMU refused a parameter or failed to initialise
         return _result(spec, "failed", Failure(experiment.start_time, err.cause),
-                       _empty_recording(signals, description))
+                       _empty_recording(signals, description), _extra_units(experiment, model))
     with system:
         recorder = Recorder(system, signals)
         execution = Execution(system, step=experiment.step, start_time=experiment.start_time,
                               observers=[recorder, _guard(experiment, system, recorder)],
                               progress=progress)
         outcome = execution.run(experiment.n_steps)
-    return _result(spec, outcome.status, outcome.failure, recorder.recording())
+    return _result(spec, outcome.status, outcome.failure, recorder.recording(),
+                   _extra_units(experiment, model))
+
+
+def _extra_units(experiment: Experiment, model: FMUModel) -> dict[str, str]:
+    """Unit of each extra recorded plant output that declares one (``x`` -> ``m``)."""
+    units = {name: model.variables[name].unit for name in experiment.plant.recorded_outputs}
+    return {name: unit for name, unit in units.items() if unit}
 
 
 def describe_system(experiment: Experiment, model: FMUModel, trajectory: Trajectory,
@@ -347,7 +358,8 @@ def _empty_recording(signals: dict[str, str], description: SystemDescription) ->
                                    for name, ref in signals.items()})
 
 
-def _result(spec, status: Status, failure: Failure | None, recording: Recording) -> RunResult:
+def _result(spec, status: Status, failure: Failure | None, recording: Recording,
+            units: dict[str, str]) -> RunResult:
     s = recording.signals
     metrics = tracking_metrics(recording.time, s["q_d"], s["q"], s["tau"])
-    return RunResult(spec.label, spec.class_, status, failure, recording, metrics)
+    return RunResult(spec.label, spec.class_, status, failure, recording, metrics, units)
