@@ -4,7 +4,9 @@ For each FMU (Link1DOF, Scara2DOF x FMI 2, 3) the loop sets the torque input(s),
 doStep and gets all outputs (Float64 and Int32), through fmpy's bound FMI functions with
 preallocated ctypes arrays, as a co-simulation master would at 1 kHz. The torque is a
 1 Hz sine beyond break-away, so the joints stick and slip. The baseline in the same run is
-a bare fmpy call of fmi2GetReal / fmi3GetFloat64 of one variable.
+a bare fmpy call of fmi2GetReal / fmi3GetFloat64 of one variable; beside it, the same get
+through the master (:class:`tdcim_cosim.slave.OutputPort`, which calls the FMI function
+without ctypes argument types, on ctypes objects made once).
 
 Usage: python benchmarks/bench_fmu_step.py [--steps N]
 """
@@ -24,6 +26,7 @@ from fmpy.fmi2 import FMU2Slave
 from fmpy.fmi3 import FMU3Slave
 
 from tdcim_cosim.fmubuild import builtin_fmu
+from tdcim_cosim.slave import FMUModel
 
 H = 1e-3  # communication step [s]
 AMPLITUDE = {"Link1DOF": (8.0,), "Scara2DOF": (40.0, 15.0)}  # torque amplitudes [N.m]
@@ -50,10 +53,25 @@ def bench(name: str, version: int, steps: int) -> dict[str, float]:
             fmu.setupExperiment(startTime=0.0)
         fmu.enterInitializationMode()
         fmu.exitInitializationMode()
-        return _measure(fmu, md, name, version, steps)
+        return {**_measure(fmu, md, name, version, steps),
+                "master_get1": _master_get_one(path, md, steps)}
     finally:
         fmu.freeInstance()
         shutil.rmtree(unzipdir, ignore_errors=True)
+
+
+def _master_get_one(path, md, steps: int) -> float:
+    """Microseconds per get of the first Real output through the master's OutputPort."""
+    first = next(v.name for v in md.modelVariables
+                 if v.causality == "output" and v.type in ("Real", "Float64"))
+    with FMUModel(path) as model:
+        slave = model.instantiate("bench_master")
+        try:
+            slave.setup(start_time=0.0)
+            read = slave.output_port([first]).read
+            return _per_call_us(lambda k: read(), steps)
+        finally:
+            slave.close()
 
 
 def _measure(fmu, md, name: str, version: int, steps: int) -> dict[str, float]:
@@ -127,13 +145,16 @@ def main() -> None:
     parser.add_argument("--steps", type=int, default=20000, help="steps per FMU (default 20000)")
     args = parser.parse_args()
     print(f"{args.steps} steps of {H * 1e3:g} ms per FMU; times in microseconds per call")
-    print(f"{'FMU':<16}{'set+doStep+get':>16}{'doStep':>10}{'bare get(1)':>13}{'ratio':>8}")
+    print(f"{'FMU':<16}{'set+doStep+get':>16}{'doStep':>10}{'bare get(1)':>13}{'ratio':>8}"
+          f"{'master get(1)':>15}{'ratio':>8}")
     for name in ("Link1DOF", "Scara2DOF"):
         for version in (2, 3):
             r = bench(name, version, args.steps)
             print(f"{name + f' FMI {version}':<16}{r['cycle']:>16.2f}{r['doStep']:>10.2f}"
-                  f"{r['get1']:>13.2f}{r['cycle'] / r['get1']:>8.1f}")
-    print("ratio = (set + doStep + get) / bare get of one variable")
+                  f"{r['get1']:>13.2f}{r['cycle'] / r['get1']:>8.1f}"
+                  f"{r['master_get1']:>15.2f}{r['master_get1'] / r['get1']:>8.2f}")
+    print("ratios = (set + doStep + get) / bare get of one variable, and master get of one "
+          "variable / bare get")
 
 
 if __name__ == "__main__":

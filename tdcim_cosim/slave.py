@@ -5,7 +5,8 @@ Loading and binding FMI is fmpy's job (:class:`fmpy.fmi2.FMU2Slave`,
 
 * variable names resolved to value references once (:meth:`Slave.input_port`,
   :meth:`Slave.output_port`), with preallocated ctypes arrays, so that a per-step
-  set/get is one direct call of fmpy's low-level function without allocation;
+  set/get is one direct call of the FMU's function, without allocation or ctypes
+  argument conversion (:meth:`_Adapter._fast`);
 * the FMI 2/3 differences kept in two small adapter classes, :class:`_FMI2` and
   :class:`_FMI3`;
 * one place, :meth:`Slave._fail`, that turns a non-OK status into a
@@ -582,9 +583,10 @@ class _Adapter:
 
     def _fast(self, function: str):
         """The FMI function ``function`` without ctypes argument types, for the per-step
-        calls: with fmpy's prototypes ctypes converts every argument at every call
-        (~1 us per call, a tenth of a step; benchmarks/bench_fmu_step.py); here the
-        caller passes ctypes objects of the C types, made once (``_partial``)."""
+        calls: with fmpy's prototypes ctypes converts every argument at every call;
+        here the caller passes ctypes objects of the C types, made once (``_partial``).
+        A get of one variable then costs 0.4 times fmpy's bound call
+        (benchmarks/bench_fmu_step.py, "master get(1)")."""
         prototyped = self.fmu._functions[function]  # the library stays loaded with self.fmu
         address = ctypes.cast(prototyped, ctypes.c_void_p).value
         return type(prototyped)(address)  # argtypes None, restype c_int (fmi2/3Status)
