@@ -634,6 +634,7 @@ class _FMI2(_Adapter):
         self._component = ctypes.c_void_p(self.fmu.component)
         self._f_do_step = self._fast("fmi2DoStep") if self.fmu._functions.get("fmi2DoStep") \
             else None
+        self._t, self._h = c_double(), c_double()  # doStep's arguments, set per call
 
     def _make(self, model: FMUModel, name: str) -> FMU2Slave:
         """The fmpy object of the FMU (an FMU2Model for model exchange)."""
@@ -653,7 +654,8 @@ class _FMI2(_Adapter):
         ]
 
     def do_step(self, t: float, h: float) -> int:
-        return self._f_do_step(self._component, c_double(t), c_double(h), 1)
+        self._t.value, self._h.value = t, h
+        return self._f_do_step(self._component, self._t, self._h, 1)
 
 
 class _FMI3(_Adapter):
@@ -675,6 +677,7 @@ class _FMI3(_Adapter):
         self._f_do_step = self._fast("fmi3DoStep") if self.fmu._functions.get("fmi3DoStep") \
             else None
         self._no_set_state = ctypes.c_bool(True)
+        self._t, self._h = c_double(), c_double()  # doStep's arguments, set per call
         self._event = fmi3Boolean()
         self._terminate = fmi3Boolean()
         self._early_return = fmi3Boolean()
@@ -701,8 +704,9 @@ class _FMI3(_Adapter):
         ]
 
     def do_step(self, t: float, h: float) -> int:
-        status = self._f_do_step(self._component, c_double(t), c_double(h),
-                                 self._no_set_state, *self._out)
+        self._t.value, self._h.value = t, h
+        status = self._f_do_step(self._component, self._t, self._h, self._no_set_state,
+                                 *self._out)
         if self._terminate.value and status <= 1:
             return TERMINATED
         return status
