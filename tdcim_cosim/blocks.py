@@ -12,12 +12,15 @@ feedthrough); the master evaluates blocks in the order of their connections.
 
 from __future__ import annotations
 
+import traceback
 from abc import ABC, abstractmethod
+from pathlib import Path
 
 import numpy as np
 from numpy.typing import NDArray
 
 from controllers.base import DiscreteController, Sample
+from tdcim_cosim.errors import BlockError
 from tdcim_cosim.trajectories.base import Trajectory
 
 Vector = NDArray[np.float64]
@@ -69,7 +72,8 @@ class TrajectoryBlock(Block):
     communication points at a time, with the trajectory's vectorised
     :meth:`~tdcim_cosim.trajectories.base.Trajectory.sample_times` at t_k = t0 + k L (the
     master's instants, bit for bit); a step then copies one row. A call at any other
-    time evaluates from that time on.
+    time evaluates from that time on. A trajectory that raises for times ahead is then
+    evaluated one instant at a time: a run fails only at an instant it reaches.
 
     Parameters
     ----------
@@ -98,6 +102,7 @@ class TrajectoryBlock(Block):
         self._times: list[float] = []  # t_k of the rows, k = k0 ... k0 + chunk - 1
         self._rows = np.zeros((0, self._buffer.size))
         self._i = 0  # the row expected at the next call
+        self._ahead = self.chunk  # instants evaluated at once
 
     def do_step(self, t: float) -> None:
         i = self._i
@@ -112,9 +117,22 @@ class TrajectoryBlock(Block):
             self._k0 += len(self._times)
         if not self._times or self._t0 + self._k0 * self._period != t:
             self._t0, self._k0 = t, 0  # a new grid from t
-        m = self.chunk if self._period > 0 else 1
+        m = self._ahead if self._period > 0 else 1
         times = self._t0 + (self._k0 + np.arange(m)) * self._period
-        self._rows = np.concatenate(self.trajectory.sample_times(times), axis=1)
+        what = f"trajectory {type(self.trajectory).__name__}"
+        try:
+            values = self.trajectory.sample_times(times)
+        except Exception as err:  # user code: the run stops cleanly, naming it
+            if m > 1:  # perhaps only later times fail: from now on one instant at a time
+                self._ahead = 1
+                return self._evaluate_ahead(t)
+            raise _raised(what, "sample_times", t, err) from err
+        shapes = [np.shape(v) for v in values] if isinstance(values, tuple) else None
+        if shapes != [(m, self.trajectory.n)] * 3:
+            raise BlockError(f"{what}: sample_times returned {shapes or type(values).__name__}"
+                             f", expected 3 arrays of shape ({m}, {self.trajectory.n})",
+                             time=t)
+        self._rows = np.concatenate(values, axis=1)
         self._times = times.tolist()
         return 0
 
@@ -183,13 +201,37 @@ class ControllerBlock(Block):
         k, self._k = self._k, self._k + 1
         if k % self._every:
             return  # hold tau between samples
-        if self._fast is not None:
-            self._tau[...] = self._fast(*self._views)
-        else:
-            self._tau[...] = self.controller.step(Sample(t, *self._views))
+        try:
+            if self._fast is not None:
+                self._tau[...] = self._fast(*self._views)
+            else:
+                self._tau[...] = self._checked(self.controller.step(Sample(t, *self._views)),
+                                               t)
+        except BlockError:
+            raise
+        except Exception as err:  # user code: the run stops cleanly, naming it
+            raise _raised(f"controller {type(self.controller).__name__}", "step", t,
+                          err) from err
+
+    def _checked(self, tau: object, t: float) -> object:
+        """``tau`` if it is n numbers, else a BlockError saying what step returned."""
+        shape = np.shape(tau)
+        if shape != self._tau.shape:
+            raise BlockError(f"controller {type(self.controller).__name__}: step returned a "
+                             f"torque of shape {shape}, expected {self._tau.shape}", time=t)
+        return tau
 
 
 def _read_only(buf: Vector) -> Vector:
     view = buf.view()
     view.flags.writeable = False
     return view
+
+
+def _raised(what: str, function: str, t: float, err: Exception) -> BlockError:
+    """The BlockError for an exception ``err`` of ``what``'s ``function`` at t [s], with
+    the file and line where it was raised."""
+    frame = traceback.extract_tb(err.__traceback__)[-1]
+    where = f"{Path(frame.filename).name}:{frame.lineno}"
+    return BlockError(f"{what}: {function} raised {type(err).__name__}: {err} ({where})",
+                      time=float(t))

@@ -26,3 +26,8 @@ class SimulationError(Exception):
         super().__init__(message)
         self.time = time
         self.cause = cause or message
+
+
+class BlockError(SimulationError):
+    """A block's code (a controller or a reference trajectory) raised or returned values
+    of the wrong shape during a run; the cause names the block, the class and where."""

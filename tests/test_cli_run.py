@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import csv
 import json
+import os
 import subprocess
 import sys
 from pathlib import Path
@@ -113,6 +114,56 @@ def test_diverging_run_is_written_and_fails(tmp_path):
     assert len(rows) - 1 == run["points"] < 2001
     assert float(rows[-1][0]) == pytest.approx(run["failure"]["time"])
     assert (out / "error.png").exists() and "failed" in (out / "report.md").read_text()
+
+
+USER_CONTROLLERS = """
+import numpy as np
+from controllers.base import DiscreteController
+
+class Raises(DiscreteController):
+    def reset(self):
+        pass
+
+    def step(self, sample):
+        if sample.t > 0.5:
+            raise ZeroDivisionError("boom")
+        return np.zeros(self.n)
+
+class WrongShape(Raises):
+    def step(self, sample):
+        return np.zeros(3)
+"""
+
+
+def test_user_controller_that_raises_stops_its_run_cleanly(tmp_path):
+    """A user controller raising at t = 0.501 s, or returning 3 torques for 1 joint, fails
+    its own run with the cause and the place; the other runs and the data recorded so
+    far are written."""
+    (tmp_path / "userctrl.py").write_text(USER_CONTROLLERS)
+    data = yaml.safe_load(PAPER.read_text())
+    data.update(name="user", duration=1.0, outputs={"plots": [], "report": False})
+    data["controllers"] = [{"label": "RAISES", "class": "userctrl:Raises"},
+                           {"label": "SHAPE", "class": "userctrl:WrongShape"},
+                           {"label": "TDC", "class": "tdc", "params": {"Mbar": 1.0}}]
+    path = tmp_path / "user.yaml"
+    path.write_text(yaml.safe_dump(data))
+    proc = subprocess.run([sys.executable, "-m", "tdcim_cosim.cli", "run", str(path), "-o",
+                           str(tmp_path / "out"), "--quiet"], cwd=tmp_path, capture_output=True,
+                          text=True, timeout=120, env={**os.environ, "PYTHONPATH": str(tmp_path)})
+    assert proc.returncode == 1
+    assert proc.stderr.count("\n") == 1 and "Traceback" not in proc.stderr
+    assert proc.stderr.startswith("tdcim-cosim run: run 'RAISES' failed at t = 0.501 s: "
+                                  "controller Raises: step raised ZeroDivisionError: boom "
+                                  "(userctrl.py:11)")
+    runs = {r["label"]: r for r in json.loads((tmp_path / "out" / "summary.json").read_text())
+            ["runs"]}
+    assert runs["RAISES"]["points"] == 501  # t = 0 ... 0.5 s recorded
+    assert runs["SHAPE"]["status"] == "failed" and runs["SHAPE"]["failure"] == {
+        "time": 0.0, "cause": "controller WrongShape: step returned a torque of shape (3,), "
+                              "expected (1,)"}
+    assert runs["TDC"]["status"] == "ok" and runs["TDC"]["points"] == 1001
+    with open(tmp_path / "out" / "RAISES.csv", newline="") as f:
+        assert len(list(csv.reader(f))) == 1 + 501
 
 
 def test_bad_experiment_is_one_line(tmp_path):

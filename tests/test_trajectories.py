@@ -9,6 +9,7 @@ from numpy.polynomial import polynomial as poly
 from numpy.testing import assert_allclose
 
 from tdcim_cosim.blocks import TrajectoryBlock
+from tdcim_cosim.errors import BlockError
 from tdcim_cosim.trajectories import CircleTrajectory, PaperRamp, Polynomial, Table
 from tdcim_cosim.trajectories.base import Trajectory
 
@@ -115,3 +116,47 @@ def test_reference_block_follows_the_time_it_is_called_with():
     for t in (0.0, 0.001, 0.002, 0.0, 0.0105, 0.5):
         block.do_step(t)
         assert block.outputs["qd_d"].tolist() == pytest.approx([2.0 * t], abs=1e-15)
+
+
+class _FailsLater(_OnlySample):
+    def sample(self, t):
+        if t >= 0.002:
+            raise ValueError("no data beyond 2 ms")
+        return super().sample(t)
+
+
+def test_a_trajectory_that_raises_gives_a_block_error_naming_it():
+    block = TrajectoryBlock("ref", _FailsLater(), chunk=1)
+    block.bind(L)
+    block.do_step(0.0)
+    block.do_step(0.001)
+    with pytest.raises(BlockError, match=r"trajectory _FailsLater: sample_times raised "
+                       r"ValueError: no data beyond 2 ms \(test_trajectories.py:\d+\)") as err:
+        block.do_step(0.002)
+    assert err.value.time == 0.002  # a SimulationError: the run stops as failed, at 2 ms
+
+
+class _WrongShape(_OnlySample):
+    def sample_times(self, t):
+        return np.zeros((t.size, 1)), np.zeros((t.size, 2)), np.zeros((t.size, 2))
+
+
+def test_a_trajectory_of_the_wrong_shape_is_refused():
+    block = TrajectoryBlock("ref", _WrongShape(), chunk=4)
+    block.bind(L)
+    with pytest.raises(BlockError, match=r"returned \[\(4, 1\), \(4, 2\), \(4, 2\)\], "
+                                         r"expected 3 arrays of shape \(4, 2\)"):
+        block.do_step(0.0)
+
+
+def test_a_trajectory_failing_only_ahead_of_the_run_does_not_fail_it():
+    """Evaluated 1000 instants ahead, a trajectory that raises from 2 ms on fails only
+    when the master reaches 2 ms, not at the first call."""
+    block = TrajectoryBlock("ref", _FailsLater(), chunk=1000)
+    block.bind(L)
+    block.do_step(0.0)
+    block.do_step(0.001)
+    assert block.outputs["q_d"].tolist() == [0.001, 0.002]
+    with pytest.raises(BlockError, match="no data beyond 2 ms") as err:
+        block.do_step(0.002)
+    assert err.value.time == 0.002
