@@ -22,6 +22,7 @@ model Link1DOF
    *                        MSL reports Stuck (0) while a joint starts to slide at w = 0
    *                        (startForward); the C model reports the new direction (+-1).
    *   q_start, qd_start    link.phi / link.w start values (fixed).
+   *   J                    link.J, the 1x1 mass matrix M(q) (read by `tdcim-cosim stability`).
    *   h_max                only in the C model (largest inner RK4 step).
    *
    * Where the C model goes beyond BearingFriction: w_stribeck > 0. The sliding friction is
@@ -94,6 +95,8 @@ model Link1DOF
   Modelica.Blocks.Interfaces.RealOutput qdd(unit="rad/s2") "Joint acceleration";
   Modelica.Blocks.Interfaces.RealOutput tau_f(unit="N.m") "Friction torque against motion";
   Modelica.Blocks.Interfaces.IntegerOutput mode "-1 backward, 0 stuck, 1 forward";
+  Modelica.Blocks.Interfaces.RealOutput J(unit="kg.m2")
+    "Inertia about the joint J = Jc + m lc^2: the 1x1 joint-space mass matrix";
 
   Modelica.Mechanics.Rotational.Sources.Torque actuator;
   Modelica.Mechanics.Rotational.Sources.Torque gravity "Gravity torque -m g lc cos(q)";
@@ -123,5 +126,6 @@ equation
   qdd = link.a;
   tau_f = frictionTorque.tau;
   mode = if qd > 0 then 1 elseif qd < 0 then -1 else 0;
+  J = link.J;
   annotation (experiment(StopTime=2, Interval=0.001));
 end Link1DOF;

@@ -1,0 +1,98 @@
+"""The Modelica reference model beside each built-in FMU (fmus/<name>/<name>.mo) is valid
+Modelica syntax and declares the FMU's interface: the same parameters, inputs and
+outputs, with the same shapes, types, units and literal default values.
+
+No Modelica tool runs here, so the models are not simulated; this keeps their interface
+from drifting away from the FMU's (the models are read with the Modelica grammar of
+modelica-builder)."""
+
+from __future__ import annotations
+
+import re
+
+import pytest
+from fmpy import read_model_description
+from modelica_interface import Declaration, parse, public_declarations
+
+from tdcim_cosim.fmubuild import builtin_fmu
+from tdcim_cosim.paths import PROJECT_ROOT
+
+MODELS = ("Link1DOF", "Scara2DOF", "Drive")
+NUMBER = r"[-+]?(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?"
+
+
+def _fmu_interface(name: str, version: int) -> dict[str, Declaration]:
+    """Name -> what the FMU declares, in the shape of a Modelica declaration; default =
+    the start values as a Modelica literal."""
+    md = read_model_description(str(builtin_fmu(name, version)))
+    groups: dict[str, list] = {}
+    for v in md.modelVariables:
+        if v.causality in ("parameter", "input", "output"):
+            groups.setdefault(v.name.split("[")[0], []).append(v)
+    out = {}
+    for base_name, variables in groups.items():
+        v = variables[0]
+        indices = [tuple(int(i) for i in re.findall(r"\d+", x.name[len(base_name):]))
+                   for x in variables]
+        shape = tuple(max(ix[d] for ix in indices) for d in range(len(indices[0])))
+        declared = v.declaredType.name if v.declaredType is not None else None
+        base = "integer" if v.type in ("Integer", "Int32", "Enumeration") else "real"
+        if v.causality == "parameter":
+            type_name = declared or ("Integer" if base == "integer" else "Real")
+        else:
+            type_name = {("input", "real"): "RealInput", ("output", "real"): "RealOutput",
+                         ("input", "integer"): "IntegerInput",
+                         ("output", "integer"): "IntegerOutput"}[(v.causality, base)]
+        unit = v.unit or (v.declaredType.unit if v.declaredType is not None else None)
+        starts = [float(x.start) for x in variables if x.start is not None]
+        default = None
+        if v.causality == "parameter" and len(starts) == len(variables):
+            default = repr(starts[0]) if not shape else "{" + ",".join(map(repr, starts)) + "}"
+        out[base_name] = Declaration(base_name, v.causality, base, type_name, shape,
+                                     unit if v.causality != "parameter" else None, default)
+    return out
+
+
+def _literal(text: str | None) -> list[float] | None:
+    """The numbers of a literal default (``1e-4``, ``{0.35,0.29}``), None for an
+    expression."""
+    if text is None:
+        return None
+    items = text[1:-1].split(",") if text.startswith("{") and text.endswith("}") else [text]
+    if not all(re.fullmatch(NUMBER, i) for i in items):
+        return None
+    return [float(i) for i in items]
+
+
+@pytest.mark.parametrize("name", MODELS)
+def test_reference_model_is_valid_modelica(name):
+    _, errors = parse(PROJECT_ROOT / "fmus" / name / f"{name}.mo")
+    assert errors == []
+
+
+def test_a_syntax_error_is_found(tmp_path):
+    """The check above can fail: a missing parenthesis and a missing ';' are reported."""
+    path = tmp_path / "Bad.mo"
+    path.write_text("model Bad\n  Real x(;\nequation\n  der(x) = -x\nend Bad;\n")
+    _, errors = parse(path)
+    assert [e.split(":")[1] for e in errors] == ["2", "5"]
+
+
+@pytest.mark.parametrize("version", [2, 3])
+@pytest.mark.parametrize("name", MODELS)
+def test_reference_model_declares_the_fmu_interface(name, version):
+    tree, _ = parse(PROJECT_ROOT / "fmus" / name / f"{name}.mo")
+    model = public_declarations(tree, name)
+    fmu = _fmu_interface(name, version)
+    assert sorted(set(fmu) - set(model)) == [], "in the FMU, not in the .mo"
+    assert sorted(set(model) - set(fmu)) == [], "in the .mo, not in the FMU"
+    compared = 0
+    for key, f in fmu.items():
+        m = model[key]
+        assert (m.kind, m.base, m.type, m.shape, m.unit) == (f.kind, f.base, f.type,
+                                                               f.shape, f.unit), key
+        literal = _literal(m.default)
+        if f.kind == "parameter" and literal is not None:
+            assert literal == pytest.approx(_literal(f.default), rel=1e-12), key
+            compared += 1
+    assert compared >= sum(d.kind == "parameter" for d in fmu.values()) - 1
