@@ -19,7 +19,7 @@ For each built-in plant (Link1DOF, Scara2DOF), on the same FMU in the same proce
   TDC and TDCIM: on Link1DOF with the paper's ramp reference, on Scara2DOF as in
   ``experiments/paper_2dof_circle.yaml`` (the circle reference, friction and Mbar of the
   paper experiment; after the circle's period the reference rests at its end point);
-* below each closed loop, the controller block alone (Sample and ``step``) and the
+* below each closed loop, the controller block alone (its ``do_step``) and the
   reference block alone, on the recorded signals.
 
 Every figure is the best of ``--repeat`` runs; the ratio is to the bare loop of the same
@@ -193,7 +193,8 @@ def plant_parameters(e: Experiment) -> dict:
 
 
 def controller_block_alone(e: Experiment, index: int, signals: dict[str, np.ndarray]) -> float:
-    """Seconds per ``ControllerBlock.do_step`` (Sample and ``step``) on recorded inputs."""
+    """Seconds per ``ControllerBlock.do_step`` (the law on the block's inputs) on recorded
+    inputs."""
     block = ControllerBlock("ctrl", e.controllers[index].make(e.plant.n), velocity=True,
                             acceleration=True)
     block.bind(L)
@@ -246,7 +247,7 @@ def bench_plant(plant: str, args: argparse.Namespace) -> list[tuple[str, float, 
         rows.append((f"bare fmpy reals+mode, {c.label}'s torques", *replay, replay[0]))
         rows.append((f"closed loop with {c.label}", *timed(closed_loop, args.repeat, e, i),
                      replay[0]))
-        rows.append((f"  {c.label} block alone (Sample + step)",
+        rows.append((f"  {c.label} block alone (do_step)",
                      *timed(controller_block_alone, args.repeat, e, i, signals), None))
     rows.append((f"  reference block alone ({e.trajectory.type})",
                  *timed(reference_block_alone, args.repeat, e), None))
