@@ -6,6 +6,7 @@ figure state is touched.
 
 from __future__ import annotations
 
+import textwrap
 from collections.abc import Sequence
 from pathlib import Path
 
@@ -23,8 +24,17 @@ def _figure(n_rows: int, title: str, height: float = 3.0) -> tuple[Figure, list[
     fig = Figure(figsize=(9.0, 0.6 + height * n_rows), layout="constrained")
     FigureCanvasAgg(fig)
     axes = fig.subplots(n_rows, 1, squeeze=False, sharex=True)[:, 0]
-    fig.suptitle(title)
+    _title(fig, title)
     return fig, list(axes)
+
+
+def _title(fig: Figure, text: str) -> None:
+    """The figure's title, each line wrapped to the figure's width (a long parameter line
+    would otherwise be cut at the edges)."""
+    size = 12.0  # pt, matplotlib's 'large' at the default font size
+    width = int(fig.get_figwidth() * 72 / (0.6 * size))  # characters per line, about
+    lines = [w for line in text.split("\n") for w in textwrap.wrap(line, width) or [""]]
+    fig.suptitle("\n".join(lines), fontsize=size)
 
 
 def _setup_line(result: ExperimentResult) -> str:
@@ -147,8 +157,8 @@ def plot_joints(result: ExperimentResult, path: Path) -> Path:
     fig = Figure(figsize=(12.0, 0.8 + 2.8 * n), layout="constrained")
     FigureCanvasAgg(fig)
     axes = fig.subplots(n, 2, squeeze=False, sharex=True)
-    fig.suptitle(f"Tracking error and torque per joint — {result.experiment.name}\n"
-                 f"{_setup_line(result)}")
+    _title(fig, f"Tracking error and torque per joint — {result.experiment.name}\n"
+                f"{_setup_line(result)}")
     for j in range(n):
         err_ax, tau_ax = axes[j]
         for i, run in enumerate(result.runs):
@@ -191,14 +201,14 @@ def plot_xy(result: ExperimentResult, path: Path) -> Path | None:
     fig = Figure(figsize=(8.0, 7.5), layout="constrained")
     FigureCanvasAgg(fig)
     ax = fig.subplots()
-    fig.suptitle(f"End-effector path (x, y), deviation from the reference magnified x {k:g}"
-                 f" — {result.experiment.name}\n{_setup_line(result)}")
+    _title(fig, f"End-effector path (x, y), deviation from the reference magnified x {k:g}"
+                f" — {result.experiment.name}\n{_setup_line(result)}")
     ax.plot(1e3 * ref[:, 0], 1e3 * ref[:, 1], "k--", linewidth=1.2, label="reference")
     for run, dev in zip(runs, deviations, strict=True):
         shown = ref[: len(dev)] + k * dev
         peak = 1e6 * float(np.max(np.hypot(dev[:, 0], dev[:, 1])))
         ax.plot(1e3 * shown[:, 0], 1e3 * shown[:, 1], linewidth=1.2,
-                label=f"{run.label} (max deviation {peak:.3g} um)")
+                label=f"{run.label} (max deviation {peak:.3g} µm)")
     ax.set_aspect("equal", adjustable="datalim")
     ax.set_xlabel("x [mm]")
     ax.set_ylabel("y [mm]")
