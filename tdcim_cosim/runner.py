@@ -25,6 +25,7 @@ from collections.abc import Callable, Iterator, Sequence
 from contextlib import ExitStack, contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -34,6 +35,7 @@ from tdcim_cosim.execution import Execution, Failure, Status
 from tdcim_cosim.experiment import (
     Component,
     Experiment,
+    Plant,
     check_component_variables,
     check_plant_variables,
     parameter_items,
@@ -154,15 +156,9 @@ def run_experiment(experiment: Experiment, outdir: str | Path | None = None, *,
 @contextmanager
 def plant_model(experiment: Experiment) -> Iterator[FMUModel]:
     """The plant's FMU (built first for a built-in plant), checked against the experiment."""
-    plant = experiment.plant
-    if plant.builtin is not None:
-        from tdcim_cosim.fmubuild import builtin_fmu
-
-        model = FMUModel(builtin_fmu(plant.builtin, plant.version), validate=False)
-    else:
-        model = FMUModel(plant.fmu, interface=plant.interface, strict=plant.strict)
+    model = open_fmu(experiment.plant)
     try:
-        check_plant_variables(plant, model.variables, source=experiment.source)
+        check_plant_variables(experiment.plant, model.variables, source=experiment.source)
         yield model
     finally:
         model.close()
@@ -174,17 +170,26 @@ def component_models(experiment: Experiment) -> Iterator[dict[str, FMUModel]]:
     with ExitStack() as stack:
         models = {}
         for c in experiment.components:
-            models[c.name] = stack.enter_context(_component_model(c))
+            models[c.name] = stack.enter_context(open_fmu(c))
             check_component_variables(c, models[c.name].variables, source=experiment.source)
         yield models
 
 
-def _component_model(c: Component) -> FMUModel:
-    if c.builtin is not None:
+def fmu_source(section: Plant | Component) -> tuple[Path, dict[str, Any]]:
+    """(FMU file, keyword arguments of :class:`FMUModel`) of a plant or component: a
+    built-in is built first (and not validated again); a file keeps the section's
+    ``interface`` and ``strict``."""
+    if section.builtin is not None:
         from tdcim_cosim.fmubuild import builtin_fmu
 
-        return FMUModel(builtin_fmu(c.builtin, c.version), validate=False)
-    return FMUModel(c.fmu, interface=c.interface, strict=c.strict)
+        return builtin_fmu(section.builtin, section.version), {"validate": False}
+    return Path(section.fmu), {"interface": section.interface, "strict": section.strict}
+
+
+def open_fmu(section: Plant | Component) -> FMUModel:
+    """The FMU of a plant or component section, loaded as :func:`fmu_source` says."""
+    path, options = fmu_source(section)
+    return FMUModel(path, **options)
 
 
 def run_controller(experiment: Experiment, index: int, *, model: FMUModel | None = None,

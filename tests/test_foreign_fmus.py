@@ -18,6 +18,8 @@ from tdcim_cosim.errors import ExperimentError, FMUError
 from tdcim_cosim.experiment import experiment_from_dict
 from tdcim_cosim.runner import run_controller, run_experiment
 from tdcim_cosim.slave import FMUModel, FMUWarning
+from tdcim_cosim.sweep.points import prepare_experiment
+from tdcim_cosim.sweep.worker import _model as worker_model
 from tdcim_cosim.system import SystemDescriptionError
 
 DURATION = 2.0
@@ -351,6 +353,18 @@ def test_strict_false_goes_on_with_a_warning(paper_dict, foreign, tmp_path):
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", FMUWarning)
         assert e.plant.strict is False and FMUModel(path, strict=False).problems
+
+
+def test_a_sweep_loads_the_plant_as_a_run_does(paper_dict, foreign, tmp_path):
+    """strict: false holds in a sweep too: the point is prepared and its worker loads the
+    FMU (both refused it as invalid before)."""
+    path = _broken("validation", foreign, tmp_path)
+    plant = {**FOREIGN_PLANT, "fmu": str(path), "strict": False,
+             "ports": {"tau": ["joint.torque"], "q": ["joint.angle"]}}
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", FMUWarning)
+        e = prepare_experiment(_experiment(paper_dict, plant), {})
+        assert worker_model(e).problems
 
 
 @pytest.mark.parametrize(("port", "names", "message"), [

@@ -21,7 +21,7 @@ from matplotlib.colors import LogNorm, Normalize
 from matplotlib.figure import Figure
 
 from tdcim_cosim.experiment import Experiment
-from tdcim_cosim.sweep.points import fmu_path, fmu_variables
+from tdcim_cosim.sweep.points import fmu_variables
 from tdcim_cosim.sweep.stability_map import StabilityLimit
 from tdcim_cosim.sweep.table import METRIC_UNITS, metric_value
 
@@ -43,7 +43,7 @@ def parameter_unit(path: str, experiment: Experiment) -> str | None:
         return _CONTROLLER_UNITS.get(m[1])
     if path.startswith("plant.parameters."):
         try:
-            variable = fmu_variables(fmu_path(experiment)).get(path.split(".", 2)[2])
+            variable = fmu_variables(experiment).get(path.split(".", 2)[2])
         except Exception:  # noqa: BLE001 -- a unit is a nicety, never a reason to fail
             return None
         return getattr(variable, "unit", None)

@@ -24,6 +24,7 @@ import numpy as np
 from tdcim_cosim import __version__
 from tdcim_cosim.errors import ExperimentError, UserError
 from tdcim_cosim.experiment import Experiment, check_plant_variables
+from tdcim_cosim.runner import fmu_source
 from tdcim_cosim.sweep.overrides import SELECT, apply_overrides, experiment_data
 from tdcim_cosim.sweep.spec import SweepSpec, axis_values
 
@@ -125,7 +126,7 @@ def prepare_experiment(base: Experiment, overrides: Mapping[str, Any]) -> Experi
         naming the key path
     """
     experiment = apply_overrides(base, overrides)
-    check_plant_variables(experiment.plant, fmu_variables(fmu_path(experiment)),
+    check_plant_variables(experiment.plant, fmu_variables(experiment),
                           source=experiment.source)
     return experiment
 
@@ -162,12 +163,7 @@ def _sha(data: Any) -> str:
 
 def fmu_path(experiment: Experiment) -> Path:
     """The plant's FMU file (a built-in is built first if needed)."""
-    plant = experiment.plant
-    if plant.builtin is None:
-        return Path(plant.fmu)
-    from tdcim_cosim.fmubuild import builtin_fmu
-
-    return builtin_fmu(plant.builtin, plant.version)
+    return fmu_source(experiment.plant)[0]
 
 
 def file_hash(path: Path) -> str:
@@ -185,17 +181,21 @@ def _file_hash(path: str, size: int, mtime_ns: int) -> str:
     return digest.hexdigest()
 
 
-def fmu_variables(path: Path) -> dict[str, Any]:
-    """Variable name -> :class:`tdcim_cosim.slave.Variable` of an FMU file (cached)."""
+def fmu_variables(experiment: Experiment) -> dict[str, Any]:
+    """Variable name -> :class:`tdcim_cosim.slave.Variable` of the plant's FMU, loaded as a
+    run loads it (:func:`tdcim_cosim.runner.fmu_source`; cached per file and options)."""
+    path, options = fmu_source(experiment.plant)
     stat = path.stat()
-    return _fmu_variables(str(path), stat.st_size, stat.st_mtime_ns)
+    return _fmu_variables(str(path), stat.st_size, stat.st_mtime_ns,
+                          tuple(sorted(options.items())))
 
 
 @lru_cache(maxsize=16)
-def _fmu_variables(path: str, size: int, mtime_ns: int) -> dict[str, Any]:
+def _fmu_variables(path: str, size: int, mtime_ns: int,
+                   options: tuple[tuple[str, Any], ...]) -> dict[str, Any]:
     from tdcim_cosim.slave import FMUModel
 
-    return FMUModel(path).variables
+    return FMUModel(path, **dict(options)).variables
 
 
 def sweep_id(base: Experiment, spec: SweepSpec) -> str:

@@ -12,11 +12,10 @@ from typing import Any
 
 from tdcim_cosim.experiment import Experiment, check_plant_variables
 from tdcim_cosim.results import summary_dict
-from tdcim_cosim.runner import ExperimentResult, run_controller
+from tdcim_cosim.runner import ExperimentResult, component_models, fmu_source, run_controller
 from tdcim_cosim.slave import FMUModel
-from tdcim_cosim.sweep.points import fmu_path
 
-_MODELS: dict[Path, FMUModel] = {}
+_MODELS: dict[tuple[Path, tuple[tuple[str, Any], ...]], FMUModel] = {}
 
 
 def run_point(experiment: Experiment) -> list[dict[str, Any]]:
@@ -30,21 +29,26 @@ def run_point(experiment: Experiment) -> list[dict[str, Any]]:
         joint; None for non-finite), points (recorded samples) and failure (None or
         ``{time [s], cause}``)
     """
-    model = _model(fmu_path(experiment))
+    model = _model(experiment)
     check_plant_variables(experiment.plant, model.variables, source=experiment.source)
     runs = []
-    for index in range(len(experiment.controllers)):
-        runs.append(run_controller(experiment, index, model=model))
-        if runs[-1].status == "interrupted":
-            break
+    with component_models(experiment) as components:  # once for all the point's runs
+        for index in range(len(experiment.controllers)):
+            runs.append(run_controller(experiment, index, model=model,
+                                       components=components))
+            if runs[-1].status == "interrupted":
+                break
     entries = summary_dict(ExperimentResult(experiment, runs))["runs"]
     return [{"failure": None, **entry} for entry in entries]
 
 
-def _model(path: Path) -> FMUModel:
-    if path not in _MODELS:
-        _MODELS[path] = FMUModel(path)
-    return _MODELS[path]
+def _model(experiment: Experiment) -> FMUModel:
+    """The plant's FMU, loaded as a run loads it, kept per file and load options."""
+    path, options = fmu_source(experiment.plant)
+    key = (path, tuple(sorted(options.items())))
+    if key not in _MODELS:
+        _MODELS[key] = FMUModel(path, **options)
+    return _MODELS[key]
 
 
 @atexit.register
