@@ -13,11 +13,9 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import yaml
-from fmpy import read_model_description
 
-from tdcim_cosim.errors import FMUError
 from tdcim_cosim.fmuarchive import open_archive
-from tdcim_cosim.slave import Variable, _variable, validation_problems
+from tdcim_cosim.slave import Variable, _read_description, _variable, validation_problems
 
 _CAPABILITIES = ("canHandleVariableCommunicationStepSize", "canGetAndSetFMUstate",
                  "canGetAndSetFMUState", "providesDirectionalDerivative",
@@ -80,11 +78,7 @@ def inspect_fmu(path: str | Path) -> FMUInfo:
     """
     archive = open_archive(path)
     problems = validation_problems(archive.path)
-    try:
-        md = read_model_description(str(archive.path), validate=False)
-    except Exception as err:  # noqa: BLE001 -- fmpy raises bare Exceptions
-        raise FMUError(f"FMU {str(archive.path)!r}: cannot read modelDescription.xml: "
-                       f"{' '.join(str(err).split())}") from None
+    md = _read_description(archive.path, f"FMU {str(archive.path)!r}")
     interfaces, capabilities = [], {}
     for name, desc in (("co-simulation", md.coSimulation), ("model-exchange", md.modelExchange)):
         if desc is None:

@@ -103,14 +103,16 @@ class _ModelExchange:
     do_step_name = "model-exchange integration"
     fmu: FMU2Model | FMU3Model
 
-    def _init_me(self, model: FMUModel, log: Callable) -> None:
+    def __init__(self, model: FMUModel, name: str, log: Callable, logging_on: bool) -> None:
         self._model = model
         self._log_to_slave = log
         self._next_event: float | None = None
         self._continuous_time_mode = False  # True between the event iterations
         self._discrete_inputs = {(v.kind, v.valueReference) for v in model.variables.values()
                                  if v.causality == "input" and v.variability == "discrete"}
+        self._needs_completed = model.description.modelExchange.needsCompletedIntegratorStep
         self.solver = None
+        super().__init__(model, name, log, logging_on)
 
     def bind(self, op: str, kind: Kind, vrs: Sequence[int]):
         """As for co-simulation; a set of discrete inputs first enters Event Mode."""
@@ -175,11 +177,10 @@ class _ModelExchange:
 
     def do_step(self, t: float, h: float) -> int:
         """Integrate from ``t`` to ``t + h`` [s] with the inputs held; an FMI status."""
-        return self._guard(lambda: self._integrate(t, t + h))
+        return self._guard(self._integrate, t, t + h)
 
     def _integrate(self, t: float, t_end: float) -> int:
         eps = 1e-12 * max(1.0, abs(t_end))
-        needs_completed = self._model.description.modelExchange.needsCompletedIntegratorStep
         if not self._continuous_time_mode:  # a discrete input was set: an external event
             status = self._event_iteration()
             if status:
@@ -194,7 +195,7 @@ class _ModelExchange:
             state_event, _, time = self.solver.step(time, t_next)
             self.fmu.setTime(time)
             step_event = False
-            if needs_completed:
+            if self._needs_completed:
                 step_event, terminate = self.fmu.completedIntegratorStep()
                 if terminate:
                     return TERMINATED
@@ -206,10 +207,10 @@ class _ModelExchange:
                 self.solver.reset(time)
         return 0
 
-    def _guard(self, call: Callable[[], int]) -> int:
-        """``call()``'s status; an FMI error or a solver failure becomes a status."""
+    def _guard(self, call: Callable[..., int], *args: float) -> int:
+        """``call(*args)``'s status; an FMI error or a solver failure becomes a status."""
         try:
-            return call()
+            return call(*args)
         except FMICallException as err:
             return int(err.status)
         except RuntimeError as err:  # CVODE failed (too much work, NaN, an FMI error, ...)
@@ -227,15 +228,7 @@ class _ModelExchange:
 
 
 class _ME2(_ModelExchange, _FMI2):
-    _terminate_name = "fmi2Terminate"
-
-    def __init__(self, model: FMUModel, name: str, log: Callable, logging_on: bool) -> None:
-        self._init_me(model, log)
-        super().__init__(model, name, log, logging_on)
-
-    def _make(self, model: FMUModel, name: str) -> FMU2Model:
-        return FMU2Model(guid=model.description.guid, unzipDirectory=str(model.unzip_dir),
-                         modelIdentifier=model.model_identifier, instanceName=name)
+    _fmu_class = FMU2Model
 
     def _derivatives(self) -> Callable:
         return self.fmu.getDerivatives
@@ -245,15 +238,7 @@ class _ME2(_ModelExchange, _FMI2):
 
 
 class _ME3(_ModelExchange, _FMI3):
-    _terminate_name = "fmi3Terminate"
-
-    def __init__(self, model: FMUModel, name: str, log: Callable, logging_on: bool) -> None:
-        self._init_me(model, log)
-        super().__init__(model, name, log, logging_on)
-
-    def _make(self, model: FMUModel, name: str) -> FMU3Model:
-        return FMU3Model(guid=model.description.guid, unzipDirectory=str(model.unzip_dir),
-                         modelIdentifier=model.model_identifier, instanceName=name)
+    _fmu_class = FMU3Model
 
     def _derivatives(self) -> Callable:
         return self.fmu.getContinuousStateDerivatives

@@ -18,7 +18,7 @@ import numpy as np
 
 from tdcim_cosim.errors import UserError
 from tdcim_cosim.slave import Conversion, FMUModel, FMUWarning
-from tdcim_cosim.units import KNOWN_UNITS, Unit, conversion, si_unit
+from tdcim_cosim.units import KNOWN_UNITS, Unit, conversion, convert, si_unit
 
 
 class UnitError(UserError):
@@ -151,5 +151,4 @@ def parameter_value(model: FMUModel, name: str, value: float, unit: str | None) 
         raise UnitError(f"parameter {name!r} of FMU {model.model_name!r} is in "
                         f"{target.name!r} [{target.dimension}], not convertible from "
                         f"{unit!r} [{given.dimension}]")
-    scale, offset = conversion(given, target)
-    return scale * value + offset
+    return convert(value, given, target)

@@ -567,6 +567,12 @@ class _Adapter:
     _ctypes_by_kind: dict[Kind, type]
 
     fmu: FMU2Slave | FMU3Slave
+    _fmu_class: type  # fmpy's class of the FMU object (FMU2Model etc. for model exchange)
+
+    def _make(self, model: FMUModel, name: str):
+        """The fmpy object of the FMU."""
+        return self._fmu_class(guid=model.description.guid, unzipDirectory=str(model.unzip_dir),
+                               modelIdentifier=model.model_identifier, instanceName=name)
 
     def bind(self, op: str, kind: Kind, vrs: Sequence[int]) -> tuple[Callable[[], int], str,
                                                                        NDArray]:
@@ -612,6 +618,7 @@ class _Adapter:
 
 
 class _FMI2(_Adapter):
+    _fmu_class = FMU2Slave
     do_step_name = "fmi2DoStep"
     _terminate_name = "fmi2Terminate"
     _functions_by_kind = {
@@ -636,11 +643,6 @@ class _FMI2(_Adapter):
             else None
         self._t, self._h = c_double(), c_double()  # doStep's arguments, set per call
 
-    def _make(self, model: FMUModel, name: str) -> FMU2Slave:
-        """The fmpy object of the FMU (an FMU2Model for model exchange)."""
-        return FMU2Slave(guid=model.description.guid, unzipDirectory=str(model.unzip_dir),
-                         modelIdentifier=model.model_identifier, instanceName=name)
-
     def _partial(self, f, vr_array, n, buf):
         return partial(f, self._component, vr_array, n, buf)
 
@@ -659,6 +661,7 @@ class _FMI2(_Adapter):
 
 
 class _FMI3(_Adapter):
+    _fmu_class = FMU3Slave
     do_step_name = "fmi3DoStep"
     _terminate_name = "fmi3Terminate"
     _functions_by_kind = {
@@ -684,11 +687,6 @@ class _FMI3(_Adapter):
         self._last_time = fmi3Float64()
         self._out = tuple(ctypes.byref(x) for x in (self._event, self._terminate,
                                                      self._early_return, self._last_time))
-
-    def _make(self, model: FMUModel, name: str) -> FMU3Slave:
-        """The fmpy object of the FMU (an FMU3Model for model exchange)."""
-        return FMU3Slave(guid=model.description.guid, unzipDirectory=str(model.unzip_dir),
-                         modelIdentifier=model.model_identifier, instanceName=name)
 
     def _partial(self, f, vr_array, n, buf):
         return partial(f, self._component, vr_array, n, buf, n)
