@@ -24,11 +24,8 @@ from __future__ import annotations
 
 from abc import ABC, abstractmethod
 from collections.abc import Sequence
-from typing import Literal
 
 from controllers.base import Vector
-
-EstimatorName = Literal["plant", "velocity_difference", "position_difference"]
 
 
 class AccelerationEstimator(ABC):

@@ -4,8 +4,9 @@
     y = l1 sin q1 + l2 sin(q1 + q2)
 
 :func:`joint_motion_times` is the closed form the circle reference evaluates, on arrays of
-many instants at once (the 2 x 2 Jacobian inverted explicitly); :func:`joint_motion` is
-the same at one instant.
+many instants at once (the 2 x 2 Jacobian inverted explicitly); :func:`forward`,
+:func:`jacobian` and :func:`jacobian_dot` state the kinematics the other way round (the
+tests check the reference with them).
 """
 
 from __future__ import annotations
@@ -60,24 +61,13 @@ def inverse(p: Vector, l: Vector, elbow: Elbow = "up") -> Vector:
     return np.array([q1, q2])
 
 
-def joint_motion(p: Vector, pd: Vector, pdd: Vector, l: Vector,
-                 elbow: Elbow = "up") -> tuple[Vector, Vector, Vector]:
-    """Joint angles [rad], velocities [rad/s] and accelerations [rad/s2] for an end-effector
-    position p [m], velocity pd [m/s] and acceleration pdd [m/s2]; shapes (2,)."""
-    q1, q2, qd1, qd2, qdd1, qdd2 = joint_motion_times(
-        *(np.atleast_1d(np.asarray(v, dtype=float)) for v in (p[0], p[1], pd[0], pd[1],
-                                                              pdd[0], pdd[1])),
-        float(l[0]), float(l[1]), elbow)
-    return (np.concatenate([q1, q2]), np.concatenate([qd1, qd2]),
-            np.concatenate([qdd1, qdd2]))
-
-
 def joint_motion_times(px: Vector, py: Vector, vx: Vector, vy: Vector, ax: Vector,
                        ay: Vector, l1: float, l2: float, elbow: Elbow = "up"
                        ) -> tuple[Vector, Vector, Vector, Vector, Vector, Vector]:
-    """:func:`joint_motion` at m instants: (q1, q2 [rad], qd1, qd2 [rad/s], qdd1, qdd2
-    [rad/s2]), each shape (m,), for the end effector at (px, py) [m] with velocity
-    (vx, vy) [m/s] and acceleration (ax, ay) [m/s2], each shape (m,); links l1, l2 [m].
+    """Joint angles, velocities and accelerations at m instants: (q1, q2 [rad], qd1, qd2
+    [rad/s], qdd1, qdd2 [rad/s2]), each shape (m,), for the end effector at (px, py) [m]
+    with velocity (vx, vy) [m/s] and acceleration (ax, ay) [m/s2], each shape (m,); links
+    l1, l2 [m].
 
     qd = J^-1 pd and qdd = J^-1 (pdd - Jdot qd) with the explicit inverse of the 2 x 2
     Jacobian, J^-1 = [[J11, -J01], [-J10, J00]] / det J (det J = l1 l2 sin q2, nonzero

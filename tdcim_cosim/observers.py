@@ -91,16 +91,6 @@ class Recorder:
         """The columns of a row that hold port ``ref`` (``"plant.q"``), None if not recorded."""
         return self._port_columns.get(ref)
 
-    @property
-    def points(self) -> int:
-        """Communication points recorded so far in this run."""
-        return self._n
-
-    def row(self, k: int) -> NDArray[np.float64]:
-        """The values recorded at point k (a view: do not change it); port ``ref`` is in
-        ``row(k)[columns(ref)]``, and a row may hold more values than the recorded ports."""
-        return self._table[k]
-
     def start(self, n_points: int) -> None:
         self._time = np.full(n_points, np.nan)
         self._table = np.full((n_points, self._table.shape[1]), np.nan)

@@ -52,10 +52,6 @@ class BuiltinPlant:
         """Default port mapping: every port of :data:`PORT_NAMES` to its FMU variables."""
         return {port: joint_names(port, self.n) for port in PORT_NAMES}
 
-    def initial_state_names(self) -> tuple[list[str], list[str]]:
-        """Names of the initial-angle and initial-velocity parameters (q_start, qd_start)."""
-        return joint_names("q_start", self.n), joint_names("qd_start", self.n)
-
 
 BUILTIN_PLANTS: dict[str, BuiltinPlant] = {
     "Link1DOF": BuiltinPlant("Link1DOF", 1, "1-DOF link with Coulomb/Stribeck friction "

@@ -154,7 +154,7 @@ class FMUModel:
                            "(2.0 or 3.0 expected)")
         self.interface = _choose_interface(self.description, interface, where)
         self.model_identifier = self._interface_description().modelIdentifier
-        self.binary = binary_member(self.archive, self.model_identifier, self.fmi_version)
+        binary_member(self.archive, self.model_identifier, self.fmi_version)  # raises if none
         self.model_name = self.description.modelName
         self.variables = {v.name: _variable(v) for v in self.description.modelVariables}
         self.units = UnitCatalog(self.description.unitDefinitions)

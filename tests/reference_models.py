@@ -139,14 +139,6 @@ class Scara2DOF:
         _, bias_fn = scara_lagrangian()
         return np.asarray(bias_fn(*q, *qd, *self._p()), dtype=float).reshape(2)
 
-    def tip(self, q: Array) -> Array:
-        """End-effector position (x, y) [m]."""
-        a1, a12 = q[0], q[0] + q[1]
-        return np.array([
-            self.l[0] * np.cos(a1) + self.l[1] * np.cos(a12),
-            self.l[0] * np.sin(a1) + self.l[1] * np.sin(a12),
-        ])
-
 
 @lru_cache(maxsize=1)
 def scara_lagrangian() -> tuple[Callable[..., list], Callable[..., list]]:

@@ -7,7 +7,9 @@ import numpy as np
 import pytest
 from numpy.polynomial import polynomial as poly
 from numpy.testing import assert_allclose
+from scipy.interpolate import CubicSpline
 
+from tdcim_cosim import kinematics
 from tdcim_cosim.blocks import TrajectoryBlock
 from tdcim_cosim.errors import BlockError
 from tdcim_cosim.trajectories import CircleTrajectory, PaperRamp, Polynomial, Table
@@ -54,6 +56,8 @@ def trajectory(request, tmp_path) -> Trajectory:
 
 
 def test_sample_times_gives_sample_at_every_time(trajectory):
+    """A batch of times gives what each time gives alone (``sample`` is one row of a
+    batch of one): the vectorised code keeps rows apart."""
     t = np.array([0.0, 0.0005, 0.3, 0.5, 0.999, 1.0, 1.7])  # the table and circle end at 1 s
     q_d, qd_d, qdd_d = trajectory.sample_times(t)
     assert q_d.shape == qd_d.shape == qdd_d.shape == (t.size, trajectory.n)
@@ -61,6 +65,33 @@ def test_sample_times_gives_sample_at_every_time(trajectory):
         q1, qd1, qdd1 = trajectory.sample(float(ti))
         assert_allclose(np.stack([q_d[i], qd_d[i], qdd_d[i]]), np.stack([q1, qd1, qdd1]),
                         rtol=1e-14, atol=1e-14)
+
+
+def test_circle_joint_motion_gives_the_cartesian_motion_back():
+    """Independent of the closed-form inverse: forward kinematics of q_d is the circle
+    point, J(q) qd_d its velocity and J(q) qdd_d + Jdot(q, qd_d) qd_d its acceleration."""
+    circle = CircleTrajectory(period=1.0)
+    t = np.linspace(0.0, 1.2, 61)
+    q_d, qd_d, qdd_d = circle.sample_times(t)
+    p, v, a = circle.cartesian(t)
+    lengths = circle.l
+    for i in range(t.size):
+        J = kinematics.jacobian(q_d[i], lengths)
+        assert_allclose(kinematics.forward(q_d[i], lengths), p[i], rtol=0, atol=1e-13)
+        assert_allclose(J @ qd_d[i], v[i], rtol=0, atol=1e-13)
+        assert_allclose(J @ qdd_d[i] + kinematics.jacobian_dot(q_d[i], qd_d[i], lengths)
+                        @ qd_d[i], a[i], rtol=0, atol=1e-12)
+
+
+def test_table_is_scipys_cubic_spline_of_the_file(tmp_path):
+    table = _table(tmp_path)
+    data = np.loadtxt(table.file, delimiter=",", skiprows=1)
+    spline = CubicSpline(data[:, 0], data[:, 1:], axis=0)
+    t = np.linspace(0.0, 1.0, 37)
+    q_d, qd_d, qdd_d = table.sample_times(t)
+    assert_allclose(q_d, spline(t), rtol=1e-14, atol=1e-15)
+    assert_allclose(qd_d, spline(t, 1), rtol=1e-14, atol=1e-14)
+    assert_allclose(qdd_d, spline(t, 2), rtol=1e-13, atol=1e-13)
 
 
 def test_table_holds_the_end_values_at_rest(tmp_path):

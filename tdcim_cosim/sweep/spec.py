@@ -155,11 +155,6 @@ class SweepSpec(_Strict):
                     "random": self.random.params if self.random else None}
         return {name: dict(axes) for name, axes in sections.items() if axes}
 
-    @property
-    def swept(self) -> list[str]:
-        """The swept key paths, in file order."""
-        return [key for axes in self.axes().values() for key in axes]
-
     def _check_zip(self, info: ValidationInfo) -> None:
         lengths = {key: len(axis_values(v, f"zip.{key}", info))
                    for key, v in (self.zip_ or {}).items()}
