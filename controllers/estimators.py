@@ -58,7 +58,9 @@ class AccelerationEstimator(ABC):
         The list returned belongs to the estimator: read it, do not change it.
         """
         raw = self._raw(q, qd, qdd)
-        if not self._filter or self._filtered is None:
+        if not self._filter:
+            return raw
+        if self._filtered is None:
             self._filtered = raw
         else:
             f, alpha = self._filtered, self._alpha
@@ -107,17 +109,17 @@ class PositionDifference(AccelerationEstimator):
     """Double backward difference of position: (q[k] - 2 q[k-1] + q[k-2]) / L^2; zero for k < 2."""
 
     def _reset_history(self) -> None:
-        self._q_hist: list[list[float]] = []  # q[k-2], q[k-1] (the last two samples)
+        self._q1: list[float] | None = None  # q[k-1]
+        self._q2: list[float] | None = None  # q[k-2]
 
     def _raw(self, q, qd, qdd):
-        q0 = q
-        hist, self._q_hist = self._q_hist, [*self._q_hist[-1:], q0]
-        if len(hist) < 2:
+        q1, q2 = self._q1, self._q2
+        self._q1, self._q2 = q, q1
+        if q2 is None:
             return [0.0] * self.n
-        q2, q1 = hist
         L2, raw = self.period**2, [0.0] * self.n
         for j in range(self.n):
-            raw[j] = (q0[j] - 2.0 * q1[j] + q2[j]) / L2
+            raw[j] = (q[j] - 2.0 * q1[j] + q2[j]) / L2
         return raw
 
 
@@ -153,8 +155,9 @@ class VelocityFromPosition:
         self._q_prev: list[float] | None = None
 
     def update(self, q: Sequence[float]) -> list[float]:
+        """qd[k] [rad/s] from the angles q[k] [rad] (kept: do not change them afterwards)."""
         prev = q if self._q_prev is None else self._q_prev
-        self._q_prev = list(q)
+        self._q_prev = q
         L, qd = self.period, [0.0] * len(q)
         for j in range(len(q)):
             qd[j] = (q[j] - prev[j]) / L

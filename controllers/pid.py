@@ -37,7 +37,7 @@ class PID(JointSpaceController):
 
     def _law(self, q_d, qd_d, qdd_d, q, qd, thdd_prev):
         u = self.u_pd(q_d, qd_d, qdd_d, q, qd)
-        L, integral, tau = self.period or 1.0, self._integral, [0.0] * self.n
+        L, integral, tau = self._L, self._integral, [0.0] * self.n
         for j in range(self.n):
             integral[j] = integral[j] + (q_d[j] - q[j]) * L
             tau[j] = self._Mbar[j] * (u[j] + self._KI[j] * integral[j])

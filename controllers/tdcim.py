@@ -55,6 +55,7 @@ class TDCIM(JointSpaceController):
         if form not in ("internal_model", "compact"):
             raise ValueError(f"form: expected 'internal_model' or 'compact', got {form!r}")
         self.form = form
+        self._form_law = self._law_compact if form == "compact" else self._law_internal_model
         super().__init__(**kwargs)
 
     def _reset_state(self) -> None:
@@ -75,8 +76,7 @@ class TDCIM(JointSpaceController):
         return np.array(self._thd_m)
 
     def _law(self, q_d, qd_d, qdd_d, q, qd, thdd_prev):
-        law = self._law_compact if self.form == "compact" else self._law_internal_model
-        tau = law(q_d, qd_d, qdd_d, q, qd, thdd_prev)
+        tau = self._form_law(q_d, qd_d, qdd_d, q, qd, thdd_prev)
         self._tau_prev = tau
         return tau
 
@@ -90,7 +90,7 @@ class TDCIM(JointSpaceController):
         return tau
 
     def _law_internal_model(self, q_d, qd_d, qdd_d, q, qd, thdd_prev) -> list[float]:
-        n, L = self.n, self.period or 1.0
+        n, L = self.n, self._L
         if self._prev is None:  # k = 0: model starts at the plant, no IMC feedback yet
             self._theta_m, self._thd_m = list(q), list(qd)
             e_q, e_qd, thdd_m_prev = [0.0] * n, [0.0] * n, list(thdd_prev)

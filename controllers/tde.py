@@ -69,7 +69,7 @@ class JointSpaceController(DiscreteController):
         self._velocity: VelocityFromPosition | None = None
 
     def reset(self) -> None:
-        period = self.period or 1.0
+        period = self._L = self.period or 1.0  # sample period L [s] of the laws
         self._estimator = make_estimator(
             self.acceleration, n=self.n, period=period,
             filter_time_constant=self.filter_time_constant,
