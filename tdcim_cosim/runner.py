@@ -23,7 +23,7 @@ from __future__ import annotations
 
 from collections.abc import Callable, Iterator, Sequence
 from contextlib import ExitStack, contextmanager
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
@@ -148,8 +148,7 @@ def run_experiment(experiment: Experiment, outdir: str | Path | None = None, *,
     if outdir is not None:
         from tdcim_cosim.results import write_results
 
-        written = write_results(result, Path(outdir), force=force)
-        result = ExperimentResult(experiment, runs, events=events, outdir=written)
+        result = replace(result, outdir=write_results(result, Path(outdir), force=force))
     return result
 
 

@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import json
 import math
-import re
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
@@ -22,7 +21,7 @@ from matplotlib.figure import Figure
 
 from tdcim_cosim.experiment import Experiment
 from tdcim_cosim.sweep.points import fmu_variables
-from tdcim_cosim.sweep.stability_map import StabilityLimit
+from tdcim_cosim.sweep.stability_map import CONTROLLER_PARAM, StabilityLimit
 from tdcim_cosim.sweep.table import METRIC_UNITS, metric_value
 
 DPI = 120
@@ -38,7 +37,7 @@ def parameter_unit(path: str, experiment: Experiment) -> str | None:
     """The unit of a swept key path where known (FMU units for plant parameters)."""
     if path in _TOP_UNITS:
         return _TOP_UNITS[path]
-    m = re.match(r"^controllers\[(?:\d+|\*)\]\.params\.(\w+)$", path)
+    m = CONTROLLER_PARAM.match(path)
     if m:
         return _CONTROLLER_UNITS.get(m[1])
     if path.startswith("plant.parameters."):

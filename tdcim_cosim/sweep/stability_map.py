@@ -38,7 +38,8 @@ THEORY: dict[tuple[str, str], float] = {
 }
 """(controller class, acceleration estimator) -> largest stable Mbar/M, frictionless 1-DOF."""
 
-_PARAM = re.compile(r"^controllers\[(?:\d+|\*)\]\.params\.(\w+)$")
+CONTROLLER_PARAM = re.compile(r"^controllers\[(?:\d+|\*)\]\.params\.(\w+)$")
+"""A swept controller parameter's key path; group 1 is the parameter's name."""
 
 
 def theoretical_limit(controller: str, acceleration: str | None) -> float | None:
@@ -133,7 +134,7 @@ def _identity(run: dict[str, Any], group: dict[str, Any]) -> dict[str, Any]:
 
 
 def _value(result: PointResult, run: dict[str, Any], parameter: str) -> float:
-    m = _PARAM.match(parameter)
+    m = CONTROLLER_PARAM.match(parameter)
     if m and m[1] in (run.get("params") or {}):
         return float(run["params"][m[1]])
     return float(result.overrides[parameter])
