@@ -48,7 +48,7 @@ class ControllerCheck:
 
     @property
     def holds(self) -> bool:
-        return self.report.tdcim_holds if self.condition == "theorem1" else self.report.tdc_holds
+        return condition_holds(self.report, self.condition)
 
     @property
     def worst_norm(self) -> float:
@@ -75,14 +75,27 @@ def check_experiment(experiment: Experiment, *, interval: float = 0.02,
     specs = [(c, cond) for c, cond in specs if cond is not None]
     if not specs:
         return []
-    times = np.arange(experiment.start_time,
-                      experiment.start_time + experiment.duration + 0.5 * interval, interval)
-    masses = mass_matrices(experiment, times, mass_matrix)
+    times, masses = reference_masses(experiment, interval, mass_matrix)
     checks = []
     for spec, condition in specs:
         Mbar = as_diagonal(spec.params["Mbar"], n, f"{spec.label}.Mbar")
         checks.append(ControllerCheck(spec.label, condition, Mbar, along(times, masses, Mbar)))
     return checks
+
+
+def reference_masses(experiment: Experiment, interval: float,
+                     mass_matrix: Sequence[str] | None = None
+                     ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """(times [s], M(q_d(t)) [kg.m2]): the reference sampled every ``interval`` [s] over the
+    experiment, end included, and the plant's mass matrix there, shape (K, n, n)."""
+    t0 = experiment.start_time
+    times = np.arange(t0, t0 + experiment.duration + 0.5 * interval, interval)
+    return times, mass_matrices(experiment, times, mass_matrix)
+
+
+def condition_holds(report: Theorem1Report, condition: Condition) -> bool:
+    """Whether the sufficient condition ``condition`` holds at every point of ``report``."""
+    return report.tdcim_holds if condition == "theorem1" else report.tdc_holds
 
 
 def condition_of(class_spec: str) -> Condition | None:

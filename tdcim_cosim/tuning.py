@@ -38,9 +38,13 @@ from numpy.typing import NDArray
 from controllers.base import as_diagonal
 from tdcim_cosim.errors import UserError
 from tdcim_cosim.experiment import Experiment
-from tdcim_cosim.mass_matrix import mass_matrices
-from tdcim_cosim.stability import Theorem1Report, along
-from tdcim_cosim.stability_check import condition_of
+from tdcim_cosim.stability import along
+from tdcim_cosim.stability_check import (
+    Condition,
+    condition_holds,
+    condition_of,
+    reference_masses,
+)
 from tdcim_cosim.sweep.backends import Backend
 from tdcim_cosim.sweep.engine import PointResult, evaluate
 
@@ -124,13 +128,13 @@ def tune(experiment: Experiment, *, labels: Sequence[str] | None = None, grid: i
         raise UserError(f"tune searches at most {MAX_TUNED_JOINTS} diagonal entries of Mbar "
                         f"jointly; the plant has {n} joints")
     indices = _indices(experiment, labels)
-    times, masses = _reference_masses(experiment)
+    times, masses = reference_masses(experiment, CONDITION_INTERVAL)
     search = _Search(experiment, times, masses, max_chattering, backend, store, progress)
+    scale = np.mean(np.diagonal(masses, axis1=1, axis2=2), axis=0)  # mean M_ii [kg.m2]
     results = []
     for index in indices:
         spec = experiment.controllers[index]
         start = as_diagonal(spec.params["Mbar"], n, f"controllers[{index}].params.Mbar")
-        scale = np.mean(np.diagonal(masses, axis1=1, axis2=2), axis=0)
         coarse = search.landscape(index, [m * np.geomspace(*span, grid) for m in scale])
         fine = None
         if refine and np.isfinite(coarse.best_objective):
@@ -152,13 +156,6 @@ def _indices(experiment: Experiment, labels: Sequence[str] | None) -> list[int]:
                             f"the experiment has {known}")
         return [known.index(label) for label in labels]
     return [i for i, c in enumerate(experiment.controllers) if "Mbar" in c.params]
-
-
-def _reference_masses(experiment: Experiment) -> tuple[NDArray, NDArray]:
-    t0 = experiment.start_time
-    times = np.arange(t0, t0 + experiment.duration + 0.5 * CONDITION_INTERVAL,
-                      CONDITION_INTERVAL)
-    return times, mass_matrices(experiment, times)
 
 
 @dataclass(frozen=True)
@@ -186,22 +183,21 @@ class _Search:
         verdict = np.full(shape, "ok", dtype=object)
         for idx, mbar, outcome in zip(grid_points, candidates, outcomes, strict=True):
             objective[idx] = objective_of(outcome)
-            report = along(self.times, self.masses, np.array(mbar))
-            verdict[idx] = _verdict(outcome, objective[idx], condition, report,
-                                    self.max_chattering)
+            verdict[idx] = self._verdict(outcome, objective[idx], condition, mbar)
         return Landscape(axes, objective, verdict.astype(str))
 
-
-def _verdict(outcome: PointResult, objective: float, condition: str | None,
-             report: Theorem1Report, max_chattering: float) -> str:
-    if not np.isfinite(objective):
-        return "diverged"
-    holds = {"theorem1": report.tdcim_holds, "tdc": report.tdc_holds}.get(condition, True)
-    if not holds:
-        return "condition"
-    if max(outcome.runs[0]["torque_chattering"]) > max_chattering:
-        return "chattering"
-    return "ok"
+    def _verdict(self, outcome: PointResult, objective: float, condition: Condition | None,
+                 mbar: list[float]) -> str:
+        """'diverged', 'condition' (the sufficient condition fails along the reference),
+        'chattering' or 'ok', in that order."""
+        if not np.isfinite(objective):
+            return "diverged"
+        if condition is not None and not condition_holds(
+                along(self.times, self.masses, np.array(mbar)), condition):
+            return "condition"
+        if max(outcome.runs[0]["torque_chattering"]) > self.max_chattering:
+            return "chattering"
+        return "ok"
 
 
 def objective_of(outcome: PointResult) -> float:
