@@ -15,15 +15,14 @@ reversal located one inner step (1e-4 s) late shifts q by about 1e-6 rad.
 from __future__ import annotations
 
 import ctypes
-import shutil
 import subprocess
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from functools import cache
-from pathlib import Path
 
 import numpy as np
 import pytest
+from fmu_helpers import Instance, built
 from numpy.testing import assert_allclose
 from numpy.typing import NDArray
 from reference_models import (
@@ -34,8 +33,10 @@ from reference_models import (
     Trajectory,
 )
 
-ROOT = Path(__file__).resolve().parents[1]
-FMU_SRC = ROOT / "fmus"
+from tdcim_cosim import fmubuild
+from tdcim_cosim.paths import FMU_SOURCES
+from tdcim_cosim.plants import joint_names
+
 H = 1e-3  # communication step [s]
 Q_TOL = 1e-9  # rad
 QD_TOL = 1e-8  # rad/s
@@ -79,13 +80,11 @@ class Scara2DOFParams(ctypes.Structure):
 @pytest.fixture(scope="session")
 def clib(tmp_path_factory: pytest.TempPathFactory) -> ctypes.CDLL:
     """arm.c and both dynamics.c compiled into a shared library (warnings are errors)."""
-    if shutil.which("gcc") is None:
-        pytest.skip("gcc not found")
     out = tmp_path_factory.mktemp("clib") / "libplant.so"
-    sources = [FMU_SRC / "src" / "arm.c", *(FMU_SRC / m / "dynamics.c" for m in MODELS)]
-    flags = ["-std=c99", "-Wall", "-Wextra", "-Werror", "-pedantic", "-O2", "-fPIC", "-shared"]
-    subprocess.run(
-        ["gcc", *flags, f"-I{FMU_SRC / 'src'}", *map(str, sources), "-o", str(out), "-lm"],
+    sources = [FMU_SOURCES / "src" / "arm.c", *(FMU_SOURCES / m / "dynamics.c" for m in MODELS)]
+    subprocess.run(  # the compiler and flags the FMUs are built with
+        [*fmubuild._compiler(), *fmubuild.CFLAGS, f"-I{FMU_SOURCES / 'src'}",
+         *map(str, sources), "-o", str(out), *fmubuild.LIBS],
         check=True, capture_output=True, text=True,
     )
     lib = ctypes.CDLL(str(out))
@@ -229,99 +228,33 @@ def simulate_ctypes(lib: ctypes.CDLL, case: Case) -> CTrajectory:
     return out
 
 
-def _fmu_names(case: Case, base: str) -> list[str]:
-    return [base] if case.n == 1 else [f"{base}[{i + 1}]" for i in range(case.n)]
-
-
-class FMUPlant:
-    """A built-in plant FMU (FMI 2 or 3) loaded with fmpy, stepped with held torques."""
-
-    def __init__(self, name: str, version: int, tmp_path: Path) -> None:
-        try:
-            from tdcim_cosim.fmubuild import builtin_fmu
-        except ImportError as exc:  # the FMI layer lives in another engineer's files
-            pytest.skip(f"tdcim_cosim.fmubuild not available yet: {exc}")
-        from fmpy import extract, read_model_description
-        from fmpy.fmi2 import FMU2Slave
-        from fmpy.fmi3 import FMU3Slave
-
-        path = builtin_fmu(name, fmi_version=version)
-        self.md = read_model_description(path)
-        self.vars = {v.name: v for v in self.md.modelVariables}
-        unzip = extract(path, unzipdir=str(tmp_path / f"{name}-fmi{version}"))
-        cls = FMU2Slave if version == 2 else FMU3Slave
-        self.fmu = cls(
-            guid=self.md.guid, unzipDirectory=unzip, instanceName="plant",
-            modelIdentifier=self.md.coSimulation.modelIdentifier,
-        )
-        self.version = version
-        self.fmu.instantiate()
-        if version == 2:
-            self.fmu.setupExperiment(startTime=0.0)
-
-    def vr(self, names: list[str]) -> list[int]:
-        return [self.vars[n].valueReference for n in names]
-
-    def set(self, names: list[str], values: list[float]) -> None:
-        setter = self.fmu.setReal if self.version == 2 else self.fmu.setFloat64
-        setter(self.vr(names), list(values))
-
-    def get(self, names: list[str]) -> list[float]:
-        getter = self.fmu.getReal if self.version == 2 else self.fmu.getFloat64
-        return list(getter(self.vr(names)))
-
-    def get_int(self, names: list[str]) -> list[int]:
-        getter = self.fmu.getInteger if self.version == 2 else self.fmu.getInt32
-        return list(getter(self.vr(names)))
-
-    def initialize(self, params: dict[str, float]) -> None:
-        for name, value in params.items():
-            self.set([name], [value])
-        if self.version == 2:
-            self.fmu.enterInitializationMode()
-        else:
-            self.fmu.enterInitializationMode(startTime=0.0)
-        self.fmu.exitInitializationMode()
-
-    def do_step(self, t: float, h: float) -> None:
-        self.fmu.doStep(t, h)
-
-    def close(self) -> None:
-        self.fmu.terminate()
-        self.fmu.freeInstance()
-
-
 def fmu_parameters(case: Case) -> dict[str, float]:
     """The case's parameters and start values under their FMU names."""
     out: dict[str, float] = {}
     for key, value in case.params.items():
-        names = _fmu_names(case, key)
+        names = joint_names(key, case.n)
         values = value if isinstance(value, tuple) else (value,) * case.n
         out.update(zip(names, map(float, values), strict=True))
-    out.update(zip(_fmu_names(case, "q_start"), case.q_start, strict=True))
-    out.update(zip(_fmu_names(case, "qd_start"), case.qd_start, strict=True))
+    out.update(zip(joint_names("q_start", case.n), case.q_start, strict=True))
+    out.update(zip(joint_names("qd_start", case.n), case.qd_start, strict=True))
     out["h_max"] = case.h_max
     return out
 
 
-def simulate_fmu(case: Case, version: int, tmp_path: Path) -> CTrajectory:
+def simulate_fmu(case: Case, version: int) -> CTrajectory:
     """Run the case through the built FMU, 1 ms doSteps with held torques."""
-    plant = FMUPlant(case.model, version, tmp_path)
     torques = case.torques()
     K, n = torques.shape
-    tau, q, qd, mode = (_fmu_names(case, b) for b in ("tau", "q", "qd", "mode"))
+    tau, q, qd, mode = (joint_names(b, case.n) for b in ("tau", "q", "qd", "mode"))
     out = CTrajectory(np.empty((K + 1, n)), np.empty((K + 1, n)), np.empty((K + 1, n), int))
-    try:
-        plant.set(tau, list(torques[0]))
-        plant.initialize(fmu_parameters(case))
+    with Instance(built(case.model, version)) as plant:
+        plant.initialize(**fmu_parameters(case), **dict(zip(tau, torques[0].tolist(), strict=True)))
         out.q[0], out.qd[0], out.mode[0] = plant.get(q), plant.get(qd), plant.get_int(mode)
         for k in range(K):
-            plant.set(tau, list(torques[k]))
+            plant.set(dict(zip(tau, torques[k].tolist(), strict=True)))
             plant.do_step(k * H, H)
             out.q[k + 1], out.qd[k + 1] = plant.get(q), plant.get(qd)
             out.mode[k + 1] = plant.get_int(mode)
-    finally:
-        plant.close()
     return out
 
 
@@ -434,8 +367,8 @@ def test_compiled_plant_matches_reference(name: str, clib: ctypes.CDLL) -> None:
 
 @pytest.mark.parametrize("version", [2, 3], ids=["fmi2", "fmi3"])
 @pytest.mark.parametrize("name", CASES, ids=list(CASES))
-def test_fmu_matches_reference(name: str, version: int, tmp_path: Path) -> None:
-    got = simulate_fmu(CASES[name], version, tmp_path)
+def test_fmu_matches_reference(name: str, version: int) -> None:
+    got = simulate_fmu(CASES[name], version)
     _compare(f"{name} (FMI {version})", got, reference(name))
 
 
@@ -489,23 +422,21 @@ def test_scara_dynamics_match_lagrangian(q: tuple[float, float], clib: ctypes.CD
 
 
 @pytest.mark.parametrize("version", [2, 3], ids=["fmi2", "fmi3"])
-def test_scara_fmu_mass_and_acceleration(version: int, tmp_path: Path) -> None:
+def test_scara_fmu_mass_and_acceleration(version: int) -> None:
     """M[i,j] and qdd outputs of the FMU (friction off) against the Lagrangian."""
     ref = Scara2DOF()
+    scara = built("Scara2DOF", version)
     for j, q in enumerate(CONFIGS):
         qd, tau = np.array([0.7, -1.3]), np.array([3.0, -1.5]) * (j + 1)
-        plant = FMUPlant("Scara2DOF", version, tmp_path / str(j))
-        try:
-            plant.set(["tau[1]", "tau[2]"], list(tau))
-            plant.initialize({
+        with Instance(scara) as plant:
+            plant.initialize(**{
+                "tau[1]": tau[0], "tau[2]": tau[1],
                 "q_start[1]": q[0], "q_start[2]": q[1], "qd_start[1]": qd[0],
                 "qd_start[2]": qd[1], "tau_c[1]": 0.0, "tau_c[2]": 0.0, "d[1]": 0.0,
                 "d[2]": 0.0,
             })
             M = np.array(plant.get(["M[1,1]", "M[1,2]", "M[2,1]", "M[2,2]"])).reshape(2, 2)
             qdd = np.array(plant.get(["qdd[1]", "qdd[2]"]))
-        finally:
-            plant.close()
         M_ref = ref.mass(np.array(q))
         assert_allclose(M, M_ref, rtol=1e-13, err_msg=f"M at q={q}")
         assert_allclose(M_ref @ qdd + ref.bias(np.array(q), qd), tau, rtol=1e-12, atol=1e-12,
