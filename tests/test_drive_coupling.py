@@ -124,3 +124,6 @@ def test_loop_between_plant_and_drive_is_refused(drive_experiment):
         run_experiment(e)
     runs = _runs(_variant(drive_experiment, algorithm="jacobi", connections=loop))
     assert {r.status for r in runs.values()} <= {"ok", "failed"}
+    # Jacobi runs the loop (a step of delay on each connection): well past t = 1 s
+    assert all(len(r.recording) > 1000 for r in runs.values()), {
+        label: len(r.recording) for label, r in runs.items()}
