@@ -16,7 +16,8 @@ For each built-in plant (Link1DOF, Scara2DOF), on the same FMU in the same proce
   master's own overhead;
 * closed loop: :func:`tdcim_cosim.runner.run_controller`, i.e. what ``tdcim-cosim run``
   does per step (get, reference, controller, set, doStep, record, divergence check), for
-  TDC and TDCIM: on Link1DOF with the paper's ramp reference, on Scara2DOF as in
+  TDC and TDCIM (less a run's one-off cost, measured by a 10-step run): on Link1DOF with
+  the paper's ramp reference, on Scara2DOF as in
   ``experiments/paper_2dof_circle.yaml`` (the circle reference, friction and Mbar of the
   paper experiment; after the circle's period the reference rests at its end point);
 * below each closed loop, the controller block alone (its ``do_step``) and the
@@ -25,7 +26,7 @@ For each built-in plant (Link1DOF, Scara2DOF), on the same FMU in the same proce
 Every figure is the best of ``--repeat`` runs; the ratio is to the bare loop of the same
 plant. Whole loops are timed with the process's CPU time (``time.process_time``), not the
 wall clock: on a shared machine (load 2-4) the time the process waits for a CPU is then
-not counted, while the work it does is; the blocks alone, timed per call, use
+not counted, while the work it does is; the controller block alone, timed per call, uses
 ``time.perf_counter`` (a CPU-time clock costs a system call per reading, ~0.3 us, which
 would be a large part of what is measured). The machine noise is shown as the spread
 (median / best - 1) of the repetitions and the load average: on a loaded machine the
@@ -152,31 +153,41 @@ class ConstantTorque(Block):
 
 
 def master_without_controller(path: str, n: int, n_steps: int) -> float:
-    """Seconds per step of the master with a trivial block (get, set, doStep, record)."""
+    """Seconds per step of the master with a trivial block (get, set, doStep, record): the
+    same FMI traffic as the closed loop (the Real outputs and, where the FMU has it, the
+    Integer mode), all recorded."""
     with FMUModel(path) as model:
         d = SystemDescription()
-        ports = {port: joint_names(port, n) for port in ("tau", *OUTPUTS)}
+        ports = {port: joint_names(port, n) for port in ("tau", *OUTPUTS, *INTEGER_OUTPUTS)
+                 if all(name in model.variables for name in joint_names(port, n))}
         d.add_slave("plant", model, ports=ports)
         d.add_block(ConstantTorque(n))
         d.connect("ctrl.q <- plant.q")
         d.connect("plant.tau <- ctrl.tau")
         with d.build() as system:
-            rec = Recorder(system, {"q": "plant.q", "qd": "plant.qd", "tau": "plant.tau",
-                                    "tau_f": "plant.tau_f"})
+            rec = Recorder(system, {port: f"plant.{port}" for port in ports})
             ex = Execution(system, step=L, observers=[rec])
             start = CLOCK()
             ex.run(n_steps)
             return (CLOCK() - start) / n_steps
 
 
+SETUP_STEPS = 10  # a run this short measures a run's one-off cost (system build, results)
+
+
 def closed_loop(e: Experiment, index: int) -> float:
-    """Seconds per step of a full run of controller ``index`` (the run pipeline)."""
+    """Seconds per step of a run of controller ``index`` (the run pipeline), its one-off
+    cost (building the system, instantiating, metrics) taken out: the time of the run
+    less that of a run of SETUP_STEPS steps, over the extra steps."""
+    short = e.model_copy(update={"duration": SETUP_STEPS * e.step})
     with plant_model(e) as model:
-        start = CLOCK()
-        run = run_controller(e, index, model=model)
-        elapsed = CLOCK() - start
-    assert run.status == "ok", run.failure
-    return elapsed / e.n_steps
+        times = []
+        for experiment in (short, e):
+            start = CLOCK()
+            run = run_controller(experiment, index, model=model)
+            times.append(CLOCK() - start)
+            assert run.status == "ok", run.failure
+    return (times[1] - times[0]) / (e.n_steps - short.n_steps)
 
 
 def recorded_inputs(e: Experiment, index: int) -> dict[str, np.ndarray]:
@@ -283,7 +294,7 @@ def main() -> None:
     print(f"\nworst closed loop / bare = {worst['bare']:.2f}, / bare with the same torques "
           f"replayed = {worst['replay']:.2f}, / bare getting the reals only = "
           f"{worst['reals']:.2f} (target <= 1.5); whole loops timed in process CPU time, "
-          "blocks alone per call with perf_counter")
+          "controller block alone per call with perf_counter")
     print(f"machine: load average {load_before:.2f} before, {os.getloadavg()[0]:.2f} after, "
           f"{os.cpu_count()} CPUs; spread = median / best - 1 over the repetitions; "
           f"numpy {np.__version__}")
