@@ -5,22 +5,16 @@ from __future__ import annotations
 import csv
 import json
 import os
-import subprocess
-import sys
 from pathlib import Path
 
 import pytest
 import yaml
+from cli_helpers import cli
 
-from tdcim_cosim.paths import EXPERIMENTS, PROJECT_ROOT
+from tdcim_cosim.paths import EXPERIMENTS
 
 PAPER = EXPERIMENTS / "paper_1dof_coulomb.yaml"
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
-
-
-def cli(*args, cwd=None) -> subprocess.CompletedProcess:
-    return subprocess.run([sys.executable, "-m", "tdcim_cosim.cli", *map(str, args)],
-                          cwd=cwd or PROJECT_ROOT, capture_output=True, text=True, timeout=120)
 
 
 def snapshot(folder: Path) -> dict[str, tuple[int, bytes]]:
@@ -147,9 +141,8 @@ def test_user_controller_that_raises_stops_its_run_cleanly(tmp_path):
                            {"label": "TDC", "class": "tdc", "params": {"Mbar": 1.0}}]
     path = tmp_path / "user.yaml"
     path.write_text(yaml.safe_dump(data))
-    proc = subprocess.run([sys.executable, "-m", "tdcim_cosim.cli", "run", str(path), "-o",
-                           str(tmp_path / "out"), "--quiet"], cwd=tmp_path, capture_output=True,
-                          text=True, timeout=120, env={**os.environ, "PYTHONPATH": str(tmp_path)})
+    proc = cli("run", path, "-o", tmp_path / "out", "--quiet", cwd=tmp_path,
+               env={**os.environ, "PYTHONPATH": str(tmp_path)})
     assert proc.returncode == 1
     assert proc.stderr.count("\n") == 1 and "Traceback" not in proc.stderr
     assert proc.stderr.startswith("tdcim-cosim run: run 'RAISES' failed at t = 0.501 s: "

@@ -5,24 +5,18 @@ from __future__ import annotations
 
 import copy
 import json
-import subprocess
-import sys
 
 import numpy as np
 import pytest
 import yaml
+from cli_helpers import cli
 
 from tdcim_cosim.experiment import experiment_from_dict, load_experiment
-from tdcim_cosim.paths import EXPERIMENTS, PROJECT_ROOT
+from tdcim_cosim.paths import EXPERIMENTS
 from tdcim_cosim.runner import run_controller, run_experiment
 from tdcim_cosim.stability_check import check_experiment
 
 CIRCLE_YAML = EXPERIMENTS / "paper_2dof_circle.yaml"
-
-
-def cli(*args, timeout: float = 300) -> subprocess.CompletedProcess:
-    return subprocess.run([sys.executable, "-m", "tdcim_cosim.cli", *map(str, args)],
-                          cwd=PROJECT_ROOT, capture_output=True, text=True, timeout=timeout)
 
 
 @pytest.fixture(scope="module")
@@ -100,13 +94,13 @@ def test_an_mbar_that_theorem1_rejects_by_a_wide_margin_diverges(circle_dict):
 
 def test_stability_command_reports_the_worst_point(tmp_path):
     out = tmp_path / "stability.json"
-    proc = cli("stability", CIRCLE_YAML, "--json", out, "--strict")
+    proc = cli("stability", CIRCLE_YAML, "--json", out, "--strict", timeout=300)
     assert proc.returncode == 0, proc.stderr
     assert "Theorem 1" in proc.stdout and "holds" in proc.stdout
     data = json.loads(out.read_text())
     assert [d["label"] for d in data] == ["TDC", "TDCIM"]
     assert all(d["holds"] for d in data)
-    proc = cli("stability", CIRCLE_YAML, "--json", out)
+    proc = cli("stability", CIRCLE_YAML, "--json", out, timeout=300)
     assert proc.returncode == 2 and "exists" in proc.stderr
 
 
@@ -120,7 +114,7 @@ def test_tune_finds_an_admissible_mbar_and_writes_a_new_experiment(tmp_path, cir
     args = ("tune", source, "-o", tmp_path / "tune", "--controllers", "TDCIM", "--grid", "3",
             "--span", "0.3", "0.9", "--no-refine", "--workers", "2", "--write-experiment", new,
             "-q")
-    proc = cli(*args)
+    proc = cli(*args, timeout=300)
     assert proc.returncode == 0, proc.stderr
     result = json.loads((tmp_path / "tune" / "tune.json").read_text())
     (tuned,) = result["controllers"]
@@ -133,5 +127,5 @@ def test_tune_finds_an_admissible_mbar_and_writes_a_new_experiment(tmp_path, cir
     written = load_experiment(new)
     assert written.controllers[1].params["Mbar"] == tuned["best_Mbar"]
     assert written.controllers[0].params == load_experiment(source).controllers[0].params
-    again = cli(*args)  # resumes from the stored points; refuses to overwrite NEW.yaml
+    again = cli(*args, timeout=300)  # resumes from the stored points; refuses to overwrite NEW.yaml
     assert again.returncode == 2 and "exists" in again.stderr
