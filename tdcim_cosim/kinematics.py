@@ -50,15 +50,11 @@ def inverse(p: Vector, l: Vector, elbow: Elbow = "up") -> Vector:
     ``elbow='up'`` takes q2 > 0 (counter-clockwise elbow), ``'down'`` q2 < 0.
     Raises ValueError when p is out of reach.
     """
-    r2 = float(p[0] ** 2 + p[1] ** 2)
-    c2 = (r2 - l[0] ** 2 - l[1] ** 2) / (2.0 * l[0] * l[1])
-    if not -1.0 <= c2 <= 1.0:
-        raise ValueError(
-            f"point ({p[0]:.4f}, {p[1]:.4f}) m is out of reach of links {l[0]} m and {l[1]} m"
-        )
-    q2 = np.arccos(c2) * (1.0 if elbow == "up" else -1.0)
-    q1 = np.arctan2(p[1], p[0]) - np.arctan2(l[1] * np.sin(q2), l[0] + l[1] * np.cos(q2))
-    return np.array([q1, q2])
+    point = [np.array([float(x)]) for x in (p[0], p[1])]
+    zero = np.zeros(1)
+    q1, q2, *_ = joint_motion_times(*point, zero, zero, zero, zero, float(l[0]), float(l[1]),
+                                    elbow)
+    return np.concatenate([q1, q2])
 
 
 def joint_motion_times(px: Vector, py: Vector, vx: Vector, vy: Vector, ax: Vector,
