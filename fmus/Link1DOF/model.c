@@ -48,7 +48,9 @@ void model_set_start_values(ModelData *d)
 int model_check_parameters(const ModelData *d, char *msg, size_t len)
 {
     const Link1DOFParams *p = &d->link;
-    const double J = p->Jc + p->m * p->lc * p->lc;
+    double J;
+
+    link1dof_mass(p, &d->q_start, &J);
 
     if (J > 0.0) return 0;
     snprintf(msg, len, "inertia about the joint J = Jc + m*lc^2 = %g must be > 0 (Jc = %g, m = %g, lc = %g)",
