@@ -162,18 +162,27 @@ def test_drive_between_controller_and_foreign_plant(paper_dict, foreign, algorit
     assert np.max(np.abs(limited.recording.signals["tau"])) <= 6.0 + 1e-12
 
 
-def test_model_exchange_plant_matches_co_simulation(paper_dict, smooth_cs, smooth_me):
+SMOOTH_PORTS = {"tau": ["tau"], "q": ["q"], "qd": ["qd"]}
+SMOOTH_PARAMETERS = {"tau_c": 5.0, "w_s": 0.01}
+
+
+@pytest.fixture(scope="module")
+def smooth_runs(_paper_dict, smooth_cs, smooth_me, smooth_me3) -> dict:
+    """The paper experiment on the smooth-friction link built as CS, FMI 2.0 ME and
+    FMI 3.0 ME, run once for the tests below."""
+    runs = {}
+    for kind, path in (("cs", smooth_cs), ("me2", smooth_me), ("me3", smooth_me3)):
+        plant = {"fmu": str(path), "ports": SMOOTH_PORTS, "parameters": SMOOTH_PARAMETERS,
+                 "record": ["qdd"] if kind == "cs" else ["qdd", "reversals"]}
+        runs[kind] = run_experiment(_experiment(_paper_dict, plant))
+    return runs
+
+
+def test_model_exchange_plant_matches_co_simulation(smooth_runs, smooth_me):
     """The same smooth-friction link as ME (CVODE in the master, with a state event at the
     velocity reversal) and as CS (RK4 inside) gives the same run."""
-    ports = {"tau": ["tau"], "q": ["q"], "qd": ["qd"]}
-    runs = {}
-    for kind, path in (("cs", smooth_cs), ("me", smooth_me)):
-        plant = {"fmu": str(path), "ports": ports, "record": ["qdd"],
-                 "parameters": {"tau_c": 5.0, "w_s": 0.01}}
-        if kind == "me":
-            plant["record"] = ["qdd", "reversals"]
-        runs[kind] = run_experiment(_experiment(paper_dict, plant))
-    for cs, me in zip(runs["cs"].runs, runs["me"].runs, strict=True):
+    runs = smooth_runs
+    for cs, me in zip(runs["cs"].runs, runs["me2"].runs, strict=True):
         assert cs.status == me.status == "ok"
         assert_allclose(me.recording.signals["q"], cs.recording.signals["q"], atol=1e-7)
         assert_allclose(me.metrics.max_abs_error_deg, cs.metrics.max_abs_error_deg,
@@ -182,12 +191,7 @@ def test_model_exchange_plant_matches_co_simulation(paper_dict, smooth_cs, smoot
     assert FMUModel(smooth_me).interface == "model-exchange"
 
 
-SMOOTH_PORTS = {"tau": ["tau"], "q": ["q"], "qd": ["qd"]}
-SMOOTH_PARAMETERS = {"tau_c": 5.0, "w_s": 0.01}
-
-
-def test_fmi3_model_exchange_plant_matches_fmi2_and_co_simulation(paper_dict, smooth_cs,
-                                                                  smooth_me, smooth_me3):
+def test_fmi3_model_exchange_plant_matches_fmi2_and_co_simulation(smooth_runs, smooth_me3):
     """The FMI 3.0 ME build (fmi3ME.c: a C layer refusing calls in the wrong mode, with
     needsCompletedIntegratorStep) under TDC and TDCIM gives the run of the FMI 2.0 ME
     build -- the same master loop and CVODE: max errors equal to rtol 1e-9, angles to
@@ -196,11 +200,7 @@ def test_fmi3_model_exchange_plant_matches_fmi2_and_co_simulation(paper_dict, sm
     events) are the same in both ME builds.
     Figures (2 s of the paper experiment), max |e| [deg]: TDC 0.0209788 (ME 2 and 3),
     0.0209807 (CS); TDCIM 7.73300e-4 (ME 2 and 3), 7.75310e-4 (CS)."""
-    runs = {}
-    for kind, path in (("cs", smooth_cs), ("me2", smooth_me), ("me3", smooth_me3)):
-        plant = {"fmu": str(path), "ports": SMOOTH_PORTS, "parameters": SMOOTH_PARAMETERS,
-                 "record": ["qdd"] if kind == "cs" else ["qdd", "reversals"]}
-        runs[kind] = run_experiment(_experiment(paper_dict, plant))
+    runs = smooth_runs
     for cs, me2, me3 in zip(runs["cs"].runs, runs["me2"].runs, runs["me3"].runs, strict=True):
         assert cs.status == me2.status == me3.status == "ok", me3.failure
         e_cs, e2, e3 = (r.metrics.max_abs_error_deg[0] for r in (cs, me2, me3))
