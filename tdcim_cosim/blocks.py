@@ -175,7 +175,7 @@ class ControllerBlock(Block):
         # What the controller sees: read-only views of the input buffers, made once (no
         # copy per step). The controller cannot write into the master's buffers, and a
         # reference it keeps shows the next sample's values (controllers.base).
-        views = {port: _read_only(buf) for port, buf in self.inputs.items()}
+        views = {port: read_only(buf) for port, buf in self.inputs.items()}
         self._views = (views["q_d"], views["qd_d"], views["qdd_d"], views["q"],
                        views.get("qd"), views.get("qdd"))
 
@@ -222,7 +222,8 @@ class ControllerBlock(Block):
         return tau
 
 
-def _read_only(buf: Vector) -> Vector:
+def read_only(buf: Vector) -> Vector:
+    """A view of ``buf`` that cannot be written through."""
     view = buf.view()
     view.flags.writeable = False
     return view

@@ -44,7 +44,7 @@ from typing import Literal, get_args
 import numpy as np
 from numpy.typing import NDArray
 
-from tdcim_cosim.blocks import Block
+from tdcim_cosim.blocks import Block, read_only
 from tdcim_cosim.errors import UserError
 from tdcim_cosim.portunits import PortUnits, UnitError, master_unit, resolve_port
 from tdcim_cosim.slave import FMUModel, InputPort, Slave
@@ -457,9 +457,8 @@ class System:
         by_name = {b.name: b for b in self.blocks}
         for c in self.description.connections:
             if c.target.element in by_name:
-                view = self.port(c.source).view()
-                view.flags.writeable = False
-                by_name[c.target.element].connect_input(c.target.port, view)
+                by_name[c.target.element].connect_input(c.target.port,
+                                                        read_only(self.port(c.source)))
 
     def _forwarded(self) -> list[Connection]:
         """The connections set during the step (Gauss–Seidel FMU -> FMU)."""
