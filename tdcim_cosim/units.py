@@ -8,7 +8,14 @@ an offset per variable, computed once by :func:`conversion` when the system is b
 Unit names are resolved by :class:`UnitCatalog`: first the FMU's own
 ``<UnitDefinitions>`` (a ``<Unit>`` with a ``<BaseUnit>``, or one of its
 ``<DisplayUnit>`` elements), then the table :data:`KNOWN_UNITS` of common units
-(``deg``, ``deg/s``, ``rpm``, ``mN.m``, ...).
+(``deg``, ``deg/s``, ``rpm``, ``mN.m``, ``N``, ``mm``, ``V``, ...).
+
+The radian is dimensionless in SI, and exporting tools differ in whether they write it:
+OpenModelica defines ``rad`` as ``<BaseUnit/>``, ``rad/s`` as ``s="-1"`` and
+``N.m.s/rad`` without the ``rad``. Two units are therefore compatible when their
+exponents agree on the seven other base units, whatever their ``rad`` exponents
+(:meth:`Unit.compatible`): an angle in ``rad`` [1] fits a port in ``rad``, but a torque
+does not fit an angle, nor metres radians.
 """
 
 from __future__ import annotations
@@ -21,6 +28,7 @@ BASE_NAMES = ("kg", "m", "s", "A", "K", "mol", "cd", "rad")
 """The SI base units of FMI's ``<BaseUnit>``, in the order of :attr:`Unit.exponents`."""
 
 Exponents = tuple[int, int, int, int, int, int, int, int]
+_RAD = BASE_NAMES.index("rad")
 
 
 @dataclass(frozen=True)
@@ -50,8 +58,14 @@ class Unit:
         return ".".join(parts) or "1"
 
     def compatible(self, other: Unit) -> bool:
-        """Whether both units have the same SI dimension."""
-        return self.exponents == other.exponents
+        """Whether both units have the same SI dimension, the radian's exponent aside (the
+        radian is dimensionless: ``rad`` [1] and ``rad`` [rad] are the same unit)."""
+        return self.exponents[:_RAD] == other.exponents[:_RAD]
+
+    @property
+    def coherent(self) -> bool:
+        """Whether the unit is coherent SI (factor 1, offset 0)."""
+        return self.factor == 1.0 and self.offset == 0.0
 
     def __str__(self) -> str:
         return self.name
@@ -79,10 +93,19 @@ KNOWN_UNITS: dict[str, Unit] = {
     **_units(_TORQUE, {"N.m": 1.0, "Nm": 1.0, "N*m": 1.0, "mN.m": 1e-3, "mNm": 1e-3,
                        "kN.m": 1e3, "N.cm": 1e-2}),
     **_units(_dim(s=1), {"s": 1.0, "ms": 1e-3, "us": 1e-6}),
-    **_units(_dim(m=1), {"m": 1.0, "mm": 1e-3, "cm": 1e-2}),
+    **_units(_dim(m=1), {"m": 1.0, "mm": 1e-3, "cm": 1e-2, "um": 1e-6, "µm": 1e-6}),
+    **_units(_dim(m=1, s=-1), {"m/s": 1.0, "mm/s": 1e-3}),
+    **_units(_dim(m=1, s=-2), {"m/s2": 1.0, "m/s^2": 1.0, "mm/s2": 1e-3}),
+    **_units(_dim(kg=1, m=1, s=-2), {"N": 1.0, "mN": 1e-3, "kN": 1e3}),
     **_units(_dim(kg=1), {"kg": 1.0, "g": 1e-3}),
     **_units(_dim(kg=1, m=2), {"kg.m2": 1.0, "kg.m^2": 1.0, "g.cm2": 1e-7}),
+    **_units(_dim(kg=1, m=2, s=-1, rad=-1), {"N.m.s/rad": 1.0}),
+    **_units(_dim(kg=1, s=-1), {"N.s/m": 1.0}),
     **_units(_dim(A=1), {"A": 1.0, "mA": 1e-3}),
+    **_units(_dim(kg=1, m=2, s=-3, A=-1), {"V": 1.0, "mV": 1e-3}),
+    **_units(_dim(kg=1, m=2, s=-2, A=-1), {"N.m/A": 1.0}),
+    **_units(_dim(kg=1, m=2, s=-3, A=-2), {"Ohm": 1.0}),
+    **_units(_dim(kg=1, m=2, s=-2, A=-2), {"H": 1.0, "mH": 1e-3}),
     **_units(_dim(), {"1": 1.0, "": 1.0}),
 }
 """Common units by name, used when an FMU does not define a unit it (or the mapping) names."""
@@ -149,8 +172,11 @@ def conversion(fmu_unit: Unit, master_unit: Unit) -> tuple[float, float]:
 
 
 def si_unit(unit: Unit) -> Unit:
-    """The coherent SI unit of ``unit``'s dimension (factor 1, offset 0), named by the
-    first name of that dimension in :data:`KNOWN_UNITS` (``rad``, ``N.m``)."""
+    """The coherent SI unit of ``unit``'s dimension (factor 1, offset 0): ``unit`` itself
+    when it is coherent (so named as the FMU names it, ``V``), else the first name of that
+    dimension in :data:`KNOWN_UNITS` (``rad``, ``N.m``), else its dimension."""
+    if unit.coherent:
+        return unit
     names = [n for n, u in KNOWN_UNITS.items() if u.exponents == unit.exponents
              and u.factor == 1.0 and n]
     return Unit(names[0] if names else unit.dimension, unit.exponents)

@@ -28,11 +28,14 @@ HERE = Path(__file__).parent / "fmus"
 
 
 def shared_layer_fmu(name: str, fmi_version: int, work: Path) -> Path:
-    """Build test model ``tests/fmus/<name>`` with the project's C layer (cached)."""
+    """Build test model ``tests/fmus/<name>`` with the project's C layer (cached); the
+    smooth link's equations (``SmoothLink/smooth_link.h``) are available to every model."""
     root = work / f"root-{name}"
     if not root.exists():
         shutil.copytree(FMU_SOURCES / "src", root / "src")
         shutil.copytree(HERE / name, root / name)
+        if name != "SmoothLink":
+            shutil.copyfile(HERE / "SmoothLink" / "smooth_link.h", root / "src" / "smooth_link.h")
     return fmubuild.builtin_fmu(name, fmi_version, source_root=root)
 
 

@@ -51,20 +51,10 @@ int model_initialize(ModelData *d, char *msg, size_t len)
 
 int model_do_step(ModelData *d, double h, char *msg, size_t len)
 {
-    const int n = (int)ceil(h / d->h_max - 1e-9);
-    const double dt = h / n;
-    int i;
-
-    for (i = 0; i < n; i++) {
-        const double k1q = d->qd, k1v = smooth_link_qdd(&d->p, d->tau, d->qd);
-        const double k2q = d->qd + 0.5 * dt * k1v, k2v = smooth_link_qdd(&d->p, d->tau, k2q);
-        const double k3q = d->qd + 0.5 * dt * k2v, k3v = smooth_link_qdd(&d->p, d->tau, k3q);
-        const double k4q = d->qd + dt * k3v, k4v = smooth_link_qdd(&d->p, d->tau, k4q);
-        d->q += dt / 6.0 * (k1q + 2.0 * k2q + 2.0 * k3q + k4q);
-        d->qd += dt / 6.0 * (k1v + 2.0 * k2v + 2.0 * k3v + k4v);
+    if (smooth_link_rk4(&d->p, d->tau, h, d->h_max, &d->q, &d->qd) != 0) {
+        snprintf(msg, len, "state is not finite");
+        return 1;
     }
     d->qdd = smooth_link_qdd(&d->p, d->tau, d->qd);
-    if (isfinite(d->q) && isfinite(d->qd)) return 0;
-    snprintf(msg, len, "state is not finite");
-    return 1;
+    return 0;
 }
