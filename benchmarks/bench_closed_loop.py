@@ -12,9 +12,9 @@ For each built-in plant (Link1DOF, Scara2DOF), on the same FMU in the same proce
   (with friction, a doStep that locates stick/slip events costs more than one that does
   not), so the ratio to it is the cost of the master and the controller alone;
 * master, constant-torque block: get, set, doStep and record through
-  :class:`~tdcim_cosim.execution.Execution`, with a block that does nothing — the
+  :class:`~tdcim_cosim.master.execution.Execution`, with a block that does nothing — the
   master's own overhead;
-* closed loop: :func:`tdcim_cosim.runner.run_controller`, i.e. what ``tdcim-cosim run``
+* closed loop: :func:`tdcim_cosim.experiment.runner.run_controller`, i.e. what ``tdcim-cosim run``
   does per step (get, reference, controller, set, doStep, record, divergence check), for
   TDC and TDCIM (less a run's one-off cost, measured by a 10-step run): on Link1DOF with
   the paper's ramp reference, on Scara2DOF as in
@@ -49,16 +49,16 @@ from fmpy import extract, read_model_description
 from fmpy.fmi2 import FMU2Slave
 from fmpy.fmi3 import FMU3Slave
 
-from tdcim_cosim.blocks import Block, ControllerBlock, TrajectoryBlock
-from tdcim_cosim.execution import Execution
-from tdcim_cosim.experiment import Experiment, experiment_from_dict
-from tdcim_cosim.fmubuild import builtin_fmu
-from tdcim_cosim.observers import Recorder
+from tdcim_cosim.experiment.fmubuild import builtin_fmu
+from tdcim_cosim.experiment.plants import joint_names
+from tdcim_cosim.experiment.runner import _plant_parameters, plant_model, run_controller
+from tdcim_cosim.experiment.schema import Experiment, experiment_from_dict
+from tdcim_cosim.master.blocks import Block, ControllerBlock, TrajectoryBlock
+from tdcim_cosim.master.execution import Execution
+from tdcim_cosim.master.observers import Recorder
+from tdcim_cosim.master.slave import FMUModel
+from tdcim_cosim.master.system import SystemDescription
 from tdcim_cosim.paths import EXPERIMENTS
-from tdcim_cosim.plants import joint_names
-from tdcim_cosim.runner import _plant_parameters, plant_model, run_controller
-from tdcim_cosim.slave import FMUModel
-from tdcim_cosim.system import SystemDescription
 
 L = 1e-3
 OUTPUTS = ("q", "qd", "qdd", "tau_f")  # the Real outputs the closed loop gets

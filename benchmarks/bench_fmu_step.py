@@ -5,7 +5,7 @@ doStep and gets all outputs (Float64 and Int32), through fmpy's bound FMI functi
 preallocated ctypes arrays, as a co-simulation master would at 1 kHz. The torque is a
 1 Hz sine beyond break-away, so the joints stick and slip. The baseline in the same run is
 a bare fmpy call of fmi2GetReal / fmi3GetFloat64 of one variable; beside it, the same get
-through the master (:class:`tdcim_cosim.slave.OutputPort`, which calls the FMI function
+through the master (:class:`tdcim_cosim.master.slave.OutputPort`, which calls the FMI function
 without ctypes argument types, on ctypes objects made once).
 
 Usage: python benchmarks/bench_fmu_step.py [--steps N]
@@ -25,8 +25,8 @@ from fmpy import extract, read_model_description
 from fmpy.fmi2 import FMU2Slave
 from fmpy.fmi3 import FMU3Slave
 
-from tdcim_cosim.fmubuild import builtin_fmu
-from tdcim_cosim.slave import FMUModel
+from tdcim_cosim.experiment.fmubuild import builtin_fmu
+from tdcim_cosim.master.slave import FMUModel
 
 H = 1e-3  # communication step [s]
 AMPLITUDE = {"Link1DOF": (8.0,), "Scara2DOF": (40.0, 15.0)}  # torque amplitudes [N.m]

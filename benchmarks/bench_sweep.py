@@ -15,7 +15,7 @@ from __future__ import annotations
 import argparse
 import time
 
-from tdcim_cosim.experiment import load_experiment
+from tdcim_cosim.experiment.schema import load_experiment
 from tdcim_cosim.paths import EXPERIMENTS
 from tdcim_cosim.sweep.backends import Backend, DaskBackend, LocalBackend
 from tdcim_cosim.sweep.engine import evaluate

@@ -25,13 +25,14 @@ from __future__ import annotations
 from abc import ABC, abstractmethod
 from collections.abc import Sequence
 
-from controllers.base import Vector
+from tdcim_cosim.controllers.base import Vector
 
 
 class AccelerationEstimator(ABC):
     """Gives thdd[k-1] [rad/s2], one float per joint, from the samples seen so far.
 
-    Like the controllers of :mod:`controllers.tde` it works on Python floats, one per joint.
+    Like the controllers of :mod:`tdcim_cosim.controllers.tde` it works on Python floats,
+    one per joint.
     """
 
     def __init__(self, n: int, period: float, filter_time_constant: float = 0.0) -> None:

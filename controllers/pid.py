@@ -7,14 +7,14 @@ i.e. the TDC of eq. (8) with the estimate of H dropped (H_hat = 0).
 
 from __future__ import annotations
 
-from controllers.base import as_diagonal
-from controllers.tde import JointSpaceController
+from tdcim_cosim.controllers.base import as_diagonal
+from tdcim_cosim.controllers.tde import JointSpaceController
 
 
 class PD(JointSpaceController):
     """Baseline PD with inertia feed-forward, no time-delay estimate: Mbar, KD, KP.
 
-    Parameters as :class:`controllers.tde.JointSpaceController`.
+    Parameters as :class:`tdcim_cosim.controllers.tde.JointSpaceController`.
     """
 
     def _law(self, q_d, qd_d, qdd_d, q, qd, thdd_prev):

@@ -1,7 +1,8 @@
 """Controllers by name: the built-in ones, or any class given by import path ``module:Class``.
 
 A config chooses what code runs: ``class: "mypkg.ctrl:MyController"`` imports ``mypkg.ctrl``
-and uses its ``MyController``, which must subclass :class:`controllers.base.DiscreteController`.
+and uses its ``MyController``, which must subclass
+:class:`tdcim_cosim.controllers.base.DiscreteController`.
 """
 
 from __future__ import annotations
@@ -10,10 +11,10 @@ import importlib
 import inspect
 from typing import Any
 
-from controllers.base import DiscreteController
-from controllers.pid import PD, PID
-from controllers.tdc import TDC
-from controllers.tdcim import TDCIM
+from tdcim_cosim.controllers.base import DiscreteController
+from tdcim_cosim.controllers.pid import PD, PID
+from tdcim_cosim.controllers.tdc import TDC
+from tdcim_cosim.controllers.tdcim import TDCIM
 
 BUILTIN_CONTROLLERS: dict[str, type[DiscreteController]] = {
     "tdc": TDC,
@@ -47,7 +48,7 @@ def resolve_controller(spec: str) -> type[DiscreteController]:
     if not (inspect.isclass(cls) and issubclass(cls, DiscreteController)):
         raise ValueError(
             f"controller {spec!r}: {attr!r} is not a subclass of "
-            "controllers.base.DiscreteController"
+            "tdcim_cosim.controllers.base.DiscreteController"
         )
     return cls
 

@@ -7,13 +7,13 @@ where tau[k-1] - Mbar thdd[k-1] is the time-delay estimate of H (eq. 7).
 
 from __future__ import annotations
 
-from controllers.tde import JointSpaceController
+from tdcim_cosim.controllers.tde import JointSpaceController
 
 
 class TDC(JointSpaceController):
     """Time-delay control, eq. (8): Mbar, KD, KP, acceleration estimator.
 
-    Parameters as :class:`controllers.tde.JointSpaceController`.
+    Parameters as :class:`tdcim_cosim.controllers.tde.JointSpaceController`.
     """
 
     def _reset_state(self) -> None:

@@ -28,9 +28,8 @@ from __future__ import annotations
 from typing import Literal
 
 import numpy as np
-
-from controllers.base import Vector
-from controllers.tde import JointSpaceController
+from tdcim_cosim.controllers.base import Vector
+from tdcim_cosim.controllers.tde import JointSpaceController
 
 
 class TDCIM(JointSpaceController):
@@ -41,7 +40,7 @@ class TDCIM(JointSpaceController):
     form : {'internal_model', 'compact'}
         eqs. (19)-(20) with an explicit internal model, or eq. (30)
     **kwargs
-        as :class:`controllers.tde.JointSpaceController`
+        as :class:`tdcim_cosim.controllers.tde.JointSpaceController`
 
     Attributes
     ----------

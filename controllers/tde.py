@@ -14,9 +14,12 @@ takes the floats directly, see ``_step_floats``).
 from __future__ import annotations
 
 import numpy as np
-
-from controllers.base import DiscreteController, Sample, Vector, as_diagonal
-from controllers.estimators import AccelerationEstimator, VelocityFromPosition, make_estimator
+from tdcim_cosim.controllers.base import DiscreteController, Sample, Vector, as_diagonal
+from tdcim_cosim.controllers.estimators import (
+    AccelerationEstimator,
+    VelocityFromPosition,
+    make_estimator,
+)
 
 
 class JointSpaceController(DiscreteController):
@@ -30,7 +33,7 @@ class JointSpaceController(DiscreteController):
         diagonal PD gains of eq. (5) [1/s], [1/s2]
     acceleration : str
         estimator of thdd[k-1]: 'velocity_difference' (default), 'position_difference'
-        or 'plant' (see :mod:`controllers.estimators`)
+        or 'plant' (see :mod:`tdcim_cosim.controllers.estimators`)
     filter_time_constant : float
         time constant [s] of a first-order low-pass on the acceleration estimate; 0 = off
     n : int

@@ -18,7 +18,7 @@ PAPER_YAML = EXPERIMENTS / "paper_1dof_coulomb.yaml"
 @pytest.fixture(scope="session")
 def link1dof_fmu() -> dict[int, Path]:
     """FMI version -> path of the built Link1DOF FMU."""
-    from tdcim_cosim.fmubuild import builtin_fmu
+    from tdcim_cosim.experiment.fmubuild import builtin_fmu
 
     return {v: builtin_fmu("Link1DOF", v) for v in (2, 3)}
 

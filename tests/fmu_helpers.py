@@ -27,7 +27,7 @@ from fmpy.fmi3 import FMU3Slave
 from fmpy.logging import addLoggerProxy
 from fmpy.model_description import ModelDescription
 
-from tdcim_cosim.fmubuild import builtin_fmu
+from tdcim_cosim.experiment.fmubuild import builtin_fmu
 
 MODELS = ("Link1DOF", "Scara2DOF")
 CASES = [(name, version) for name in MODELS for version in (2, 3)]

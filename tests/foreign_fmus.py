@@ -9,7 +9,7 @@
 * broken copies of an FMU: no binary, invalid XML, a path-traversal or symlink member,
   not a ZIP file, a validation problem.
 
-The shared-layer FMUs are built with :func:`tdcim_cosim.fmubuild.builtin_fmu` on a source
+The shared-layer FMUs are built with :func:`tdcim_cosim.experiment.fmubuild.builtin_fmu` on a source
 root made of ``fmus/src`` and the test model folder; the ME FMUs (own small C layers
 ``fmi2ME.c``, ``fmi3ME.c``) are compiled here with the same compiler flags.
 """
@@ -21,7 +21,7 @@ import subprocess
 import zipfile
 from pathlib import Path
 
-from tdcim_cosim import fmubuild
+from tdcim_cosim.experiment import fmubuild
 from tdcim_cosim.paths import FMU_SOURCES
 
 HERE = Path(__file__).parent / "fmus"

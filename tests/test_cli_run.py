@@ -112,7 +112,7 @@ def test_diverging_run_is_written_and_fails(tmp_path):
 
 USER_CONTROLLERS = """
 import numpy as np
-from controllers.base import DiscreteController
+from tdcim_cosim.controllers.base import DiscreteController
 
 class Raises(DiscreteController):
     def reset(self):
@@ -182,8 +182,8 @@ def test_list():
 def test_force_replaces_the_folder(tmp_path):
     """In-process: write_results with force replaces an existing folder; without, refuses."""
     from tdcim_cosim.errors import UserError
-    from tdcim_cosim.experiment import experiment_from_dict
-    from tdcim_cosim.runner import run_experiment
+    from tdcim_cosim.experiment.runner import run_experiment
+    from tdcim_cosim.experiment.schema import experiment_from_dict
 
     data = yaml.safe_load(PAPER.read_text())
     data.update(duration=0.05, outputs={"plots": [], "report": False})

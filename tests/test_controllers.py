@@ -6,13 +6,13 @@ from __future__ import annotations
 import numpy as np
 import pytest
 from numpy.testing import assert_allclose
+from tdcim_cosim.controllers.base import Sample, as_diagonal
+from tdcim_cosim.controllers.estimators import VelocityFromPosition, make_estimator
+from tdcim_cosim.controllers.registry import make_controller, resolve_controller
+from tdcim_cosim.controllers.tdc import TDC
+from tdcim_cosim.controllers.tdcim import TDCIM
 
-from controllers.base import Sample, as_diagonal
-from controllers.estimators import VelocityFromPosition, make_estimator
-from controllers.registry import make_controller, resolve_controller
-from controllers.tdc import TDC
-from controllers.tdcim import TDCIM
-from tdcim_cosim.blocks import ControllerBlock
+from tdcim_cosim.master.blocks import ControllerBlock
 
 L = 1e-3
 
@@ -154,7 +154,8 @@ def test_measured_acceleration_estimator_needs_qdd():
 
 MAKE_ERRORS = [
     pytest.param("tdcx", {"Mbar": 1}, r"unknown controller 'tdcx'; expected one of", id="unknown"),
-    pytest.param("os.path:join", {}, r"is not a subclass of controllers.base", id="not-a-class"),
+    pytest.param("os.path:join", {}, r"is not a subclass of tdcim_cosim.controllers.base",
+                 id="not-a-class"),
     pytest.param("no_such_module:X", {}, r"cannot import module 'no_such_module'",
                  id="bad-import"),
     pytest.param("tdc", {"Mbar": -1.0}, r"^Mbar: expected positive finite values", id="negative"),
@@ -181,14 +182,14 @@ def test_make_controller_errors(spec, params, match):
 
 
 def test_resolve_by_import_path():
-    assert resolve_controller("controllers.tdcim:TDCIM") is TDCIM
+    assert resolve_controller("tdcim_cosim.controllers.tdcim:TDCIM") is TDCIM
 
 
 def test_as_diagonal_broadcasts_a_scalar():
     assert_allclose(as_diagonal(2.0, 3, "Mbar"), [2.0, 2.0, 2.0])
 
 
-# -- what a controller gets from the block (controllers.base) ------------------------------
+# -- what a controller gets from the block (tdcim_cosim.controllers.base) ---------------------
 
 class _Keeper(TDC):
     """TDC that keeps the sample's q array and a copy of it, as a user controller might."""
@@ -219,7 +220,7 @@ def _block_steps(controller, qs):
 
 
 def test_block_sample_is_read_only_view_valid_for_one_step():
-    """The rule of controllers.base: a kept sample.q shows the latest sample (0.03 after
+    """The rule of tdcim_cosim.controllers.base: a kept sample.q shows the latest sample (0.03 after
     three steps, not 0.01), a copy keeps its own (0.01, 0.02, 0.03), and writing into
     sample.q raises, so the block's input buffer is unchanged."""
     keeper = _Keeper(Mbar=1.0)

@@ -7,10 +7,10 @@ import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 
-from tdcim_cosim.experiment import Experiment, load_experiment
+from tdcim_cosim.experiment.runner import run_experiment
+from tdcim_cosim.experiment.schema import Experiment, load_experiment
+from tdcim_cosim.master.system import SystemDescriptionError
 from tdcim_cosim.paths import EXPERIMENTS
-from tdcim_cosim.runner import run_experiment
-from tdcim_cosim.system import SystemDescriptionError
 
 DRIVE = EXPERIMENTS / "drive_link1dof.yaml"
 

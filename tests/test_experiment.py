@@ -11,9 +11,9 @@ import yaml
 from numpy.testing import assert_allclose
 
 from tdcim_cosim.errors import ExperimentError
-from tdcim_cosim.experiment import Experiment, load_experiment
+from tdcim_cosim.experiment.runner import run_controller
+from tdcim_cosim.experiment.schema import Experiment, load_experiment
 from tdcim_cosim.paths import EXPERIMENTS
-from tdcim_cosim.runner import run_controller
 
 
 def _write(tmp_path, data, name="exp.yaml"):

@@ -15,10 +15,10 @@ import pytest
 from fmpy.validation import validate_fmu
 from fmu_helpers import CASE_IDS, CASES, built
 
-from tdcim_cosim import fmubuild
 from tdcim_cosim.cli import main
 from tdcim_cosim.errors import BuildError
-from tdcim_cosim.fmubuild import build_fmus, builtin_fmu, platform_dir
+from tdcim_cosim.experiment import fmubuild
+from tdcim_cosim.experiment.fmubuild import build_fmus, builtin_fmu, platform_dir
 from tdcim_cosim.paths import FMU_SOURCES
 
 
@@ -93,7 +93,8 @@ def test_changed_source_rebuilds(tmp_cache: Path, sources_copy: Path, changed: s
 
 def test_concurrent_builds_do_not_collide(tmp_cache: Path) -> None:
     """Two processes building the same FMU at once both get the same complete file."""
-    code = "from tdcim_cosim.fmubuild import builtin_fmu; print(builtin_fmu('Scara2DOF', 3))"
+    code = ("from tdcim_cosim.experiment.fmubuild import builtin_fmu; "
+            "print(builtin_fmu('Scara2DOF', 3))")
     env = {**os.environ, "TDCIM_COSIM_CACHE": str(tmp_cache)}
     processes = [
         subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, text=True, env=env)

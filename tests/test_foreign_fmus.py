@@ -15,12 +15,12 @@ from foreign_fmus import model_exchange_fmu, rewritten, shared_layer_fmu, with_s
 from numpy.testing import assert_allclose, assert_array_equal
 
 from tdcim_cosim.errors import ExperimentError, FMUError
-from tdcim_cosim.experiment import experiment_from_dict
-from tdcim_cosim.runner import run_controller, run_experiment
-from tdcim_cosim.slave import FMUModel, FMUWarning
+from tdcim_cosim.experiment.runner import run_controller, run_experiment
+from tdcim_cosim.experiment.schema import experiment_from_dict
+from tdcim_cosim.master.slave import FMUModel, FMUWarning
+from tdcim_cosim.master.system import SystemDescriptionError
 from tdcim_cosim.sweep.points import prepare_experiment
 from tdcim_cosim.sweep.worker import _model as worker_model
-from tdcim_cosim.system import SystemDescriptionError
 
 DURATION = 2.0
 

@@ -4,8 +4,8 @@ import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 
-from tdcim_cosim import kinematics
-from tdcim_cosim.trajectories.circle import CircleTrajectory
+from tdcim_cosim.analysis import kinematics
+from tdcim_cosim.experiment.trajectories.circle import CircleTrajectory
 
 L = np.array([0.35, 0.29])
 

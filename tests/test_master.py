@@ -8,12 +8,12 @@ import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 
-from tdcim_cosim.blocks import Block
 from tdcim_cosim.errors import FMUError
-from tdcim_cosim.execution import Execution
-from tdcim_cosim.observers import Bound, DivergenceGuard, Recorder
-from tdcim_cosim.slave import FMUCallError, FMUModel, FMUWarning
-from tdcim_cosim.system import Connection, SystemDescription, SystemDescriptionError
+from tdcim_cosim.master.blocks import Block
+from tdcim_cosim.master.execution import Execution
+from tdcim_cosim.master.observers import Bound, DivergenceGuard, Recorder
+from tdcim_cosim.master.slave import FMUCallError, FMUModel, FMUWarning
+from tdcim_cosim.master.system import Connection, SystemDescription, SystemDescriptionError
 
 L = 1e-3
 FMI = [pytest.param(2, id="fmi2"), pytest.param(3, id="fmi3")]

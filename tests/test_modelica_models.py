@@ -14,7 +14,7 @@ import pytest
 from fmpy import read_model_description
 from modelica_interface import Declaration, parse, public_declarations
 
-from tdcim_cosim.fmubuild import builtin_fmu
+from tdcim_cosim.experiment.fmubuild import builtin_fmu
 from tdcim_cosim.paths import PROJECT_ROOT
 
 MODELS = ("Link1DOF", "Scara2DOF", "Drive")

@@ -12,9 +12,9 @@ import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 
-from tdcim_cosim.experiment import experiment_from_dict, load_experiment
+from tdcim_cosim.experiment.runner import run_controller, run_experiment
+from tdcim_cosim.experiment.schema import experiment_from_dict, load_experiment
 from tdcim_cosim.paths import EXPERIMENTS
-from tdcim_cosim.runner import run_controller, run_experiment
 
 PAPER_YAML = EXPERIMENTS / "paper_1dof_coulomb.yaml"
 

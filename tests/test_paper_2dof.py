@@ -11,10 +11,10 @@ import pytest
 import yaml
 from cli_helpers import cli
 
-from tdcim_cosim.experiment import experiment_from_dict, load_experiment
+from tdcim_cosim.analysis.stability_check import check_experiment
+from tdcim_cosim.experiment.runner import run_controller, run_experiment
+from tdcim_cosim.experiment.schema import experiment_from_dict, load_experiment
 from tdcim_cosim.paths import EXPERIMENTS
-from tdcim_cosim.runner import run_controller, run_experiment
-from tdcim_cosim.stability_check import check_experiment
 
 CIRCLE_YAML = EXPERIMENTS / "paper_2dof_circle.yaml"
 

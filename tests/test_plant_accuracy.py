@@ -2,8 +2,8 @@
 
 The C physics is run in two ways: through a shared library compiled here from the C
 sources (ctypes; the same code the FMUs contain, without the FMI layer) and through the
-built FMUs (FMI 2 and 3, ``tdcim_cosim.fmubuild.builtin_fmu``). Both are compared with the
-independent reference of ``tests/reference_models.py`` over 1 ms communication steps with
+built FMUs (FMI 2 and 3, ``tdcim_cosim.experiment.fmubuild.builtin_fmu``). Both are compared
+with the independent reference of ``tests/reference_models.py`` over 1 ms communication steps with
 held torques.
 
 Tolerances: Q_TOL on angles, QD_TOL on velocities, absolute. They leave a margin of about
@@ -33,9 +33,9 @@ from reference_models import (
     Trajectory,
 )
 
-from tdcim_cosim import fmubuild
+from tdcim_cosim.experiment import fmubuild
+from tdcim_cosim.experiment.plants import joint_names
 from tdcim_cosim.paths import FMU_SOURCES
-from tdcim_cosim.plants import joint_names
 
 H = 1e-3  # communication step [s]
 Q_TOL = 1e-9  # rad

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from tdcim_cosim.stability import along, theorem1
+from tdcim_cosim.analysis.stability import along, theorem1
 
 
 @pytest.mark.parametrize(

@@ -21,7 +21,7 @@ import yaml
 
 from tdcim_cosim import cli
 from tdcim_cosim.errors import ExperimentError
-from tdcim_cosim.experiment import experiment_from_dict
+from tdcim_cosim.experiment.schema import experiment_from_dict
 from tdcim_cosim.sweep.backends import DaskBackend, LocalBackend
 from tdcim_cosim.sweep.engine import evaluate
 from tdcim_cosim.sweep.outputs import write_outputs

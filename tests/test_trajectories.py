@@ -9,11 +9,11 @@ from numpy.polynomial import polynomial as poly
 from numpy.testing import assert_allclose
 from scipy.interpolate import CubicSpline
 
-from tdcim_cosim import kinematics
-from tdcim_cosim.blocks import TrajectoryBlock
+from tdcim_cosim.analysis import kinematics
 from tdcim_cosim.errors import BlockError
-from tdcim_cosim.trajectories import CircleTrajectory, PaperRamp, Polynomial, Table
-from tdcim_cosim.trajectories.base import Trajectory
+from tdcim_cosim.experiment.trajectories import CircleTrajectory, PaperRamp, Polynomial, Table
+from tdcim_cosim.experiment.trajectories.base import Trajectory
+from tdcim_cosim.master.blocks import TrajectoryBlock
 
 L = 1e-3
 

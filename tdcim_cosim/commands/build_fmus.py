@@ -5,8 +5,8 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from tdcim_cosim import fmubuild
 from tdcim_cosim.errors import UserError
+from tdcim_cosim.experiment import fmubuild
 
 NAME = "build-fmus"
 HELP = "build the built-in plant FMUs from their C sources into DIR/<2.0|3.0>/<NAME>.fmu"

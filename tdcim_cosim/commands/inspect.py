@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from tdcim_cosim.inspection import format_info, inspect_fmu, mapping_skeleton
+from tdcim_cosim.master.inspection import format_info, inspect_fmu, mapping_skeleton
 
 NAME = "inspect"
 HELP = ("show an FMU's FMI version, interfaces, platforms, capabilities, variables (with "

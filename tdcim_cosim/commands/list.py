@@ -7,10 +7,10 @@ import inspect
 
 import yaml
 
-from controllers.registry import BUILTIN_CONTROLLERS
+from tdcim_cosim.controllers.registry import BUILTIN_CONTROLLERS
+from tdcim_cosim.experiment.plants import BUILTIN_PLANTS
+from tdcim_cosim.experiment.trajectories import TRAJECTORIES
 from tdcim_cosim.paths import EXPERIMENTS
-from tdcim_cosim.plants import BUILTIN_PLANTS
-from tdcim_cosim.trajectories import TRAJECTORIES
 
 NAME = "list"
 HELP = "list built-in plants, controllers, trajectories and the shipped experiments"

@@ -8,9 +8,9 @@ from pathlib import Path
 
 from tqdm import tqdm
 
-from tdcim_cosim.experiment import load_experiment
-from tdcim_cosim.results import check_outdir
-from tdcim_cosim.runner import ExperimentResult, run_experiment
+from tdcim_cosim.experiment.runner import ExperimentResult, run_experiment
+from tdcim_cosim.experiment.schema import load_experiment
+from tdcim_cosim.outputs.results import check_outdir
 
 NAME = "run"
 HELP = ("run an experiment (every controller on the plant) and write CSVs, summary.json, "

@@ -8,9 +8,9 @@ from pathlib import Path
 
 import numpy as np
 
+from tdcim_cosim.analysis.stability_check import ControllerCheck, check_experiment
 from tdcim_cosim.errors import UserError
-from tdcim_cosim.experiment import load_experiment
-from tdcim_cosim.stability_check import ControllerCheck, check_experiment
+from tdcim_cosim.experiment.schema import load_experiment
 
 NAME = "stability"
 HELP = ("evaluate Theorem 1 (TDCIM) and ||I - M^-1 Mbar|| < 1 (TDC) along the reference, "

@@ -7,13 +7,13 @@ import sys
 from pathlib import Path
 
 from tdcim_cosim import __version__
+from tdcim_cosim.analysis.tuning import tune
+from tdcim_cosim.analysis.tuning_outputs import rounded, write_tune_outputs, write_tuned_experiment
 from tdcim_cosim.commands.sweep import add_backend_arguments, make_backend
 from tdcim_cosim.errors import UserError
-from tdcim_cosim.experiment import load_experiment
+from tdcim_cosim.experiment.schema import load_experiment
 from tdcim_cosim.sweep.points import point_key
 from tdcim_cosim.sweep.store import claim_outdir
-from tdcim_cosim.tuning import tune
-from tdcim_cosim.tuning_outputs import rounded, write_tune_outputs, write_tuned_experiment
 
 NAME = "tune"
 HELP = ("tune each controller's diagonal Mbar to minimise the maximum tracking errors "

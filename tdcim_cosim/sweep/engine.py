@@ -19,7 +19,7 @@ from typing import Any, Literal
 from tqdm import tqdm
 
 from tdcim_cosim import __version__
-from tdcim_cosim.experiment import Experiment
+from tdcim_cosim.experiment.schema import Experiment
 from tdcim_cosim.sweep.backends import Backend, Done, LocalBackend
 from tdcim_cosim.sweep.points import PreparedPoint, prepare, result_data
 from tdcim_cosim.sweep.store import PointStore

@@ -14,7 +14,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from tdcim_cosim.experiment import Experiment
+from tdcim_cosim.experiment.schema import Experiment
 from tdcim_cosim.sweep.engine import PointResult
 from tdcim_cosim.sweep.plots import plot_curves, plot_heatmap, plot_stability_map
 from tdcim_cosim.sweep.spec import PlotSpec, SweepSpec

@@ -21,7 +21,7 @@ from collections.abc import Mapping
 from typing import Any
 
 from tdcim_cosim.errors import ExperimentError
-from tdcim_cosim.experiment import Experiment, experiment_from_dict
+from tdcim_cosim.experiment.schema import Experiment, experiment_from_dict
 
 SELECT = "controllers"
 """The key whose value, a list of labels, selects the controllers that run."""

@@ -19,7 +19,7 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.colors import LogNorm, Normalize
 from matplotlib.figure import Figure
 
-from tdcim_cosim.experiment import Experiment
+from tdcim_cosim.experiment.schema import Experiment
 from tdcim_cosim.sweep.points import fmu_variables
 from tdcim_cosim.sweep.stability_map import CONTROLLER_PARAM, StabilityLimit
 from tdcim_cosim.sweep.table import METRIC_UNITS, metric_value

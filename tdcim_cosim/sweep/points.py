@@ -23,8 +23,8 @@ import numpy as np
 
 from tdcim_cosim import __version__
 from tdcim_cosim.errors import ExperimentError, UserError
-from tdcim_cosim.experiment import Experiment, check_plant_variables
-from tdcim_cosim.runner import fmu_source
+from tdcim_cosim.experiment.runner import fmu_source
+from tdcim_cosim.experiment.schema import Experiment, check_plant_variables
 from tdcim_cosim.sweep.overrides import SELECT, apply_overrides, experiment_data
 from tdcim_cosim.sweep.spec import SweepSpec, axis_values
 
@@ -182,8 +182,8 @@ def _file_hash(path: str, size: int, mtime_ns: int) -> str:
 
 
 def fmu_variables(experiment: Experiment) -> dict[str, Any]:
-    """Variable name -> :class:`tdcim_cosim.slave.Variable` of the plant's FMU, loaded as a
-    run loads it (:func:`tdcim_cosim.runner.fmu_source`; cached per file and options)."""
+    """Variable name -> :class:`tdcim_cosim.master.slave.Variable` of the plant's FMU, loaded as a
+    run loads it (:func:`tdcim_cosim.experiment.runner.fmu_source`; cached per file and options)."""
     path, options = fmu_source(experiment.plant)
     stat = path.stat()
     return _fmu_variables(str(path), stat.st_size, stat.st_mtime_ns,
@@ -193,7 +193,7 @@ def fmu_variables(experiment: Experiment) -> dict[str, Any]:
 @lru_cache(maxsize=16)
 def _fmu_variables(path: str, size: int, mtime_ns: int,
                    options: tuple[tuple[str, Any], ...]) -> dict[str, Any]:
-    from tdcim_cosim.slave import FMUModel
+    from tdcim_cosim.master.slave import FMUModel
 
     return FMUModel(path, **dict(options)).variables
 

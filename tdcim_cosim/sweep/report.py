@@ -6,7 +6,7 @@ from collections import Counter
 from collections.abc import Sequence
 from pathlib import Path
 
-from tdcim_cosim.experiment import Experiment
+from tdcim_cosim.experiment.schema import Experiment
 from tdcim_cosim.sweep.engine import PointResult
 from tdcim_cosim.sweep.points import expand
 from tdcim_cosim.sweep.spec import SweepSpec, axis_values

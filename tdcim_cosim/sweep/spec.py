@@ -51,7 +51,7 @@ from pydantic import (
 )
 
 from tdcim_cosim.errors import ExperimentError
-from tdcim_cosim.experiment import Experiment, load_experiment
+from tdcim_cosim.experiment.schema import Experiment, load_experiment
 
 Metric = Literal["max_abs_error_deg", "rms_error_deg", "max_abs_torque", "t_max_error"]
 METRICS: tuple[str, ...] = Metric.__args__

@@ -21,7 +21,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from tdcim_cosim.experiment import Experiment
+from tdcim_cosim.experiment.schema import Experiment
 from tdcim_cosim.sweep.backends import Backend, LocalBackend
 from tdcim_cosim.sweep.engine import PointResult, evaluate
 from tdcim_cosim.sweep.overrides import SELECT

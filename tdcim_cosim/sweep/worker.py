@@ -10,10 +10,15 @@ import atexit
 from pathlib import Path
 from typing import Any
 
-from tdcim_cosim.experiment import Experiment, check_plant_variables
-from tdcim_cosim.results import summary_dict
-from tdcim_cosim.runner import ExperimentResult, component_models, fmu_source, run_controller
-from tdcim_cosim.slave import FMUModel
+from tdcim_cosim.experiment.runner import (
+    ExperimentResult,
+    component_models,
+    fmu_source,
+    run_controller,
+)
+from tdcim_cosim.experiment.schema import Experiment, check_plant_variables
+from tdcim_cosim.master.slave import FMUModel
+from tdcim_cosim.outputs.results import summary_dict
 
 _MODELS: dict[tuple[Path, tuple[tuple[str, Any], ...]], FMUModel] = {}
 

@@ -5,7 +5,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 from pathlib import Path
 
-from tdcim_cosim.runner import ExperimentResult, RunResult
+from tdcim_cosim.experiment.runner import ExperimentResult, RunResult
 
 PLOT_CAPTIONS = {
     "error": "Tracking error e = q_d - q [deg]; dotted lines: reference velocity crosses zero",

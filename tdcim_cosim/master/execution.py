@@ -1,4 +1,4 @@
-"""The fixed-step master: runs a :class:`~tdcim_cosim.system.System` from t0 in steps of L.
+"""The fixed-step master: runs a :class:`~tdcim_cosim.master.system.System` from t0 in steps of L.
 
 Time is an integer step count k, t_k = t0 + k L. At each communication point k:
 
@@ -34,8 +34,8 @@ from dataclasses import dataclass
 from typing import Literal, Protocol
 
 from tdcim_cosim.errors import SimulationError
-from tdcim_cosim.observers import Observer
-from tdcim_cosim.system import System
+from tdcim_cosim.master.observers import Observer
+from tdcim_cosim.master.system import System
 
 Status = Literal["ok", "failed", "interrupted"]
 

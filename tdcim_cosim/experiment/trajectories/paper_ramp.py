@@ -7,7 +7,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from tdcim_cosim.trajectories.base import Trajectory, Vector, sample_via_times
+from tdcim_cosim.experiment.trajectories.base import Trajectory, Vector, sample_via_times
 
 
 class PaperRamp(Trajectory):

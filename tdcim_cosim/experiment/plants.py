@@ -16,7 +16,7 @@ PORT_NAMES = ("tau", "q", "qd", "qdd", "tau_f", "mode")
 PORT_UNITS: dict[str, str] = {"tau": "N.m", "q": "rad", "qd": "rad/s", "qdd": "rad/s2",
                               "tau_f": "N.m"}
 """SI unit of each controller-side port (``mode`` has none); FMU variables in other units
-are converted (see :mod:`tdcim_cosim.portunits`)."""
+are converted (see :mod:`tdcim_cosim.master.portunits`)."""
 
 BLOCK_UNITS: dict[str, str] = {**PORT_UNITS, "q_d": "rad", "qd_d": "rad/s", "qdd_d": "rad/s2"}
 """SI units of the ports of the reference and controller blocks."""

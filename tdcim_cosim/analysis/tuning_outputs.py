@@ -15,10 +15,10 @@ from matplotlib.colors import LogNorm
 from matplotlib.figure import Figure
 from matplotlib.ticker import FixedLocator, FuncFormatter, NullLocator
 
+from tdcim_cosim.analysis.tuning import Landscape, TuneResult
 from tdcim_cosim.errors import UserError
-from tdcim_cosim.experiment import Experiment
+from tdcim_cosim.experiment.schema import Experiment
 from tdcim_cosim.sweep.store import write_atomic
-from tdcim_cosim.tuning import Landscape, TuneResult
 
 DPI = 120
 MARKERS = {"diverged": ("x", "red", "diverged / failed"),

@@ -19,7 +19,7 @@ from typing import Any
 import numpy as np
 
 from tdcim_cosim.errors import UserError
-from tdcim_cosim.runner import ExperimentResult, RunResult
+from tdcim_cosim.experiment.runner import ExperimentResult, RunResult
 
 SIGNAL_UNITS = {"q_d": "rad", "qd_d": "rad/s", "q": "rad", "qd": "rad/s", "tau": "N.m",
                 "tau_f": "N.m", "mode": "-"}
@@ -54,8 +54,8 @@ def write_results(result: ExperimentResult, outdir: Path, *, force: bool = False
 
 
 def _write_all(result: ExperimentResult, folder: Path) -> None:
-    from tdcim_cosim.plots import write_plots
-    from tdcim_cosim.report import render_report
+    from tdcim_cosim.outputs.plots import write_plots
+    from tdcim_cosim.outputs.report import render_report
 
     outputs = result.experiment.outputs
     csv_names = _csv_names(result.runs)

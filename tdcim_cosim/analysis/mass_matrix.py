@@ -15,9 +15,9 @@ import numpy as np
 from numpy.typing import NDArray
 
 from tdcim_cosim.errors import ExperimentError
-from tdcim_cosim.experiment import Experiment
-from tdcim_cosim.plants import joint_names
-from tdcim_cosim.runner import plant_model, plant_parameters_at
+from tdcim_cosim.experiment.plants import joint_names
+from tdcim_cosim.experiment.runner import plant_model, plant_parameters_at
+from tdcim_cosim.experiment.schema import Experiment
 
 BUILTIN_MASS_MATRIX = {
     "Link1DOF": ["J"],

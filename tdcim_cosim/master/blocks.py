@@ -19,9 +19,9 @@ from pathlib import Path
 import numpy as np
 from numpy.typing import NDArray
 
-from controllers.base import DiscreteController, Sample
+from tdcim_cosim.controllers.base import DiscreteController, Sample
 from tdcim_cosim.errors import BlockError
-from tdcim_cosim.trajectories.base import Trajectory
+from tdcim_cosim.experiment.trajectories.base import Trajectory
 
 Vector = NDArray[np.float64]
 
@@ -70,7 +70,7 @@ class TrajectoryBlock(Block):
 
     The reference does not depend on the plant, so it is evaluated ahead, ``chunk``
     communication points at a time, with the trajectory's vectorised
-    :meth:`~tdcim_cosim.trajectories.base.Trajectory.sample_times` at t_k = t0 + k L (the
+    :meth:`~tdcim_cosim.experiment.trajectories.base.Trajectory.sample_times` at t_k = t0 + k L (the
     master's instants, bit for bit); a step then copies one row. A call at any other
     time evaluates from that time on. A trajectory that raises for times ahead is then
     evaluated one instant at a time: a run fails only at an instant it reaches.
@@ -138,7 +138,7 @@ class TrajectoryBlock(Block):
 
 
 class ControllerBlock(Block):
-    """A :class:`controllers.base.DiscreteController` as a block.
+    """A :class:`tdcim_cosim.controllers.base.DiscreteController` as a block.
 
     Inputs ``q_d``, ``qd_d``, ``qdd_d`` (reference) and ``q`` [rad], plus ``qd`` [rad/s]
     and ``qdd`` [rad/s2] when ``velocity`` / ``acceleration`` are measured; output
@@ -174,7 +174,7 @@ class ControllerBlock(Block):
     def _make_views(self) -> None:
         # What the controller sees: read-only views of the input buffers, made once (no
         # copy per step). The controller cannot write into the master's buffers, and a
-        # reference it keeps shows the next sample's values (controllers.base).
+        # reference it keeps shows the next sample's values (tdcim_cosim.controllers.base).
         views = {port: read_only(buf) for port, buf in self.inputs.items()}
         self._views = (views["q_d"], views["qd_d"], views["qdd_d"], views["q"],
                        views.get("qd"), views.get("qdd"))

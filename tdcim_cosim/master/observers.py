@@ -21,7 +21,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from tdcim_cosim.errors import SimulationError
-from tdcim_cosim.system import System
+from tdcim_cosim.master.system import System
 
 
 class Observer(Protocol):

@@ -42,8 +42,8 @@ from fmpy.logging import addLoggerProxy  # formats the printf-style FMI 2 log me
 from numpy.typing import NDArray
 
 from tdcim_cosim.errors import FMUError, SimulationError
-from tdcim_cosim.fmuarchive import Archive, binary_member, extract_archive, open_archive
-from tdcim_cosim.units import UnitCatalog
+from tdcim_cosim.master.archive import Archive, binary_member, extract_archive, open_archive
+from tdcim_cosim.master.units import UnitCatalog
 
 Interface = Literal["auto", "co-simulation", "model-exchange"]
 Conversion = tuple[NDArray[np.float64], NDArray[np.float64]]
@@ -175,7 +175,7 @@ class FMUModel:
     def instantiate(self, instance_name: str, *, logging_on: bool = False) -> Slave:
         """A new slave (instantiated FMU, not yet initialised) called ``instance_name``."""
         if self.interface == "model-exchange":
-            from tdcim_cosim.model_exchange import ME_ADAPTERS
+            from tdcim_cosim.master.model_exchange import ME_ADAPTERS
 
             adapter_cls = ME_ADAPTERS[self.fmi_version]
         else:

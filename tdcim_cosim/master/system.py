@@ -5,7 +5,7 @@
 output to an input, and have the same size; every block input is connected; the blocks
 have no algebraic loop; under Gauss–Seidel the FMU -> FMU connections have no loop — and
 returns a :class:`System`, the running instance with instantiated, initialised slaves and
-port buffers, which :class:`~tdcim_cosim.execution.Execution` steps.
+port buffers, which :class:`~tdcim_cosim.master.execution.Execution` steps.
 
 The algorithm (``build(algorithm=...)``) says how an FMU -> FMU connection is fed:
 
@@ -19,7 +19,7 @@ The algorithm (``build(algorithm=...)``) says how an FMU -> FMU connection is fe
   (one communication step of coupling delay); loops are allowed.
 
 Block inputs are not copied: a block input shares its source's buffer (a read-only view,
-:meth:`~tdcim_cosim.blocks.Block.connect_input`), which holds the value at t_k when the
+:meth:`~tdcim_cosim.master.blocks.Block.connect_input`), which holds the value at t_k when the
 block is evaluated (slave outputs are read, and blocks evaluated, in order, before it).
 
 Connections are written ``"target.port <- source.port"``, e.g. ``"plant.tau <- ctrl.tau"``.
@@ -28,7 +28,7 @@ A slave's port is a vector of FMU variables (``tau`` -> ``["tau[1]", "tau[2]"]``
 Units: on the master's side every port is in SI (rad, rad/s, N.m). A slave port converts
 its FMU variables from their units (declared by the FMU or stated in the description)
 with a scale and an offset per variable, resolved once by ``build``
-(:mod:`tdcim_cosim.portunits`); a connection between ports of different dimensions
+(:mod:`tdcim_cosim.master.portunits`); a connection between ports of different dimensions
 (an angle into a torque input) is refused then, naming both ports, their variables and
 their units.
 """
@@ -44,11 +44,11 @@ from typing import Literal, get_args
 import numpy as np
 from numpy.typing import NDArray
 
-from tdcim_cosim.blocks import Block, read_only
 from tdcim_cosim.errors import UserError
-from tdcim_cosim.portunits import PortUnits, UnitError, master_unit, resolve_port
-from tdcim_cosim.slave import FMUModel, InputPort, Slave
-from tdcim_cosim.units import Unit
+from tdcim_cosim.master.blocks import Block, read_only
+from tdcim_cosim.master.portunits import PortUnits, UnitError, master_unit, resolve_port
+from tdcim_cosim.master.slave import FMUModel, InputPort, Slave
+from tdcim_cosim.master.units import Unit
 
 Algorithm = Literal["gauss_seidel", "jacobi"]
 """How FMU -> FMU connections are fed (see the module docstring)."""
@@ -120,7 +120,7 @@ class SlaveDescription:
     port_units: dict[str, str] = field(default_factory=dict)
 
     def resolve_units(self, port: str) -> PortUnits:
-        """The units and conversion of ``port`` (see :func:`~tdcim_cosim.portunits.
+        """The units and conversion of ``port`` (see :func:`~tdcim_cosim.master.portunits.
         resolve_port`); UnitError naming the port and the variable."""
         return resolve_port(self.model, f"{self.name}.{port}", self.ports[port],
                             self.units.get(port), self.port_units.get(port))
@@ -387,7 +387,7 @@ class SlaveStep:
     writes : list of callable
         set its connected inputs on the FMU (held over the step)
     do_step : callable
-        ``do_step(t, h)``: :meth:`~tdcim_cosim.slave.Slave.do_step`
+        ``do_step(t, h)``: :meth:`~tdcim_cosim.master.slave.Slave.do_step`
     read : callable or None
         Gauss–Seidel: get, after the doStep, the outputs that feed other slaves (into
         buffers of their own: the system's output ports keep the values at t_k)

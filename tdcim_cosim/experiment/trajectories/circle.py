@@ -6,7 +6,7 @@ The angle along the circle follows a quintic time scaling
 
 so the motion starts and ends at rest with zero acceleration: no velocity or torque step
 at t = 0. After T the reference stays at the end point. Joint references come from the
-inverse kinematics of :mod:`tdcim_cosim.kinematics`, with velocities and accelerations
+inverse kinematics of :mod:`tdcim_cosim.analysis.kinematics`, with velocities and accelerations
 from the Jacobian and its derivative, in closed form on arrays of many instants at once
 (:meth:`CircleTrajectory.sample_times`; the reference block evaluates ahead).
 """
@@ -15,8 +15,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from tdcim_cosim import kinematics
-from tdcim_cosim.trajectories.base import Trajectory, Vector, sample_via_times
+from tdcim_cosim.analysis import kinematics
+from tdcim_cosim.experiment.trajectories.base import Trajectory, Vector, sample_via_times
 
 # Table II link lengths [m]; the default centre puts the elbow near 90 deg, far from the
 # singularities at q2 = 0 and q2 = pi.

@@ -1,6 +1,6 @@
 """Reference trajectories, by the name used in experiment files (``trajectory.type``).
 
-:data:`TRAJECTORIES` maps a name to a :class:`~tdcim_cosim.trajectories.base.Trajectory`
+:data:`TRAJECTORIES` maps a name to a :class:`~tdcim_cosim.experiment.trajectories.base.Trajectory`
 subclass, or to its import path ``"module:Class"`` (imported when first used). The class
 is built with the keyword parameters of the experiment file, validated against the type
 hints of its ``__init__``; parameters named in its ``path_parameters`` class attribute
@@ -11,11 +11,11 @@ from __future__ import annotations
 
 import importlib
 
-from tdcim_cosim.trajectories.base import Trajectory
-from tdcim_cosim.trajectories.circle import CircleTrajectory
-from tdcim_cosim.trajectories.paper_ramp import PaperRamp
-from tdcim_cosim.trajectories.polynomial import Polynomial
-from tdcim_cosim.trajectories.table import Table
+from tdcim_cosim.experiment.trajectories.base import Trajectory
+from tdcim_cosim.experiment.trajectories.circle import CircleTrajectory
+from tdcim_cosim.experiment.trajectories.paper_ramp import PaperRamp
+from tdcim_cosim.experiment.trajectories.polynomial import Polynomial
+from tdcim_cosim.experiment.trajectories.table import Table
 
 TRAJECTORIES: dict[str, type[Trajectory] | str] = {
     "paper_ramp": PaperRamp,

@@ -14,8 +14,8 @@ from pathlib import Path
 
 import yaml
 
-from tdcim_cosim.fmuarchive import open_archive
-from tdcim_cosim.slave import Variable, _read_description, _variable, validation_problems
+from tdcim_cosim.master.archive import open_archive
+from tdcim_cosim.master.slave import Variable, _read_description, _variable, validation_problems
 
 _CAPABILITIES = ("canHandleVariableCommunicationStepSize", "canGetAndSetFMUstate",
                  "canGetAndSetFMUState", "providesDirectionalDerivative",

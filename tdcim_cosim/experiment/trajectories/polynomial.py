@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 from numpy.polynomial import polynomial as poly
 
-from tdcim_cosim.trajectories.base import Trajectory, Vector, sample_via_times
+from tdcim_cosim.experiment.trajectories.base import Trajectory, Vector, sample_via_times
 
 
 class Polynomial(Trajectory):

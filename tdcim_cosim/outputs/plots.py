@@ -15,7 +15,7 @@ from matplotlib.axes import Axes
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
-from tdcim_cosim.runner import ExperimentResult, RunResult
+from tdcim_cosim.experiment.runner import ExperimentResult, RunResult
 
 DPI = 120
 

@@ -9,7 +9,7 @@ error). A candidate is admissible when
 - the paper's sufficient stability condition holds along the reference with the
   plant's M(q) (Theorem 1 for TDCIM, ||I - M^-1 Mbar|| < 1 for TDC; else ``condition``),
 - its torque does not chatter: the chattering index (``torque_chattering`` of
-  :mod:`tdcim_cosim.metrics`) stays at most ``max_chattering`` on every joint
+  :mod:`tdcim_cosim.outputs.metrics`) stays at most ``max_chattering`` on every joint
   (else ``chattering``). On hardware, an Mbar at the edge of stability shows as
   vibration long before it diverges; tuning for the error alone would pick it.
 
@@ -35,16 +35,16 @@ from pathlib import Path
 import numpy as np
 from numpy.typing import NDArray
 
-from controllers.base import as_diagonal
-from tdcim_cosim.errors import UserError
-from tdcim_cosim.experiment import Experiment
-from tdcim_cosim.stability import along
-from tdcim_cosim.stability_check import (
+from tdcim_cosim.analysis.stability import along
+from tdcim_cosim.analysis.stability_check import (
     Condition,
     condition_holds,
     condition_of,
     reference_masses,
 )
+from tdcim_cosim.controllers.base import as_diagonal
+from tdcim_cosim.errors import UserError
+from tdcim_cosim.experiment.schema import Experiment
 from tdcim_cosim.sweep.backends import Backend
 from tdcim_cosim.sweep.engine import PointResult, evaluate
 

@@ -19,7 +19,7 @@ from typing import ClassVar
 import numpy as np
 from scipy.interpolate import CubicSpline
 
-from tdcim_cosim.trajectories.base import Trajectory, Vector, sample_via_times
+from tdcim_cosim.experiment.trajectories.base import Trajectory, Vector, sample_via_times
 
 
 class Table(Trajectory):

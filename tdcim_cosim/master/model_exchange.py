@@ -1,6 +1,6 @@
 """Model-exchange FMUs as slaves: the master integrates them over each communication step.
 
-Adapters of :class:`tdcim_cosim.slave.Slave` for FMI 2.0 and 3.0 model-exchange FMUs
+Adapters of :class:`tdcim_cosim.master.slave.Slave` for FMI 2.0 and 3.0 model-exchange FMUs
 (fmpy's :class:`~fmpy.fmi2.FMU2Model` / :class:`~fmpy.fmi3.FMU3Model`), so that the master
 sees the same slave interface as for co-simulation: ``do_step(t_k, L)`` integrates from
 t_k to t_k + L with the inputs held, with fmpy's CVODE wrapper
@@ -31,7 +31,7 @@ between two steps, when the FMU is in Continuous-Time Mode:
   event at the communication point).
 
 An FMI error status or a solver failure is returned as the step's status, so the slave
-raises its usual :class:`~tdcim_cosim.slave.FMUCallError` with the FMU's log. That holds
+raises its usual :class:`~tdcim_cosim.master.slave.FMUCallError` with the FMU's log. That holds
 for the calls CVODE makes from its callbacks (derivatives, event indicators, states) as
 well: the error is caught there, CVODE is stopped (the callback returns a failure) and
 the FMU's status is the step's. Unlike the co-simulation path, a step allocates (fmpy's
@@ -47,7 +47,7 @@ from fmpy.fmi1 import FMICallException
 from fmpy.fmi2 import FMU2Model
 from fmpy.fmi3 import FMU3Model
 
-from tdcim_cosim.slave import _FMI2, _FMI3, TERMINATED, FMUModel, Kind
+from tdcim_cosim.master.slave import _FMI2, _FMI3, TERMINATED, FMUModel, Kind
 
 RELATIVE_TOLERANCE = 1e-10
 """Relative tolerance of CVODE."""

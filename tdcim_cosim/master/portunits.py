@@ -17,8 +17,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from tdcim_cosim.errors import UserError
-from tdcim_cosim.slave import Conversion, FMUModel, FMUWarning
-from tdcim_cosim.units import KNOWN_UNITS, Unit, conversion, convert, si_unit
+from tdcim_cosim.master.slave import Conversion, FMUModel, FMUWarning
+from tdcim_cosim.master.units import KNOWN_UNITS, Unit, conversion, convert, si_unit
 
 
 class UnitError(UserError):

@@ -2,7 +2,7 @@
 
 :func:`run_experiment` runs every controller of an experiment on a fresh instance of the
 plant and returns an :class:`ExperimentResult`; with ``outdir`` it also writes the
-results (:mod:`tdcim_cosim.results`). :func:`run_controller` is one run — one point of
+results (:mod:`tdcim_cosim.outputs.results`). :func:`run_controller` is one run — one point of
 a parameter sweep is one call of it on an experiment changed with ``model_copy``.
 
 The system of one run::
@@ -15,7 +15,7 @@ An experiment's ``components`` are further FMU slaves and its ``connections`` ar
 to this wiring; a default connection whose target they already feed is left out
 (``plant.tau <- drive.tau`` replaces ``plant.tau <- ctrl.tau``). FMU -> FMU connections
 follow the experiment's ``algorithm`` (Gauss–Seidel unless ``jacobi``, see
-:mod:`tdcim_cosim.system`). All ports are in SI on the master's side; the slaves convert
+:mod:`tdcim_cosim.master.system`). All ports are in SI on the master's side; the slaves convert
 from their FMUs' units.
 """
 
@@ -29,10 +29,9 @@ from typing import Any
 
 import numpy as np
 
-from tdcim_cosim.blocks import ControllerBlock, TrajectoryBlock
 from tdcim_cosim.errors import SimulationError
-from tdcim_cosim.execution import Execution, Failure, Status
-from tdcim_cosim.experiment import (
+from tdcim_cosim.experiment.plants import BLOCK_UNITS, PORT_UNITS
+from tdcim_cosim.experiment.schema import (
     Component,
     Experiment,
     Plant,
@@ -40,14 +39,15 @@ from tdcim_cosim.experiment import (
     check_plant_variables,
     parameter_items,
 )
-from tdcim_cosim.metrics import TrackingMetrics, tracking_metrics
-from tdcim_cosim.observers import Bound, DivergenceGuard, Recorder, Recording
-from tdcim_cosim.plants import BLOCK_UNITS, PORT_UNITS
-from tdcim_cosim.portunits import parameter_value
-from tdcim_cosim.slave import FMUModel
-from tdcim_cosim.system import Connection, System, SystemDescription
-from tdcim_cosim.trajectories import Trajectory
-from tdcim_cosim.units import KNOWN_UNITS, convert
+from tdcim_cosim.experiment.trajectories import Trajectory
+from tdcim_cosim.master.blocks import ControllerBlock, TrajectoryBlock
+from tdcim_cosim.master.execution import Execution, Failure, Status
+from tdcim_cosim.master.observers import Bound, DivergenceGuard, Recorder, Recording
+from tdcim_cosim.master.portunits import parameter_value
+from tdcim_cosim.master.slave import FMUModel
+from tdcim_cosim.master.system import Connection, System, SystemDescription
+from tdcim_cosim.master.units import KNOWN_UNITS, convert
+from tdcim_cosim.outputs.metrics import TrackingMetrics, tracking_metrics
 
 Progress = Callable[[int], object]
 
@@ -146,7 +146,7 @@ def run_experiment(experiment: Experiment, outdir: str | Path | None = None, *,
     events = experiment.trajectory.build().events(t_end)
     result = ExperimentResult(experiment, runs, events=events)
     if outdir is not None:
-        from tdcim_cosim.results import write_results
+        from tdcim_cosim.outputs.results import write_results
 
         result = replace(result, outdir=write_results(result, Path(outdir), force=force))
     return result
@@ -179,7 +179,7 @@ def fmu_source(section: Plant | Component) -> tuple[Path, dict[str, Any]]:
     built-in is built first (and not validated again); a file keeps the section's
     ``interface`` and ``strict``."""
     if section.builtin is not None:
-        from tdcim_cosim.fmubuild import builtin_fmu
+        from tdcim_cosim.experiment.fmubuild import builtin_fmu
 
         return builtin_fmu(section.builtin, section.version), {"validate": False}
     return Path(section.fmu), {"interface": section.interface, "strict": section.strict}

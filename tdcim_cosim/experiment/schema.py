@@ -8,8 +8,8 @@ file and the key path, e.g. ``paper.yaml: controllers[1].params.Mbar: expected p
 finite values, got -1``.
 
 A config chooses what code runs: ``class: "mypkg.ctrl:MyController"`` imports
-``mypkg.ctrl`` (see :mod:`controllers.registry`), and a trajectory ``type`` may name a
-class registered in :data:`tdcim_cosim.trajectories.TRAJECTORIES`.
+``mypkg.ctrl`` (see :mod:`tdcim_cosim.controllers.registry`), and a trajectory ``type`` may name a
+class registered in :data:`tdcim_cosim.experiment.trajectories.TRAJECTORIES`.
 
 Example (all keys; defaults where marked)::
 
@@ -88,15 +88,16 @@ from pydantic import (
     model_validator,
 )
 
-from controllers.registry import make_controller, resolve_controller
+from tdcim_cosim.controllers.registry import make_controller, resolve_controller
 from tdcim_cosim.errors import ExperimentError, FMUError
-from tdcim_cosim.plants import BUILTIN_PLANTS, PORT_NAMES, joint_names
-from tdcim_cosim.slave import FMUModel
-from tdcim_cosim.trajectories import Trajectory, trajectory_class
+from tdcim_cosim.experiment.plants import BUILTIN_PLANTS, PORT_NAMES, joint_names
+from tdcim_cosim.experiment.trajectories import Trajectory, trajectory_class
+from tdcim_cosim.master.slave import FMUModel
 
 Interface = Literal["auto", "co-simulation", "model-exchange"]
 RESERVED_ELEMENTS = ("plant", "ctrl", "ref")
-"""Element names of the default system (see :func:`tdcim_cosim.runner.describe_system`)."""
+"""Element names of the default system (see
+:func:`tdcim_cosim.experiment.runner.describe_system`)."""
 
 _NAME_WITH_UNIT = re.compile(r"^(.*\S)\s+\[([^\[\]]+)\]$")
 
@@ -371,7 +372,7 @@ class Component(_Strict):
 
 
 def _builtin_fmus() -> tuple[str, ...]:
-    from tdcim_cosim.fmubuild import BUILTIN_FMUS
+    from tdcim_cosim.experiment.fmubuild import BUILTIN_FMUS
 
     return BUILTIN_FMUS
 
@@ -414,7 +415,7 @@ class Divergence(_Strict):
 
 
 class Outputs(_Strict):
-    """What :func:`tdcim_cosim.runner.run_experiment` writes besides summary.json."""
+    """What :func:`tdcim_cosim.experiment.runner.run_experiment` writes besides summary.json."""
 
     plots: list[PlotName] = Field(default_factory=lambda: ["error", "torque"])
     csv: bool = True
@@ -486,7 +487,7 @@ class Experiment(_Strict):
 def _check_wiring(experiment: Experiment, info: ValidationInfo) -> None:
     """Component names unique, connections well-formed between known elements (ports,
     directions and units are checked when the system is built)."""
-    from tdcim_cosim.system import Connection, SystemDescriptionError
+    from tdcim_cosim.master.system import Connection, SystemDescriptionError
 
     names = [c.name for c in experiment.components]
     for i, name in enumerate(names):
@@ -723,7 +724,7 @@ def check_plant_variables(plant: Plant, variables: dict[str, Any], *,
     plant : Plant
         the plant section
     variables : dict
-        FMU variable name -> :class:`tdcim_cosim.slave.Variable`
+        FMU variable name -> :class:`tdcim_cosim.master.slave.Variable`
     source : path-like, optional
         the experiment file, for the message
 

@@ -1,8 +1,8 @@
 """The sufficient stability conditions of the paper along an experiment's reference.
 
 For every TDC or TDCIM controller of the experiment, M(q) is read from the plant FMU at
-the reference configurations (:mod:`tdcim_cosim.mass_matrix`) and the condition of
-:mod:`tdcim_cosim.stability` is evaluated there: Theorem 1 for TDCIM, the classical
+the reference configurations (:mod:`tdcim_cosim.analysis.mass_matrix`) and the condition of
+:mod:`tdcim_cosim.analysis.stability` is evaluated there: Theorem 1 for TDCIM, the classical
 ||I - M^-1 Mbar|| < 1 for TDC.
 """
 
@@ -15,13 +15,13 @@ from typing import Literal
 import numpy as np
 from numpy.typing import NDArray
 
-from controllers.base import as_diagonal
-from controllers.registry import resolve_controller
-from controllers.tdc import TDC
-from controllers.tdcim import TDCIM
-from tdcim_cosim.experiment import Experiment
-from tdcim_cosim.mass_matrix import mass_matrices
-from tdcim_cosim.stability import Theorem1Report, along
+from tdcim_cosim.analysis.mass_matrix import mass_matrices
+from tdcim_cosim.analysis.stability import Theorem1Report, along
+from tdcim_cosim.controllers.base import as_diagonal
+from tdcim_cosim.controllers.registry import resolve_controller
+from tdcim_cosim.controllers.tdc import TDC
+from tdcim_cosim.controllers.tdcim import TDCIM
+from tdcim_cosim.experiment.schema import Experiment
 
 Condition = Literal["theorem1", "tdc"]
 

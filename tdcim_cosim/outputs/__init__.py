@@ -1,0 +1,1 @@
+"""What a run leaves behind: tracking metrics, CSV and summary.json, plots, the report."""
