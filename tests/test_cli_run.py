@@ -198,3 +198,23 @@ def test_force_replaces_the_folder(tmp_path):
     assert result.outdir == out
     assert sorted(p.name for p in out.iterdir()) == ["TDC.csv", "TDCIM.csv", "summary.json"]
     assert [p.name for p in tmp_path.iterdir()] == ["out"]
+
+
+def test_parameter_with_unit_plots_and_reports(tmp_path):
+    """A plant parameter in the documented ``{value, unit}`` form: the run converts it (the
+    same errors as with the SI value), and the plots and the report are written with it."""
+    errors = {}
+    for name, tau_c in (("unit", {"value": 5000, "unit": "mN.m"}), ("si", 5.0)):
+        doc = {"name": name, "plant": {"builtin": "Link1DOF", "parameters": {"tau_c": tau_c}},
+               "controllers": [{"label": "TDC", "class": "tdc", "params": {"Mbar": 1.0}}],
+               "trajectory": {"type": "paper_ramp"}, "duration": 1.2,
+               "outputs": {"plots": ["error", "torque"], "csv": True, "report": True}}
+        (tmp_path / f"{name}.yaml").write_text(yaml.safe_dump(doc))
+        proc = cli("run", tmp_path / f"{name}.yaml", "-o", tmp_path / name)
+        assert proc.returncode == 0, proc.stderr
+        assert (tmp_path / name / "error.png").read_bytes()[:8] == PNG_SIGNATURE
+        summary = json.loads((tmp_path / name / "summary.json").read_text())
+        errors[name] = summary["runs"][0]["max_abs_error_deg"][0]
+    assert "tau_c = 5000 mN.m" in (tmp_path / "unit" / "report.md").read_text()
+    assert errors["unit"] == pytest.approx(errors["si"], rel=1e-12)
+    assert errors["si"] == pytest.approx(0.021, rel=0.1)

@@ -208,6 +208,13 @@ def parameter_items(parameters: dict[str, Any]) -> list[tuple[str, float | int |
             for n, v in parameters.items()]
 
 
+def parameters_text(parameters: dict[str, Any]) -> str:
+    """``tau_c = 5, tau_s = 5000 mN.m``: the parameters of a section as a user wrote them."""
+    return ", ".join(f"{name} = {value:g}{f' {unit}' if unit else ''}"
+                     if not isinstance(value, bool) else f"{name} = {str(value).lower()}"
+                     for name, value, unit in parameter_items(parameters))
+
+
 def _fmu_path(value: Path | None, info: ValidationInfo, where: str) -> Path | None:
     if value is None:
         return None
@@ -796,4 +803,4 @@ def _check_parameter_names(variables: dict[str, Any], parameters: dict[str, Any]
 __all__ = ["Component", "ControllerSpec", "Divergence", "Experiment", "Outputs", "Plant",
            "PortVariable", "Ports", "StartValues", "TrajectorySpec", "check_component_variables",
            "check_plant_variables", "experiment_from_dict", "load_experiment",
-           "parameter_items"]
+           "parameter_items", "parameters_text"]

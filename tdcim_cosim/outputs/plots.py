@@ -16,6 +16,7 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
 from tdcim_cosim.experiment.runner import ExperimentResult, RunResult
+from tdcim_cosim.experiment.schema import parameters_text
 
 DPI = 120
 
@@ -39,7 +40,7 @@ def _title(fig: Figure, text: str) -> None:
 
 def _setup_line(result: ExperimentResult) -> str:
     e = result.experiment
-    params = ", ".join(f"{k} = {v:g}" for k, v in e.plant.parameters.items())
+    params = parameters_text(e.plant.parameters)
     return f"{e.plant.label}{f' ({params})' if params else ''}, L = {e.step * 1e3:g} ms"
 
 

@@ -6,6 +6,7 @@ from collections.abc import Sequence
 from pathlib import Path
 
 from tdcim_cosim.experiment.runner import ExperimentResult, RunResult
+from tdcim_cosim.experiment.schema import parameters_text
 
 PLOT_CAPTIONS = {
     "error": "Tracking error e = q_d - q [deg]; dotted lines: reference velocity crosses zero",
@@ -43,7 +44,7 @@ def render_report(result: ExperimentResult, *, plots: Sequence[Path] = (),
 
 def _setup(result: ExperimentResult) -> list[str]:
     e = result.experiment
-    params = ", ".join(f"{k} = {v}" for k, v in e.plant.parameters.items()) or "defaults"
+    params = parameters_text(e.plant.parameters) or "defaults"
     traj = ", ".join(f"{k} = {v}" for k, v in e.trajectory.params.items()) or "defaults"
     lines = [
         "## Setup", "",
