@@ -12,6 +12,7 @@ import importlib
 import os
 import pkgutil
 import sys
+import warnings
 
 from tdcim_cosim import __version__, commands
 from tdcim_cosim.errors import UserError
@@ -37,8 +38,18 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _warning_printer(command: str):
+    """Warnings as one line ``tdcim-cosim COMMAND: warning: ...``, without Python's
+    ``file.py:line: Category:`` prefix and source line."""
+    def show(message, category, filename, lineno, file=None, line=None) -> None:
+        print(f"tdcim-cosim {command}: warning: {message}", file=file or sys.stderr)
+
+    return show
+
+
 def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
+    warnings.showwarning = _warning_printer(args.command)
     try:
         return int(args._run(args) or 0)
     except UserError as err:

@@ -95,3 +95,130 @@ def test_parameter_unit_mismatch_refused(tmp_path, paper_dict, om_link):
     done = cli("run", path, "-o", tmp_path / "out")
     assert done.returncode == 2
     assert "parameter 'd'" in done.stderr and "'N.m.s/rad'" in done.stderr, done.stderr
+
+
+# -- 3. sign, gain and offset on a port; 2. the initial state applied or warned --------
+
+
+@pytest.fixture(scope="session")
+def dymola_link(work) -> Path:
+    """DymolaLink, FMI 2.0 CS: states phi, w as locals (initial exact, phi starts at 0.5
+    rad), reset on entering Initialization Mode; the input f is the reaction torque."""
+    return shared_layer_fmu("DymolaLink", 2, work)
+
+
+DYMOLA_PLANT = {
+    "parameters": {"J": 1.0, "tau_c": 5.0},
+    "ports": {"tau": [{"name": "f", "gain": -1}], "q": ["angle"], "qd": ["speed"]},
+    "start": {"q": ["phi"], "qd": ["w"]},
+}
+
+
+def test_reaction_torque_with_gain_and_states_set_in_initialization(tmp_path, paper_dict,
+                                                                     dymola_link):
+    """gain -1 turns the controller's torque into the plant's reaction torque; the states
+    (locals, reset on entering Initialization Mode) are set there: the plant starts at
+    the reference and tracks as the paper plant does (TDC 0.021 deg, TDCIM smaller)."""
+    path = write_experiment(tmp_path, paper_dict, dymola_link, DYMOLA_PLANT)
+    summary, stderr = run_ok(path, tmp_path / "out")
+    errors = max_errors(summary)
+    assert errors["TDCIM"] < errors["TDC"] < 0.03, errors
+    assert "does not start at the reference" not in stderr
+    assert all("notes" not in r for r in summary["runs"])
+
+
+def test_without_gain_the_loop_diverges(tmp_path, paper_dict, dymola_link):
+    plant = copy.deepcopy(DYMOLA_PLANT)
+    plant["ports"]["tau"] = ["f"]
+    path = write_experiment(tmp_path, paper_dict, dymola_link, plant)
+    done = cli("run", path, "-o", tmp_path / "out", "--force")
+    summary = json.loads((tmp_path / "out" / "summary.json").read_text())
+    assert [r["status"] for r in summary["runs"]] == ["failed", "failed"], done.stderr
+
+
+def test_offset_on_an_output(tmp_path, paper_dict, dymola_link):
+    """An offset of 0.5 rad on q: the plant at phi = 0.5 rad looks as if at 0 (the
+    start is left to the FMU), and the runs track."""
+    plant = copy.deepcopy(DYMOLA_PLANT)
+    del plant["start"]
+    plant["ports"]["q"] = [{"name": "angle", "offset": -0.5}]
+    plant["ports"].pop("qd")
+    paper_dict["trajectory"]["t_cross"] = 0.0  # qd_d(0) = 0: the plant starts at rest
+    path = write_experiment(tmp_path, paper_dict, dymola_link, plant)
+    summary, stderr = run_ok(path, tmp_path / "out")
+    assert "does not start at the reference" not in stderr
+    assert max(max_errors(summary).values()) < 0.05
+
+
+def test_initial_state_not_applied_is_warned(tmp_path, paper_dict, dymola_link):
+    """No start variables named: the plant starts 0.5 rad off; a warning names the joint,
+    the values and the fix; summary.json and the report say so."""
+    plant = copy.deepcopy(DYMOLA_PLANT)
+    del plant["start"]
+    paper_dict["trajectory"]["q0"] = -0.5  # q_d(0) = 0, the FMU's phi starts at 0.5 rad
+    path = write_experiment(tmp_path, paper_dict, dymola_link, plant)
+    summary, stderr = run_ok(path, tmp_path / "out")
+    assert "joint 1: q(t0) = 28.65 deg, the reference 0 deg" in stderr, stderr
+    assert "qd(t0) = 0 deg/s, the reference -57.3 deg/s" in stderr
+    assert "plant.start" in stderr and "phi, w" in stderr
+    assert stderr.count("does not start at the reference") == 1
+    assert summary["runs"][0]["notes"][0].startswith("joint 1: q(t0) = 28.65 deg")
+    report = (tmp_path / "out" / "report.md").read_text()
+    assert "from reference **not reached**" in report
+
+
+def test_initial_state_check_error(tmp_path, paper_dict, dymola_link):
+    plant = copy.deepcopy(DYMOLA_PLANT)
+    del plant["start"]
+    plant["initial_state_check"] = "error"
+    paper_dict["trajectory"]["q0"] = -0.5
+    path = write_experiment(tmp_path, paper_dict, dymola_link, plant)
+    done = cli("run", path, "-o", tmp_path / "out")
+    assert done.returncode == 2
+    assert "error:" in done.stderr and "joint 1: q(t0) = 28.65 deg" in done.stderr
+    assert "Traceback" not in done.stderr
+
+
+# -- 9. quiet, useful validation output ------------------------------------------------
+
+
+@pytest.fixture(scope="session")
+def invalid_om_link(work, om_link) -> Path:
+    """OMLink with five validation problems (units used but not defined)."""
+    import zipfile
+
+    from foreign_fmus import rewritten
+
+    with zipfile.ZipFile(om_link) as zf:
+        xml = zf.read("modelDescription.xml").decode()
+    for name in ("1", "s", "kg.m2", "N.m.s/rad"):
+        xml = xml.replace(f'<Unit name="{name}">', f'<Unit name="{name}-x">', 1)
+    return rewritten(om_link, work / "OMLinkInvalid.fmu",
+                     replace={"modelDescription.xml": xml.encode()})
+
+
+def test_strict_false_one_warning_line_and_a_file(tmp_path, paper_dict, invalid_om_link):
+    plant = {**OM_PLANT, "strict": False}
+    path = write_experiment(tmp_path, paper_dict, invalid_om_link, plant)
+    summary, stderr = run_ok(path, tmp_path / "out")
+    lines = [line for line in stderr.splitlines() if "validation" in line]
+    assert len(lines) == 1, stderr
+    assert lines[0].startswith("tdcim-cosim run: warning: FMU ")
+    assert re.search(r"validation: (\d+) problems \(going on, strict: false\): .*; \.\.\.; "
+                     r"the full list: validation.txt in the results folder", lines[0])
+    n = int(re.search(r"validation: (\d+) problems", lines[0])[1])
+    assert n > 3
+    listed = (tmp_path / "out" / "validation.txt").read_text().splitlines()
+    assert listed[0].endswith(f"{n} problem(s)") and len(listed) == n + 1
+    assert ".py:" not in stderr and "FMUWarning" not in stderr
+
+
+def test_strict_error_counts_the_problems_first(tmp_path, paper_dict, invalid_om_link):
+    path = write_experiment(tmp_path, paper_dict, invalid_om_link, OM_PLANT)
+    done = cli("run", path, "-o", tmp_path / "out")
+    assert done.returncode == 2
+    first, *rest = done.stderr.splitlines()
+    assert re.search(r"fails validation \((\d+) problems: .*; \.\.\.\); if they are harmless, "
+                     r"set 'strict: false' for it in the experiment file to go on$", first)
+    assert len(rest) == int(re.search(r"\((\d+) problems", first)[1])
+    assert all(line.startswith("  - ") for line in rest)

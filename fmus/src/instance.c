@@ -188,6 +188,9 @@ Status instance_enter_initialization(ModelInstance *inst, const char *fname, dou
     inst->clock.n = 0;
     inst->outputs_stale = true;
     inst->state = STATE_INITIALIZATION;
+#ifdef MODEL_ENTER_INITIALIZATION
+    model_enter_initialization(&inst->data);
+#endif
     return STATUS_OK;
 }
 

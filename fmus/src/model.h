@@ -59,6 +59,12 @@ int model_check_parameters(const ModelData *d, char *msg, size_t len);
  * from the parameters and the inputs. Returns 0, or nonzero with a message in msg. */
 int model_initialize(ModelData *d, char *msg, size_t len);
 
+#ifdef MODEL_ENTER_INITIALIZATION
+/* Optional, when config.h defines MODEL_ENTER_INITIALIZATION: called on entering
+ * Initialization Mode (a model may reset values set before it, as some exporting tools do). */
+void model_enter_initialization(ModelData *d);
+#endif
+
 /* Advances the state by h [s] with the inputs held and updates the outputs. Returns 0, or
  * nonzero with a message in msg; d is then unchanged. */
 int model_do_step(ModelData *d, double h, char *msg, size_t len);

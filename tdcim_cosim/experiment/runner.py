@@ -30,6 +30,7 @@ from typing import Any
 import numpy as np
 
 from tdcim_cosim.errors import SimulationError
+from tdcim_cosim.experiment.initial_state import check_initial_state
 from tdcim_cosim.experiment.plants import BLOCK_UNITS, PORT_UNITS
 from tdcim_cosim.experiment.schema import (
     Component,
@@ -73,6 +74,9 @@ class RunResult:
     units : dict of str to str
         unit of each extra recorded plant output (the FMU's unit; values as the FMU
         gives them), where the FMU declares one
+    notes : tuple of str
+        what the user should know about the run (a plant that did not start at the
+        reference, see :mod:`tdcim_cosim.experiment.initial_state`)
     """
 
     label: str
@@ -82,6 +86,7 @@ class RunResult:
     recording: Recording
     metrics: TrackingMetrics
     units: dict[str, str] = field(default_factory=dict)
+    notes: tuple[str, ...] = ()
 
 
 @dataclass(frozen=True)
@@ -230,13 +235,15 @@ def run_controller(experiment: Experiment, index: int, *, model: FMUModel | None
         return _result(spec, "failed", Failure(experiment.start_time, err.cause),
                        _empty_recording(signals, description), _extra_units(experiment, model))
     with system:
+        q_d, qd_d, _ = trajectory.sample(experiment.start_time)
+        notes = check_initial_state(experiment, system, model, q_d, qd_d)
         recorder = Recorder(system, signals)
         execution = Execution(system, step=experiment.step, start_time=experiment.start_time,
                               observers=[recorder, _guard(experiment, system, recorder)],
                               progress=progress)
         outcome = execution.run(experiment.n_steps)
-    return _result(spec, outcome.status, outcome.failure, recorder.recording(),
-                   _extra_units(experiment, model))
+    return replace(_result(spec, outcome.status, outcome.failure, recorder.recording(),
+                           _extra_units(experiment, model)), notes=tuple(notes))
 
 
 def _extra_units(experiment: Experiment, model: FMUModel) -> dict[str, str]:
@@ -256,11 +263,12 @@ def describe_system(experiment: Experiment, model: FMUModel, trajectory: Traject
     description = SystemDescription()
     description.add_slave("plant", model, ports={**ports, **recorded},
                           parameters=_plant_parameters(experiment, model, trajectory),
-                          units=plant.port_map.units(),
+                          units=plant.port_map.units(), scaling=plant.port_map.scaling(),
                           port_units={p: PORT_UNITS[p] for p in ports if p in PORT_UNITS})
     for c in experiment.components:
         c_model = (components or {})[c.name]
         description.add_slave(c.name, c_model, ports=c.mapping(), units=c.units(),
+                              scaling=c.scaling(),
                               parameters=_parameters(c_model, c.parameters))
     description.add_block(TrajectoryBlock("ref", trajectory), units=BLOCK_UNITS)
     description.add_block(ControllerBlock("ctrl", controller, velocity="qd" in ports,

@@ -34,6 +34,7 @@ Example (all keys; defaults where marked)::
                                         # reference (default: q_start/qd_start if present)
       record: []                        # further FMU outputs to write to the CSV
       initial_state: from_reference     # default; or 'parameters' (FMU start values)
+      initial_state_check: warning      # plant at t0 off the reference: warning or error
     components:                         # further FMUs between controller and plant
       - name: drive
         builtin: Drive                  # or fmu: path; fmi_version, interface, strict
@@ -67,6 +68,7 @@ from __future__ import annotations
 
 import difflib
 import inspect
+import math
 import re
 import typing
 from functools import cache
@@ -122,11 +124,16 @@ class PortVariable(_Strict):
     """An FMU variable in a port mapping, with the unit its values are in.
 
     Written ``angle``, ``"angle [deg]"`` or ``{name: angle, unit: deg}``; without a unit
-    the FMU's declared unit is used.
+    the FMU's declared unit is used. ``gain`` and ``offset`` scale the value on its way,
+    after the unit conversion (in SI): into an input the FMU gets ``gain * x + offset``
+    (``{name: f, gain: -1}`` for a plant that takes the reaction torque), from an output
+    the master gets ``gain * y + offset``.
     """
 
     name: str = Field(min_length=1)
     unit: str | None = None
+    gain: float = 1.0
+    offset: float = 0.0
 
     @model_validator(mode="before")
     @classmethod
@@ -136,9 +143,26 @@ class PortVariable(_Strict):
             return {"name": m[1], "unit": m[2]} if m else {"name": value}
         return value
 
+    @field_validator("gain", "offset")
+    @classmethod
+    def _finite(cls, value: float, info: ValidationInfo) -> float:
+        if not math.isfinite(value) or (info.field_name == "gain" and value == 0.0):
+            what = "a finite nonzero number" if info.field_name == "gain" else "a finite number"
+            raise ValueError(f"{info.field_name}: expected {what}, got {value!r}")
+        return value
+
     @model_serializer
-    def _dump(self) -> str | dict[str, str]:
-        return self.name if self.unit is None else {"name": self.name, "unit": self.unit}
+    def _dump(self) -> str | dict[str, Any]:
+        extra = {k: v for k, v in (("gain", self.gain), ("offset", self.offset))
+                 if v != (1.0 if k == "gain" else 0.0)}
+        if self.unit is None and not extra:
+            return self.name
+        return {"name": self.name, **({"unit": self.unit} if self.unit else {}), **extra}
+
+    @property
+    def scaling(self) -> tuple[float, float]:
+        """(gain, offset) applied after the unit conversion."""
+        return self.gain, self.offset
 
 
 def _names(variables: list[PortVariable]) -> list[str]:
@@ -175,6 +199,11 @@ class Ports(_Strict):
     def units(self) -> dict[str, list[str | None]]:
         """Port -> unit stated for each variable (None: the FMU's)."""
         return {p: [v.unit for v in getattr(self, p)] for p in PORT_NAMES
+                if getattr(self, p) is not None}
+
+    def scaling(self) -> dict[str, list[tuple[float, float]]]:
+        """Port -> (gain, offset) of each variable (see :class:`PortVariable`)."""
+        return {p: [v.scaling for v in getattr(self, p)] for p in PORT_NAMES
                 if getattr(self, p) is not None}
 
 
@@ -244,6 +273,7 @@ class Plant(_Strict):
     start: StartValues | None = None
     record: list[str] | None = None
     initial_state: Literal["from_reference", "parameters"] = "from_reference"
+    initial_state_check: Literal["warning", "error"] = "warning"
 
     @field_validator("parameters")
     @classmethod
@@ -376,6 +406,10 @@ class Component(_Strict):
     def units(self) -> dict[str, list[str | None]]:
         """Port -> unit stated for each variable (None: the FMU's)."""
         return {p: [x.unit for x in v] for p, v in self.ports.items()}
+
+    def scaling(self) -> dict[str, list[tuple[float, float]]]:
+        """Port -> (gain, offset) of each variable (see :class:`PortVariable`)."""
+        return {p: [x.scaling for x in v] for p, v in self.ports.items()}
 
 
 def _builtin_fmus() -> tuple[str, ...]:
@@ -795,9 +829,12 @@ def _check_parameter_names(variables: dict[str, Any], parameters: dict[str, Any]
                            fmu: str, *, indexed: bool = False) -> None:
     for j, name in enumerate(parameters):
         var = variables.get(name)
-        if var is None or var.causality not in ("parameter", "input"):
+        if var is None or not var.settable_before_initialization:
             key = f"{where}[{j}]" if indexed else f"{where}.parameters.{name}"
-            raise ExperimentError(f"{key}: FMU {fmu!r} has no parameter {name!r}")
+            why = ("" if var is None else f" ({name!r} is {var.causality}, initial "
+                   f"{var.initial or 'calculated'}: FMI does not allow setting it before "
+                   "initialization)")
+            raise ExperimentError(f"{key}: FMU {fmu!r} has no parameter {name!r}{why}")
 
 
 __all__ = ["Component", "ControllerSpec", "Divergence", "Experiment", "Outputs", "Plant",

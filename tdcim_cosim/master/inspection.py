@@ -15,7 +15,7 @@ from pathlib import Path
 import yaml
 
 from tdcim_cosim.master.archive import open_archive
-from tdcim_cosim.master.slave import Variable, _read_description, _variable, validation_problems
+from tdcim_cosim.master.slave import Variable, _read_description, validation_problems, variables_of
 
 _CAPABILITIES = ("canHandleVariableCommunicationStepSize", "canGetAndSetFMUstate",
                  "canGetAndSetFMUState", "providesDirectionalDerivative",
@@ -89,7 +89,7 @@ def inspect_fmu(path: str | Path) -> FMUInfo:
                 capabilities[f"{name}.{cap}"] = getattr(desc, cap)
     return FMUInfo(archive.path, md.modelName, md.fmiVersion, md.generationTool or "",
                    interfaces, archive.platforms(), archive.has_sources, capabilities,
-                   [_variable(v) for v in md.modelVariables], problems)
+                   list(variables_of(md).values()), problems)
 
 
 def format_info(info: FMUInfo) -> str:

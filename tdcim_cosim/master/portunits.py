@@ -62,7 +62,8 @@ def master_unit(name: str | None) -> Unit | None:
 
 def resolve_port(model: FMUModel, where: str, names: Sequence[str],
                  explicit: Sequence[str | None] | None = None,
-                 port_unit: str | None = None) -> PortUnits:
+                 port_unit: str | None = None,
+                 scaling: Sequence[tuple[float, float]] | None = None) -> PortUnits:
     """Units and conversion of a port of FMU variables ``names``.
 
     Parameters
@@ -78,6 +79,10 @@ def resolve_port(model: FMUModel, where: str, names: Sequence[str],
     port_unit : str, optional
         the SI unit the master expects on this port (``rad``); default the SI unit of
         the variables' dimension
+    scaling : sequence of (float, float), optional
+        (gain, offset) per variable applied after the unit conversion, in SI, in the
+        direction of the signal: an input's FMU variable gets ``gain * x + offset``, an
+        output's value reaches the master as ``gain * y + offset``
 
     Raises
     ------
@@ -106,7 +111,22 @@ def resolve_port(model: FMUModel, where: str, names: Sequence[str],
                             f"{unit.name!r} [{unit.dimension}], which cannot be converted "
                             f"to the port's {master.name!r} [{master.dimension}]")
         scales[j], offsets[j] = conversion(unit, master)
+    if scaling is not None:
+        inputs = [model.variables[n].causality == "input" for n in names]
+        scales, offsets = _scaled(scales, offsets, scaling, inputs)
     return PortUnits(master, tuple(units), (scales, offsets))
+
+
+def _scaled(scales, offsets, scaling: Sequence[tuple[float, float]],
+            inputs: Sequence[bool]) -> tuple[np.ndarray, np.ndarray]:
+    """The conversion (master = scale * FMU + offset) with (gain, offset) composed in:
+    output, master = g (s y + o) + b; input, s u + o = g x + b, so x = (s u + o - b) / g."""
+    gains = np.array([g for g, _ in scaling], dtype=float)
+    shifts = np.array([b for _, b in scaling], dtype=float)
+    is_input = np.asarray(inputs, dtype=bool)
+    out_scale, out_offset = gains * scales, gains * offsets + shifts
+    in_scale, in_offset = scales / gains, (offsets - shifts) / gains
+    return (np.where(is_input, in_scale, out_scale), np.where(is_input, in_offset, out_offset))
 
 
 def _variable_unit(model: FMUModel, where: str, name: str, explicit: str | None

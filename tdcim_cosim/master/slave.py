@@ -94,6 +94,11 @@ class Variable:
         name of its declared type
     type_name : str
         the element name in the modelDescription (``Real``, ``Float64``, ``Int32``, ...)
+    initial : str or None
+        FMI ``initial`` ('exact', 'approx', 'calculated'; None when not given)
+    dimensions : tuple of str
+        FMI 3.0 array dimensions (a fixed size or the name of the structural parameter
+        that sets it); empty for a scalar
     """
 
     name: str
@@ -106,6 +111,18 @@ class Variable:
     quantity: str | None = None
     declared_type: str | None = None
     type_name: str = "Real"
+    initial: str | None = None
+    dimensions: tuple[str, ...] = ()
+
+    @property
+    def settable_before_initialization(self) -> bool:
+        """Whether FMI allows setting it before (and in) Initialization Mode: a
+        non-constant parameter or input, or any variable with ``initial`` exact/approx
+        (Dymola's states are locals with ``initial="exact"``)."""
+        if self.variability == "constant":
+            return False
+        return (self.causality in ("parameter", "input", "structuralParameter")
+                or self.initial in ("exact", "approx"))
 
 
 class FMUWarning(UserWarning):
@@ -141,12 +158,16 @@ class FMUModel:
         self.problems = validation_problems(self.path) if validate else []
         where = f"FMU {str(self.path)!r}"
         if self.problems and strict:
-            raise FMUError(f"{where}: fails validation ({len(self.problems)} problem"
-                           f"{'s' * (len(self.problems) > 1)}: {'; '.join(self.problems)}); "
-                           "if they are harmless, set 'strict: false' for it in the "
-                           "experiment file")
-        for problem in self.problems:
-            warnings.warn(f"{where}: validation: {problem}", FMUWarning, stacklevel=2)
+            raise FMUError(f"{where}: fails validation ({_count(self.problems)}: "
+                           f"{'; '.join(self.problems[:SHOWN_PROBLEMS])}"
+                           f"{'; ...' * (len(self.problems) > SHOWN_PROBLEMS)}); if they "
+                           "are harmless, set 'strict: false' for it in the experiment file "
+                           f"to go on{_problem_list(self.problems)}")
+        if self.problems:
+            _warn_once(self.path, f"{where}: validation: {_count(self.problems)} (going on, "
+                       f"strict: false): {'; '.join(self.problems[:SHOWN_PROBLEMS])}"
+                       f"{'; ...' * (len(self.problems) > SHOWN_PROBLEMS)}; the full list: "
+                       f"{VALIDATION_FILE} in the results folder")
         self.description = _read_description(self.path, where)
         self.fmi_version = int(self.description.fmiVersion.split(".")[0])
         if self.fmi_version not in (2, 3):
@@ -156,7 +177,7 @@ class FMUModel:
         self.model_identifier = self._interface_description().modelIdentifier
         binary_member(self.archive, self.model_identifier, self.fmi_version)  # raises if none
         self.model_name = self.description.modelName
-        self.variables = {v.name: _variable(v) for v in self.description.modelVariables}
+        self.variables = variables_of(self.description)
         self.units = UnitCatalog(self.description.unitDefinitions)
         self._unzip_dir: Path | None = None
 
@@ -198,6 +219,33 @@ class FMUModel:
         return f"FMUModel({str(self.path)!r}, FMI {self.fmi_version}, {self.interface})"
 
 
+SHOWN_PROBLEMS = 3
+"""Validation problems shown in a warning or an error's first line."""
+VALIDATION_FILE = "validation.txt"
+"""The file of the results folder that lists every validation problem."""
+_WARNED: set[Path] = set()
+
+
+def _count(problems: Sequence[str]) -> str:
+    return f"{len(problems)} problem{'s' * (len(problems) > 1)}"
+
+
+def _problem_list(problems: Sequence[str]) -> str:
+    """The problems one a line (after the first) when there are more than shown."""
+    if len(problems) <= SHOWN_PROBLEMS:
+        return ""
+    return "".join(f"\n  - {p}" for p in problems)
+
+
+def _warn_once(path: Path, message: str) -> None:
+    """One warning per FMU file and process (an FMU is loaded by the experiment's
+    validation and again by each run)."""
+    key = path.resolve()
+    if key not in _WARNED:
+        _WARNED.add(key)
+        warnings.warn(message, FMUWarning, stacklevel=3)
+
+
 def validation_problems(path: Path) -> list[str]:
     """fmpy's validation problems of the FMU file (cached per file size and time)."""
     st = path.stat()
@@ -237,14 +285,29 @@ def _a(word: str) -> str:
     return f"{'an' if word[:1] in 'aeiou' else 'a'} {word}"
 
 
-def _variable(v) -> Variable:
+def _variable(v, by_vr: Mapping[int, str] | None = None) -> Variable:
     declared = v.declaredType
     unit = v.unit or getattr(declared, "unit", None)
     display = v.displayUnit or getattr(declared, "displayUnit", None)
     quantity = v.quantity or getattr(declared, "quantity", None)
     return Variable(v.name, int(v.valueReference), _KINDS.get(v.type, "string"),
                     v.causality, v.variability, unit, display, quantity,
-                    getattr(declared, "name", None), v.type)
+                    getattr(declared, "name", None), v.type, v.initial,
+                    tuple(_dimension(d, by_vr or {}) for d in getattr(v, "dimensions", ())))
+
+
+def _dimension(d, by_vr: Mapping[int, str]) -> str:
+    """A ``<Dimension>`` as text: its size, or the structural parameter setting it."""
+    if getattr(d, "start", None) is not None:
+        return str(d.start)
+    vr = getattr(d, "valueReference", None)
+    return by_vr.get(vr, f"vr {vr}") if vr is not None else "?"
+
+
+def variables_of(md) -> dict[str, Variable]:
+    """The variables of a model description by name."""
+    by_vr = {int(v.valueReference): v.name for v in md.modelVariables}
+    return {v.name: _variable(v, by_vr) for v in md.modelVariables}
 
 
 def _nontrivial(conversion: Conversion | None, n: int) -> Conversion | None:
@@ -450,17 +513,30 @@ class Slave:
             when the FMU rejects a value or fails to initialise
         """
         self.time = start_time
-        for name, value in (parameters or {}).items():
+        parameters = parameters or {}
+        for name, value in parameters.items():
             self.set_value(name, value)
         for function, call in self._fmi.initialization(start_time, stop_time):
+            if function.endswith("ExitInitializationMode"):
+                self._set_in_initialization(parameters)
             self._check(call(), function)
+
+    def _set_in_initialization(self, parameters: Mapping[str, float | int | bool]) -> None:
+        """Set the values again in Initialization Mode, where FMI allows it: some FMUs
+        take start values only there (and reset them on entering it)."""
+        for name, value in parameters.items():
+            var = self.variable(name)
+            if var.causality == "input" or (var.causality != "structuralParameter"
+                                            and var.initial in (None, "exact")):
+                self.set_value(name, value)
 
     def set_value(self, name: str, value: float | int | bool) -> None:
         """Set one variable (parameter or start value) by name; not for the stepping loop."""
         var = self.variable(name)
-        if var.causality not in ("parameter", "input") or var.variability == "constant":
+        if not var.settable_before_initialization:
             raise FMUError(f"FMU {self.model.model_name!r}: {name!r} is {_a(var.causality)} "
-                           f"({var.variability}) and cannot be set")
+                           f"({var.variability}, initial {var.initial or 'calculated'}) and "
+                           "cannot be set")
         call, function, buf = self._bind("set", [name], var.kind)
         buf[0] = value
         self._check(call(), function)

@@ -110,6 +110,9 @@ class SlaveDescription:
     port_units : dict of str to str
         port name -> the SI unit the master expects on it (``rad``); default: the SI
         unit of its variables' dimension
+    scaling : dict of str to list of (float, float)
+        port name -> (gain, offset) of each FMU variable, after the unit conversion
+        (:func:`~tdcim_cosim.master.portunits.resolve_port`)
     """
 
     name: str
@@ -118,12 +121,14 @@ class SlaveDescription:
     parameters: dict[str, float | int | bool] = field(default_factory=dict)
     units: dict[str, list[str | None]] = field(default_factory=dict)
     port_units: dict[str, str] = field(default_factory=dict)
+    scaling: dict[str, list[tuple[float, float]]] = field(default_factory=dict)
 
     def resolve_units(self, port: str) -> PortUnits:
         """The units and conversion of ``port`` (see :func:`~tdcim_cosim.master.portunits.
         resolve_port`); UnitError naming the port and the variable."""
         return resolve_port(self.model, f"{self.name}.{port}", self.ports[port],
-                            self.units.get(port), self.port_units.get(port))
+                            self.units.get(port), self.port_units.get(port),
+                            self.scaling.get(port))
 
     def port_direction(self, port: str) -> str | None:
         """'input' or 'output' (from the FMU variables' causality), None if no such port."""
@@ -148,7 +153,8 @@ class SystemDescription:
     def add_slave(self, name: str, model: FMUModel, *, ports: Mapping[str, Sequence[str]],
                   parameters: Mapping[str, float | int | bool] | None = None,
                   units: Mapping[str, Sequence[str | None]] | None = None,
-                  port_units: Mapping[str, str] | None = None) -> None:
+                  port_units: Mapping[str, str] | None = None,
+                  scaling: Mapping[str, Sequence[tuple[float, float]]] | None = None) -> None:
         """Add an instance ``name`` of ``model`` with vector ``ports`` of FMU variables.
 
         Parameters
@@ -164,11 +170,14 @@ class SystemDescription:
             port name -> unit of each variable, where the FMU's is missing or wrong
         port_units : mapping of str to str, optional
             port name -> SI unit the master side expects (``rad``, ``N.m``)
+        scaling : mapping of str to sequence of (float, float), optional
+            port name -> (gain, offset) of each variable, after the unit conversion
         """
         self._check_new_name(name)
         self.slaves[name] = SlaveDescription(
             name, model, {p: list(v) for p, v in ports.items()}, dict(parameters or {}),
-            {p: list(u) for p, u in (units or {}).items()}, dict(port_units or {}))
+            {p: list(u) for p, u in (units or {}).items()}, dict(port_units or {}),
+            {p: list(g) for p, g in (scaling or {}).items()})
 
     def add_block(self, block: Block, *, units: Mapping[str, str] | None = None) -> None:
         """Add a Python block (its ``name`` is used in connections); ``units`` gives the

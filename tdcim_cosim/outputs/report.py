@@ -32,6 +32,10 @@ def render_report(result: ExperimentResult, *, plots: Sequence[Path] = (),
         lines += ["**Runs that stopped early** (data recorded up to the stop is kept):", ""]
         lines += [f"- {r.label}: {r.status} at t = {r.failure.time:.6g} s: {r.failure.cause}"
                   for r in failures] + [""]
+    noted = [r for r in result.runs if r.notes]
+    if noted:
+        lines += ["**Notes**:", ""]
+        lines += [f"- {r.label}: {note}" for r in noted for note in r.notes] + [""]
     for path in plots:
         caption = PLOT_CAPTIONS.get(path.stem, path.stem)
         lines += [f"## {caption}", "", f"![{caption}]({path.name})", ""]
@@ -50,7 +54,7 @@ def _setup(result: ExperimentResult) -> list[str]:
         "## Setup", "",
         f"- plant: {e.plant.label}"
         f"{f' (FMI {e.plant.version})' if e.plant.builtin else ''}; parameters: {params}; "
-        f"initial state: {e.plant.initial_state.replace('_', ' ')}",
+        f"initial state: {_initial_state(result)}",
         f"- reference: {e.trajectory.type} ({traj})",
         f"- communication step L = {e.step * 1e3:g} ms, t0 = {e.start_time:g} s, "
         f"duration {e.duration:g} s ({e.n_steps} steps)",
@@ -67,6 +71,14 @@ def _setup(result: ExperimentResult) -> list[str]:
         p = ", ".join(f"{k} = {v}" for k, v in c.params.items()) or "defaults"
         lines.append(f"  - {c.label}: `{c.class_}` ({p})")
     return lines
+
+
+def _initial_state(result: ExperimentResult) -> str:
+    """``from reference``, or what went wrong with it (see the notes)."""
+    text = result.experiment.plant.initial_state.replace("_", " ")
+    if any(r.notes for r in result.runs):
+        text += " **not reached** (the plant started elsewhere: see the notes)"
+    return text
 
 
 def _metrics_table(result: ExperimentResult) -> list[str]:

@@ -20,6 +20,7 @@ import numpy as np
 
 from tdcim_cosim.errors import UserError
 from tdcim_cosim.experiment.runner import ExperimentResult, RunResult
+from tdcim_cosim.master.slave import VALIDATION_FILE, validation_problems
 
 SIGNAL_UNITS = {"q_d": "rad", "qd_d": "rad/s", "q": "rad", "qd": "rad/s", "tau": "N.m",
                 "tau_f": "N.m", "mode": "-"}
@@ -62,12 +63,29 @@ def _write_all(result: ExperimentResult, folder: Path) -> None:
     if outputs.csv:
         for run, name in zip(result.runs, csv_names, strict=True):
             write_csv(run, folder / name)
+    _write_validation(result, folder)
     summary = summary_dict(result, csv_names if outputs.csv else None)
     (folder / "summary.json").write_text(json.dumps(summary, indent=2) + "\n", encoding="utf-8")
     plots = write_plots(result, folder, outputs.plots) if result.runs else []
     if outputs.report:
         text = render_report(result, plots=plots, csv_files=csv_names if outputs.csv else ())
         (folder / "report.md").write_text(text, encoding="utf-8")
+
+
+def _write_validation(result: ExperimentResult, folder: Path) -> None:
+    """``validation.txt``: every validation problem of the FMU files run with
+    ``strict: false`` (the warning shows only the first few)."""
+    e = result.experiment
+    lines = []
+    for where, section in [("plant", e.plant)] + [(f"components[{c.name}]", c)
+                                                  for c in e.components]:
+        if section.fmu is None or section.strict:
+            continue
+        problems = validation_problems(Path(section.fmu))
+        lines += [f"{where}: {section.fmu}: {len(problems)} problem(s)"]
+        lines += [f"  - {p}" for p in problems]
+    if lines:
+        (folder / VALIDATION_FILE).write_text("\n".join(lines) + "\n", encoding="utf-8")
 
 
 def _replace(tmp: Path, outdir: Path) -> None:
@@ -140,6 +158,8 @@ def summary_dict(result: ExperimentResult, csv_names: list[str] | None = None) -
                                  **run.metrics.as_dict(), "points": len(run.recording)}
         if run.failure is not None:
             entry["failure"] = {"time": run.failure.time, "cause": run.failure.cause}
+        if run.notes:
+            entry["notes"] = list(run.notes)
         if csv_names is not None:
             entry["csv"] = csv_names[i]
         runs.append(entry)
