@@ -222,3 +222,84 @@ def test_strict_error_counts_the_problems_first(tmp_path, paper_dict, invalid_om
                      r"set 'strict: false' for it in the experiment file to go on$", first)
     assert len(rest) == int(re.search(r"\((\d+) problems", first)[1])
     assert all(line.startswith("  - ") for line in rest)
+
+
+# -- 8. inspect --mapping finds the ports --------------------------------------------
+
+
+@pytest.mark.parametrize("fixture", ["om_link", "dymola_link"], ids=["OpenModelica", "Dymola"])
+def test_mapping_found_by_units_and_start(request, fixture):
+    """By declared units (no quantity): M_A [N.m], phiA [rad] (dimensionless), wA [rad/s];
+    never an element of the rotation matrix R[i,j]; start: from start parameters, or
+    from states settable before initialization (Dymola's locals)."""
+    fmu = request.getfixturevalue(fixture)
+    done = cli("inspect", fmu, "--mapping")
+    assert done.returncode == 0, done.stderr
+    plant = yaml.safe_load(done.stdout)["plant"]
+    expected = {"om_link": ({"tau": ["M_A"], "q": ["phiA"], "qd": ["wA"]},
+                            {"q": ["phi_start"], "qd": ["w_start"]}),
+                "dymola_link": ({"tau": ["f"], "q": ["angle"], "qd": ["speed"]},
+                                {"q": ["phi"], "qd": ["w"]})}[fixture]
+    assert (plant["ports"], plant["start"]) == expected
+    assert "R[" not in done.stdout
+
+
+def test_pasted_mapping_runs(tmp_path, paper_dict, om_link):
+    """The skeleton, pasted as the plant section, runs: TDCIM better than TDC."""
+    plant = yaml.safe_load(cli("inspect", om_link, "--mapping").stdout)["plant"]
+    plant["parameters"] = {"tau_c": 5.0}
+    path = write_experiment(tmp_path, paper_dict, Path(plant.pop("fmu")), plant)
+    summary, _ = run_ok(path, tmp_path / "out")
+    errors = max_errors(summary)
+    assert errors["TDCIM"] < errors["TDC"] < 0.03
+
+
+def test_mapping_writes_no_unit_on_a_unitless_variable(work, om_link):
+    import zipfile
+
+    from foreign_fmus import rewritten
+
+    with zipfile.ZipFile(om_link) as zf:
+        xml = zf.read("modelDescription.xml").decode()
+    xml = re.sub(r'(name="phiA".*?)<Real declaredType="Modelica.Units.SI.Angle" ?/>',
+                 r"\1<Real/>", xml, count=1, flags=re.S)
+    fmu = rewritten(om_link, work / "OMLinkNoUnit.fmu", replace={"modelDescription.xml":
+                                                                 xml.encode()})
+    done = cli("inspect", fmu, "--mapping")
+    plant = yaml.safe_load(done.stdout)["plant"]
+    assert plant["ports"]["q"] == ["phiA"]
+    assert "# no unit declared for phiA: state it" in done.stdout
+
+
+# -- 12. FMI 1.0 ----------------------------------------------------------------------
+
+
+FMI1_DESCRIPTION = b"""<?xml version="1.0" encoding="UTF-8"?>
+<fmiModelDescription fmiVersion="1.0" modelName="Old" modelIdentifier="Old"
+  guid="{00000000-0000-0000-0000-000000000001}" numberOfContinuousStates="0"
+  numberOfEventIndicators="0">
+  <ModelVariables>
+    <ScalarVariable name="tau" valueReference="0" causality="input"><Real/></ScalarVariable>
+  </ModelVariables>
+  <Implementation><CoSimulation_StandAlone><Capabilities/></CoSimulation_StandAlone>
+  </Implementation>
+</fmiModelDescription>
+"""
+
+
+def test_fmi1_said_not_supported(tmp_path, paper_dict):
+    import zipfile
+
+    fmu = tmp_path / "Old.fmu"
+    with zipfile.ZipFile(fmu, "w") as zf:
+        zf.writestr("modelDescription.xml", FMI1_DESCRIPTION)
+    done = cli("inspect", fmu)
+    assert done.returncode == 0, done.stderr
+    assert "FMI         1.0: not supported by tdcim-cosim" in done.stdout
+    done = cli("inspect", fmu, "--mapping")
+    assert done.returncode == 2 and "FMI 1.0 is not supported" in done.stderr
+    path = write_experiment(tmp_path, paper_dict, fmu, {"ports": {"tau": ["tau"],
+                                                                  "q": ["tau"]}})
+    done = cli("run", path, "-o", tmp_path / "out")
+    assert done.returncode == 2
+    assert "FMI 1.0 is not supported (2.0 or 3.0 expected)" in done.stderr, done.stderr

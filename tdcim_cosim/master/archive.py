@@ -10,6 +10,7 @@ for this platform and, when there is none, says how to build one from the source
 
 from __future__ import annotations
 
+import re
 import stat
 import zipfile
 from dataclasses import dataclass
@@ -41,6 +42,14 @@ class Archive:
     def has_sources(self) -> bool:
         """Whether the FMU ships C sources (``sources/*.c``)."""
         return any(n.startswith("sources/") and n.endswith(".c") for n in self.names)
+
+    def fmi_version(self) -> str | None:
+        """The ``fmiVersion`` attribute of modelDescription.xml, read without parsing the
+        whole description (None when not found)."""
+        with zipfile.ZipFile(self.path) as zf:
+            head = zf.read("modelDescription.xml")[:4096].decode("utf-8", "replace")
+        m = re.search(r"""fmiVersion\s*=\s*["']([^"']+)["']""", head)
+        return m[1] if m else None
 
     def platforms(self) -> list[str]:
         """Platform folders under ``binaries/`` (``linux64``, ``x86_64-linux``, ...)."""

@@ -9,31 +9,37 @@ from causality, declared type / quantity and names, as YAML to paste into an exp
 from __future__ import annotations
 
 import re
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import yaml
 
+from tdcim_cosim.errors import FMUError
 from tdcim_cosim.master.archive import open_archive
 from tdcim_cosim.master.slave import Variable, _read_description, validation_problems, variables_of
+from tdcim_cosim.master.units import KNOWN_UNITS, UnitCatalog
 
 _CAPABILITIES = ("canHandleVariableCommunicationStepSize", "canGetAndSetFMUstate",
                  "canGetAndSetFMUState", "providesDirectionalDerivative",
                  "providesDirectionalDerivatives", "needsCompletedIntegratorStep",
                  "canInterpolateInputs", "hasEventMode")
 
-# port -> (causality, quantities, name pattern)
+# port -> (causality, quantities, name pattern); then units (_PORT_UNITS), then names
+_END = r"($|[._\[]|(?-i:[A-Z0-9]))"  # end of a name part: phi, phi.x, phi[1], phiA, phi1
 _GUESSES = {
     "tau": ("input", {"Torque"}, re.compile(r"(^|[._\[])(tau|torque|trq|moment|m_?cmd)", re.I)),
-    "q": ("output", {"Angle"}, re.compile(r"(^|[._])(q|phi|angle|theta|pos|position)"
-                                          r"($|[._\[])", re.I)),
+    "q": ("output", {"Angle"}, re.compile(r"(^|[._])(q|phi|angle|theta|pos|position)" + _END,
+                                          re.I)),
     "qd": ("output", {"AngularVelocity"}, re.compile(r"(^|[._])(qd|w|omega|speed|vel|"
-                                                     r"velocity|dphi)($|[._\[])", re.I)),
+                                                     r"velocity|dphi)" + _END, re.I)),
     "qdd": ("output", {"AngularAcceleration"}, re.compile(r"(^|[._])(qdd|a|alpha|acc|"
-                                                          r"accel|acceleration)($|[._\[])",
+                                                          r"accel|acceleration)" + _END,
                                                           re.I)),
 }
-_UNIT_DIMENSIONS = {"tau": "N.m", "q": "rad", "qd": "rad/s", "qdd": "rad/s2"}
+_PORT_UNITS = {"tau": "N.m", "q": "rad", "qd": "rad/s", "qdd": "rad/s2"}
+_MATRIX_ELEMENT = re.compile(r"\[\s*\d+\s*,\s*\d+\s*\]$")
+"""``A[1,1]``: an element of a matrix (a rotation matrix), never a joint signal."""
+_START_NAME = re.compile(r"(start|init|0)(\]|$|[._\[])", re.I)
 
 
 @dataclass(frozen=True)
@@ -54,6 +60,8 @@ class FMUInfo:
     variables : list of Variable
     problems : list of str
         fmpy's validation problems
+    units : UnitCatalog
+        the FMU's units (with the known units as fallback)
     """
 
     path: Path
@@ -66,6 +74,12 @@ class FMUInfo:
     capabilities: dict[str, object]
     variables: list[Variable]
     problems: list[str]
+    units: UnitCatalog = field(default_factory=UnitCatalog)
+
+    @property
+    def supported(self) -> bool:
+        """Whether tdcim-cosim can run it (FMI 2.0 or 3.0)."""
+        return self.fmi_version.split(".")[0] in ("2", "3")
 
 
 def inspect_fmu(path: str | Path) -> FMUInfo:
@@ -89,13 +103,16 @@ def inspect_fmu(path: str | Path) -> FMUInfo:
                 capabilities[f"{name}.{cap}"] = getattr(desc, cap)
     return FMUInfo(archive.path, md.modelName, md.fmiVersion, md.generationTool or "",
                    interfaces, archive.platforms(), archive.has_sources, capabilities,
-                   list(variables_of(md).values()), problems)
+                   list(variables_of(md).values()), problems, UnitCatalog(md.unitDefinitions))
 
 
 def format_info(info: FMUInfo) -> str:
     """The report printed by ``tdcim-cosim inspect``."""
+    fmi = info.fmi_version if info.supported else (
+        f"{info.fmi_version}: not supported by tdcim-cosim (FMI 2.0 or 3.0 expected: export "
+        "the model again as FMI 2.0 or 3.0)")
     lines = [f"FMU         {info.path}", f"model       {info.model_name}",
-             f"FMI         {info.fmi_version}", f"tool        {info.generation_tool}",
+             f"FMI         {fmi}", f"tool        {info.generation_tool}",
              f"interfaces  {', '.join(info.interfaces)}",
              f"platforms   {', '.join(info.platforms) or 'none'}"
              f"{' (sources included)' if info.has_sources else ''}",
@@ -103,8 +120,12 @@ def format_info(info: FMUInfo) -> str:
     lines += [f"  {k} = {v}" for k, v in info.capabilities.items()]
     lines.append(f"variables ({len(info.variables)})")
     header = ("name", "causality", "variability", "type", "unit", "displayUnit", "quantity")
+    arrays = any(v.dimensions for v in info.variables)
+    header += ("dimensions",) * arrays
     rows = [header] + [(v.name, v.causality, v.variability, v.type_name, v.unit or "-",
-                        v.display_unit or "-", v.quantity or "-") for v in info.variables]
+                        v.display_unit or "-", v.quantity or "-",
+                        *([f"[{', '.join(v.dimensions)}]" if v.dimensions else "-"] * arrays))
+                       for v in info.variables]
     widths = [max(len(r[i]) for r in rows) for i in range(len(header))]
     lines += ["  " + "  ".join(c.ljust(w) for c, w in zip(r, widths, strict=True)).rstrip()
               for r in rows]
@@ -113,30 +134,88 @@ def format_info(info: FMUInfo) -> str:
     return "\n".join(lines)
 
 
-def guess_ports(variables: list[Variable]) -> dict[str, list[Variable]]:
-    """Port -> the variables that look like it (quantity first, then names)."""
+def guess_ports(variables: list[Variable], units: UnitCatalog | None = None
+                ) -> dict[str, list[Variable]]:
+    """Port -> the variables that look like it: by quantity, else by declared unit, else
+    by name; never an element of a matrix (``R[1,1]``)."""
+    units = units or UnitCatalog()
     guesses: dict[str, list[Variable]] = {}
     for port, (causality, quantities, pattern) in _GUESSES.items():
-        candidates = [v for v in variables if v.causality == causality and v.kind == "real"]
+        candidates = [v for v in variables if v.causality == causality and v.kind == "real"
+                      and not v.dimensions and not _MATRIX_ELEMENT.search(v.name)]
         by_quantity = [v for v in candidates if v.quantity in quantities]
-        chosen = by_quantity or [v for v in candidates if pattern.search(v.name)]
+        by_unit = [v for v in candidates if _fits(v.unit, _PORT_UNITS[port], units)]
+        by_name = [v for v in candidates if pattern.search(v.name)
+                   and (v.unit is None or _fits(v.unit, _PORT_UNITS[port], units))]
+        chosen = by_quantity or by_unit or by_name
         if chosen:
             guesses[port] = chosen
     return guesses
 
 
+def _fits(unit: str | None, port_unit: str, units: UnitCatalog) -> bool:
+    """Whether a variable's unit is one of the port's dimension: compatible (the radian's
+    exponent aside), and an angle-like unit when the port's has a radian, so that a
+    dimensionless ``1`` is not taken for an angle (OpenModelica's ``rad`` [1] is)."""
+    found, wanted = units.resolve(unit), KNOWN_UNITS[port_unit]
+    if found is None or not found.compatible(wanted):
+        return False
+    named = KNOWN_UNITS.get(found.name)
+    return found.exponents == wanted.exponents or (
+        named is not None and named.exponents == wanted.exponents)
+
+
+def start_variables(variables: list[Variable], found: list[Variable], port: str,
+                    units: UnitCatalog) -> list[str]:
+    """The settable variables (start parameters, or states with ``initial="exact"``) of
+    the unit of ``port``, one per variable of ``found``; empty unless there is one each."""
+    settable = [v for v in variables if v.settable_before_initialization and v.kind == "real"
+                and v.causality != "input" and not v.dimensions
+                and (v.unit is None or _fits(v.unit, _PORT_UNITS[port], units))]
+    named = [v for v in settable if _START_NAME.search(v.name)
+             and any(_stem(f.name) in v.name for f in found)]
+    named = named or [v for v in settable if _START_NAME.search(v.name) and v.unit]
+    states = [v for v in settable if v.causality == "local"]
+    for choice in (named, states):
+        if len(choice) == len(found):
+            return [v.name for v in choice]
+    return []
+
+
+def _stem(name: str) -> str:
+    return re.split(r"[\[.]", name)[0]
+
+
 def mapping_skeleton(info: FMUInfo) -> str:
-    """A ``plant:`` section with a guessed port mapping, as YAML with comments."""
-    ports: dict[str, list] = {}
-    for port, found in guess_ports(info.variables).items():
-        ports[port] = [v.name if v.unit else {"name": v.name, "unit": _UNIT_DIMENSIONS[port]}
-                       for v in found]
-    plant = {"plant": {"fmu": str(info.path), "ports": ports}}
-    text = yaml.safe_dump(plant, sort_keys=False, default_flow_style=None)
+    """A ``plant:`` section with a guessed port mapping, as YAML with comments.
+
+    Raises
+    ------
+    FMUError
+        for an FMU of an FMI version tdcim-cosim does not run (FMI 1.0)
+    """
+    if not info.supported:
+        raise FMUError(f"FMU {str(info.path)!r}: FMI {info.fmi_version} is not supported "
+                       "(2.0 or 3.0 expected): export the model again as FMI 2.0 or 3.0")
+    guesses = guess_ports(info.variables, info.units)
+    ports = {port: [v.name for v in found] for port, found in guesses.items()}
+    plant: dict = {"fmu": str(info.path), "ports": ports}
+    start = {p: start_variables(info.variables, guesses[p], p, info.units)
+             for p in ("q", "qd") if p in guesses}
+    start = {p: names for p, names in start.items() if names}
+    if start:
+        plant["start"] = start
+    text = yaml.safe_dump({"plant": plant}, sort_keys=False, default_flow_style=None)
     notes = ["# port mapping guessed by 'tdcim-cosim inspect --mapping': check it.",
              "# tau: joint torque inputs; q, qd, qdd: angle, velocity, acceleration outputs,",
              "# one variable per joint (qd and qdd are optional: estimated when missing).",
              "# Units come from the FMU; state one with {name: x, unit: deg} where missing."]
+    unitless = [v.name for found in guesses.values() for v in found if v.unit is None]
+    if unitless:
+        notes.append(f"# no unit declared for {', '.join(unitless)}: state it, e.g. "
+                     f"{{name: {unitless[0]}, unit: rad}}")
+    if start:
+        notes.append("# start: the FMU's start values set from the reference at t0")
     missing = [p for p in ("tau", "q") if p not in ports]
     if missing:
         notes.append(f"# no variable found for {', '.join(missing)}: map it by hand.")

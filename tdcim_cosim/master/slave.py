@@ -155,8 +155,12 @@ class FMUModel:
                  strict: bool = True, validate: bool = True) -> None:
         self.path = Path(path)
         self.archive: Archive = open_archive(self.path)
-        self.problems = validation_problems(self.path) if validate else []
         where = f"FMU {str(self.path)!r}"
+        version = self.archive.fmi_version()
+        if version is not None and version.split(".")[0] not in ("2", "3"):
+            raise FMUError(f"{where}: FMI {version} is not supported (2.0 or 3.0 expected): "
+                           "export the model again as FMI 2.0 or 3.0")
+        self.problems = validation_problems(self.path) if validate else []
         if self.problems and strict:
             raise FMUError(f"{where}: fails validation ({_count(self.problems)}: "
                            f"{'; '.join(self.problems[:SHOWN_PROBLEMS])}"
