@@ -30,15 +30,9 @@ from typing import Any
 import numpy as np
 
 from tdcim_cosim.errors import SimulationError
+from tdcim_cosim.experiment.fmu_checks import check_component_variables, check_plant_variables
 from tdcim_cosim.experiment.plants import BLOCK_UNITS, PORT_UNITS
-from tdcim_cosim.experiment.schema import (
-    Component,
-    Experiment,
-    Plant,
-    check_component_variables,
-    check_plant_variables,
-    parameter_items,
-)
+from tdcim_cosim.experiment.schema import Component, Experiment, Plant, parameter_items
 from tdcim_cosim.experiment.trajectories import Trajectory
 from tdcim_cosim.master.blocks import ControllerBlock, TrajectoryBlock
 from tdcim_cosim.master.execution import Execution, Failure, Status

@@ -65,7 +65,6 @@ Example (all keys; defaults where marked)::
 
 from __future__ import annotations
 
-import difflib
 import inspect
 import re
 import typing
@@ -90,7 +89,9 @@ from pydantic import (
 
 from tdcim_cosim.controllers.registry import make_controller, resolve_controller
 from tdcim_cosim.errors import ExperimentError, FMUError
+from tdcim_cosim.experiment.fmu_checks import check_component_variables, check_plant_variables
 from tdcim_cosim.experiment.plants import BUILTIN_PLANTS, PORT_NAMES, joint_names
+from tdcim_cosim.experiment.schema_errors import first_error, yaml_message
 from tdcim_cosim.experiment.trajectories import Trajectory, trajectory_class
 from tdcim_cosim.master.slave import FMUModel
 
@@ -547,7 +548,7 @@ def _check_trajectory(spec: TrajectorySpec, info: ValidationInfo) -> Trajectory:
     try:
         params = model.model_validate(spec.params).model_dump(exclude_unset=True)
     except ValidationError as err:
-        path, message = _first_error(err, model)
+        path, message = first_error(err, model)
         raise _fail(info, f"trajectory.{path}", message) from None
     try:
         return klass(**params)
@@ -611,7 +612,7 @@ def load_experiment(path: str | Path) -> Experiment:
     try:
         data = yaml.load(text, Loader=_Loader)  # noqa: S506 -- a SafeLoader subclass
     except yaml.YAMLError as err:
-        raise ExperimentError(f"{path}: {_yaml_message(err)}") from None
+        raise ExperimentError(f"{path}: {yaml_message(err)}") from None
     if not isinstance(data, dict):
         raise ExperimentError(f"{path}: expected a mapping of keys (name, plant, controllers, "
                               "trajectory, duration, ...) at the top level")
@@ -637,7 +638,7 @@ def experiment_from_dict(data: dict[str, Any], *, source: str | Path | None = No
     try:
         experiment = Experiment.model_validate(data, context=context)
     except ValidationError as err:
-        key, message = _first_error(err, Experiment)
+        key, message = first_error(err, Experiment)
         more = len(err.errors()) - 1
         suffix = f" (and {more} more error{'s' * (more > 1)})" if more else ""
         raise ExperimentError(f"{source or '<experiment>'}: {key}: {message}{suffix}") \
@@ -646,161 +647,7 @@ def experiment_from_dict(data: dict[str, Any], *, source: str | Path | None = No
     return experiment
 
 
-def _yaml_message(err: yaml.YAMLError) -> str:
-    mark = getattr(err, "problem_mark", None)
-    problem = getattr(err, "problem", None) or str(err)
-    if mark is None:
-        return f"YAML syntax error: {problem}"
-    return f"YAML syntax error at line {mark.line + 1}, column {mark.column + 1}: {problem}"
-
-
-def _first_error(err: ValidationError, model: type[BaseModel]) -> tuple[str, str]:
-    """(key path, message) of the first error of a ValidationError; an unknown key comes
-    first, since a misspelt key also makes the intended one missing."""
-    errors = err.errors(include_url=False)
-    e = next((x for x in errors if x["type"] == "extra_forbidden"), errors[0])
-    loc = [part for part in e["loc"] if not _is_union_tag(part)]
-    path = _key_path(loc)
-    if e["type"] == "extra_forbidden":
-        allowed = _allowed_keys(model, loc[:-1])
-        close = difflib.get_close_matches(str(loc[-1]), allowed, n=1)
-        keys = ", ".join(allowed)
-        if close:
-            hint = f"; did you mean {close[0]!r}? (expected one of: {keys})"
-        else:
-            hint = f"; expected one of: {keys}" if allowed else ""
-        return path, f"unknown key {loc[-1]!r}{hint}"
-    message = "required key is missing" if e["type"] == "missing" else e["msg"]
-    if e["type"] not in ("missing", "value_error") and "input" in e:
-        message += f", got {e['input']!r}"
-    if e["type"] == "value_error":
-        message = message.removeprefix("Value error, ")
-    return path or "<top level>", message
-
-
-_TYPE_TAGS = {"float", "int", "str", "bool", "none", "is-instance", "lax-or-strict"}
-
-
-def _is_union_tag(part: object) -> bool:
-    """Whether a loc part names a member of a union (pydantic's tag), not a key."""
-    return isinstance(part, str) and (part in _TYPE_TAGS or "[" in part or "-" in part)
-
-
-def _key_path(loc: list[object]) -> str:
-    out = ""
-    for part in loc:
-        out += f"[{part}]" if isinstance(part, int) else (f".{part}" if out else str(part))
-    return out
-
-
-def _allowed_keys(model: type[BaseModel], loc: list[object]) -> list[str]:
-    """Field names (aliases) of the model found at ``loc`` inside ``model``."""
-    current: Any = model
-    for part in loc:
-        if isinstance(part, int):
-            current = _inner(current)
-            continue
-        if not (isinstance(current, type) and issubclass(current, BaseModel)):
-            return []
-        field = current.model_fields.get(part)
-        if field is None:
-            return []
-        current = _inner(field.annotation)
-    if isinstance(current, type) and issubclass(current, BaseModel):
-        return [f.alias or name for name, f in current.model_fields.items()]
-    return []
-
-
-def _inner(annotation: Any) -> Any:
-    """The model inside ``list[M]``, ``M | None``."""
-    for arg in typing.get_args(annotation) or ():
-        if isinstance(arg, type) and issubclass(arg, BaseModel):
-            return arg
-        inner = _inner(arg)
-        if inner is not None:
-            return inner
-    return annotation if isinstance(annotation, type) else None
-
-
-def check_plant_variables(plant: Plant, variables: dict[str, Any], *,
-                          source: str | Path | None = None) -> None:
-    """Check ports, recorded outputs and parameters against the FMU's variables.
-
-    Parameters
-    ----------
-    plant : Plant
-        the plant section
-    variables : dict
-        FMU variable name -> :class:`tdcim_cosim.master.slave.Variable`
-    source : path-like, optional
-        the experiment file, for the message
-
-    Raises
-    ------
-    ExperimentError
-        naming the key (``plant.ports.q[0]``) and the FMU
-    """
-    where = f"{source or '<experiment>'}: plant"
-    fmu = plant.label
-    for port, names in plant.port_map.mapping().items():
-        wanted = "input" if port == "tau" else "output"
-        kinds = ("integer", "real") if port == "mode" else ("real",)
-        _check_port(variables, names, wanted, kinds, f"{where}.ports.{port}", fmu)
-    for j, name in enumerate(plant.recorded_outputs):
-        if getattr(variables.get(name), "causality", None) != "output":
-            raise ExperimentError(f"{where}.record[{j}]: FMU {fmu!r} has no output {name!r}")
-    _check_parameter_names(variables, plant.parameters, where, fmu)
-    if plant.start is not None:
-        for port, names in zip(("q", "qd"), plant.start_names, strict=True):
-            _check_parameter_names(variables, dict.fromkeys(names), f"{where}.start.{port}",
-                                   fmu, indexed=True)
-
-
-def check_component_variables(component: Component, variables: dict[str, Any], *,
-                              source: str | Path | None = None) -> None:
-    """Check a component's ports and parameters against its FMU's variables.
-
-    Raises
-    ------
-    ExperimentError
-        naming the key (``components[drive].ports.tau[0]``) and the FMU
-    """
-    where = f"{source or '<experiment>'}: components[{component.name}]"
-    fmu = component.builtin or component.fmu.name
-    for port, names in component.mapping().items():
-        first = variables.get(names[0])
-        wanted = getattr(first, "causality", "output")
-        wanted = wanted if wanted in ("input", "output") else "input or output"
-        _check_port(variables, names, wanted, ("real", "integer"), f"{where}.ports.{port}",
-                    fmu)
-    _check_parameter_names(variables, component.parameters, where, fmu)
-
-
-def _check_port(variables: dict[str, Any], names: list[str], wanted: str,
-                kinds: tuple[str, ...], where: str, fmu: str) -> None:
-    for j, name in enumerate(names):
-        var = variables.get(name)
-        if var is None:
-            raise ExperimentError(f"{where}[{j}]: FMU {fmu!r} has no variable {name!r}")
-        if var.causality != wanted:
-            raise ExperimentError(f"{where}[{j}]: {name!r} is not an {wanted} of FMU "
-                                  f"{fmu!r} (causality: {var.causality})")
-        if var.kind not in kinds or (wanted == "input" and var.kind != "real"):
-            raise ExperimentError(f"{where}[{j}]: {name!r} of FMU {fmu!r} is of type "
-                                  f"{getattr(var, 'type_name', var.kind)}; expected a "
-                                  "Real/Float64 variable")
-
-
-def _check_parameter_names(variables: dict[str, Any], parameters: dict[str, Any], where: str,
-                           fmu: str, *, indexed: bool = False) -> None:
-    for j, name in enumerate(parameters):
-        var = variables.get(name)
-        if var is None or var.causality not in ("parameter", "input"):
-            key = f"{where}[{j}]" if indexed else f"{where}.parameters.{name}"
-            raise ExperimentError(f"{key}: FMU {fmu!r} has no parameter {name!r}")
-
-
 __all__ = ["Component", "ControllerSpec", "Divergence", "Experiment", "Outputs", "Plant",
-           "PortVariable", "Ports", "StartValues", "TrajectorySpec", "check_component_variables",
-           "check_plant_variables", "experiment_from_dict", "load_experiment",
+           "PortVariable", "Ports", "StartValues", "TrajectorySpec",
+           "experiment_from_dict", "load_experiment",
            "parameter_items", "parameters_text"]

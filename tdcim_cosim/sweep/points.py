@@ -23,8 +23,9 @@ import numpy as np
 
 from tdcim_cosim import __version__
 from tdcim_cosim.errors import ExperimentError, UserError
+from tdcim_cosim.experiment.fmu_checks import check_plant_variables
 from tdcim_cosim.experiment.runner import fmu_source
-from tdcim_cosim.experiment.schema import Experiment, check_plant_variables
+from tdcim_cosim.experiment.schema import Experiment
 from tdcim_cosim.sweep.overrides import SELECT, apply_overrides, experiment_data
 from tdcim_cosim.sweep.spec import SweepSpec, axis_values
 

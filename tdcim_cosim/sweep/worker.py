@@ -10,13 +10,14 @@ import atexit
 from pathlib import Path
 from typing import Any
 
+from tdcim_cosim.experiment.fmu_checks import check_plant_variables
 from tdcim_cosim.experiment.runner import (
     ExperimentResult,
     component_models,
     fmu_source,
     run_controller,
 )
-from tdcim_cosim.experiment.schema import Experiment, check_plant_variables
+from tdcim_cosim.experiment.schema import Experiment
 from tdcim_cosim.master.slave import FMUModel
 from tdcim_cosim.outputs.results import summary_dict
 
