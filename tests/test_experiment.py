@@ -70,8 +70,8 @@ BAD = [
                  id="not-whole-steps"),
     pytest.param(("plant.fmu", "exp.yaml"), r"plant: expected exactly one of "
                  r"'builtin'", id="two-sources"),
-    pytest.param(("plant.builtin", "Link9DOF"), r"plant.builtin: Input should be 'Link1DOF' "
-                 r"or 'Scara2DOF'", id="unknown-builtin"),
+    pytest.param(("plant.builtin", "Link9DOF"), r"plant.builtin: unknown built-in plant "
+                 r"'Link9DOF'; expected one of \['Link1DOF', 'Scara2DOF'\]", id="unknown-builtin"),
     pytest.param(("plant.parameters.tau_c", "five"), r"plant.parameters.tau_c: expected a "
                  r"number", id="parameter-type"),
     pytest.param(("plant.parameters.q_start", 0.1), r"plant.parameters.q_start: conflicts "

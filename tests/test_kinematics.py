@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 
-from tdcim_cosim.analysis import kinematics
+from tdcim_cosim.experiment import kinematics
 from tdcim_cosim.experiment.trajectories.circle import CircleTrajectory
 
 L = np.array([0.35, 0.29])

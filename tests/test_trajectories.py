@@ -9,8 +9,8 @@ from numpy.polynomial import polynomial as poly
 from numpy.testing import assert_allclose
 from scipy.interpolate import CubicSpline
 
-from tdcim_cosim.analysis import kinematics
 from tdcim_cosim.errors import BlockError
+from tdcim_cosim.experiment import kinematics
 from tdcim_cosim.experiment.trajectories import CircleTrajectory, PaperRamp, Polynomial, Table
 from tdcim_cosim.experiment.trajectories.base import Trajectory
 from tdcim_cosim.master.blocks import TrajectoryBlock

@@ -15,14 +15,9 @@ import numpy as np
 from numpy.typing import NDArray
 
 from tdcim_cosim.errors import ExperimentError
-from tdcim_cosim.experiment.plants import joint_names
+from tdcim_cosim.experiment.plants import BUILTIN_PLANTS, joint_names
 from tdcim_cosim.experiment.runner import plant_model, plant_parameters_at
 from tdcim_cosim.experiment.schema import Experiment
-
-BUILTIN_MASS_MATRIX = {
-    "Link1DOF": ["J"],
-    "Scara2DOF": ["M[1,1]", "M[1,2]", "M[2,1]", "M[2,2]"],
-}
 
 
 def mass_matrix_names(experiment: Experiment, names: Sequence[str] | None = None) -> list[str]:
@@ -31,7 +26,8 @@ def mass_matrix_names(experiment: Experiment, names: Sequence[str] | None = None
     Raises ExperimentError when none are known or their number is not n*n.
     """
     n = experiment.plant.n
-    chosen = list(names) if names else BUILTIN_MASS_MATRIX.get(experiment.plant.builtin or "")
+    builtin = BUILTIN_PLANTS.get(experiment.plant.builtin or "")
+    chosen = list(names) if names else (builtin.mass_matrix if builtin else [])
     if not chosen:
         raise ExperimentError(f"{experiment.source}: plant: the mass matrix M(q) of "
                               f"{experiment.plant.label} is not known; name its {n * n} "

@@ -41,12 +41,18 @@ class BuiltinPlant:
         one line
     record : list of str
         further outputs written to the CSV by default
+    mass_matrix : list of str
+        the outputs publishing M(q) [kg.m2], row-major
+    link_lengths : tuple of float
+        link lengths [m] of a planar arm (the kinematics of its Cartesian trajectories)
     """
 
     name: str
     n: int
     description: str
     record: list[str] = field(default_factory=list)
+    mass_matrix: list[str] = field(default_factory=list)
+    link_lengths: tuple[float, ...] = ()
 
     def ports(self) -> dict[str, list[str]]:
         """Default port mapping: every port of :data:`PORT_NAMES` to its FMU variables."""
@@ -55,7 +61,12 @@ class BuiltinPlant:
 
 BUILTIN_PLANTS: dict[str, BuiltinPlant] = {
     "Link1DOF": BuiltinPlant("Link1DOF", 1, "1-DOF link with Coulomb/Stribeck friction "
-                             "(paper Fig. 2: m = 1 kg, l = 1 m, tau_c = 5 N.m)"),
+                             "(paper Fig. 2: m = 1 kg, l = 1 m, tau_c = 5 N.m)",
+                             mass_matrix=["J"]),
     "Scara2DOF": BuiltinPlant("Scara2DOF", 2, "2-DOF planar SCARA arm of the paper's "
-                              "Table II with joint friction", record=["x", "y"]),
+                              "Table II with joint friction", record=["x", "y"],
+                              mass_matrix=["M[1,1]", "M[1,2]", "M[2,1]", "M[2,2]"],
+                              link_lengths=(0.35, 0.29)),
 }
+"""The built-in plants (their C sources in fmus/<name>/); the one place the Python side
+states what they are."""

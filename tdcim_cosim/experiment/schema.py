@@ -235,7 +235,7 @@ def _load_fmu(path: Path, interface: str, strict: bool, info: ValidationInfo, wh
 class Plant(_Strict):
     """The plant FMU: a built-in one or an FMU file."""
 
-    builtin: Literal["Link1DOF", "Scara2DOF"] | None = None
+    builtin: str | None = None
     fmu: Path | None = None
     fmi_version: Literal[2, 3] | None = None
     interface: Interface = "auto"
@@ -250,6 +250,14 @@ class Plant(_Strict):
     @classmethod
     def _numbers(cls, value: dict[str, Any], info: ValidationInfo) -> dict[str, Any]:
         return _check_parameters(value, info, "plant")
+
+    @field_validator("builtin")
+    @classmethod
+    def _known_builtin(cls, value: str | None, info: ValidationInfo) -> str | None:
+        if value is not None and value not in BUILTIN_PLANTS:
+            raise _fail(info, "plant.builtin", f"unknown built-in plant {value!r}; expected "
+                        f"one of {sorted(BUILTIN_PLANTS)}")
+        return value
 
     @field_validator("fmu")
     @classmethod

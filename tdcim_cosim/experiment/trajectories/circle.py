@@ -6,7 +6,7 @@ The angle along the circle follows a quintic time scaling
 
 so the motion starts and ends at rest with zero acceleration: no velocity or torque step
 at t = 0. After T the reference stays at the end point. Joint references come from the
-inverse kinematics of :mod:`tdcim_cosim.analysis.kinematics`, with velocities and accelerations
+inverse kinematics of :mod:`tdcim_cosim.experiment.kinematics`, with velocities and accelerations
 from the Jacobian and its derivative, in closed form on arrays of many instants at once
 (:meth:`CircleTrajectory.sample_times`; the reference block evaluates ahead).
 """
@@ -15,12 +15,13 @@ from __future__ import annotations
 
 import numpy as np
 
-from tdcim_cosim.analysis import kinematics
+from tdcim_cosim.experiment import kinematics
+from tdcim_cosim.experiment.plants import BUILTIN_PLANTS
 from tdcim_cosim.experiment.trajectories.base import Trajectory, Vector, sample_via_times
 
-# Table II link lengths [m]; the default centre puts the elbow near 90 deg, far from the
-# singularities at q2 = 0 and q2 = pi.
-TABLE_II_LENGTHS = (0.35, 0.29)
+# The default arm is the built-in Scara2DOF (Table II); the default centre puts its elbow
+# near 90 deg, far from the singularities at q2 = 0 and q2 = pi.
+TABLE_II_LENGTHS = BUILTIN_PLANTS["Scara2DOF"].link_lengths
 DEFAULT_CENTRE = (0.32, 0.32)
 
 
