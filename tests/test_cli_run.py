@@ -184,6 +184,7 @@ def test_force_replaces_the_folder(tmp_path):
     from tdcim_cosim.errors import UserError
     from tdcim_cosim.experiment.runner import run_experiment
     from tdcim_cosim.experiment.schema import experiment_from_dict
+    from tdcim_cosim.outputs.results import write_results
 
     data = yaml.safe_load(PAPER.read_text())
     data.update(duration=0.05, outputs={"plots": [], "report": False})
@@ -191,11 +192,11 @@ def test_force_replaces_the_folder(tmp_path):
     out = tmp_path / "out"
     out.mkdir()
     (out / "stale.txt").write_text("old")
+    result = run_experiment(experiment)
     with pytest.raises(UserError, match="already exists"):
-        run_experiment(experiment, out)
+        write_results(result, out)
     assert [p.name for p in out.iterdir()] == ["stale.txt"]
-    result = run_experiment(experiment, out, force=True)
-    assert result.outdir == out
+    assert write_results(result, out, force=True) == out
     assert sorted(p.name for p in out.iterdir()) == ["TDC.csv", "TDCIM.csv", "summary.json"]
     assert [p.name for p in tmp_path.iterdir()] == ["out"]
 

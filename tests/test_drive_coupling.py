@@ -10,6 +10,7 @@ from numpy.testing import assert_allclose
 from tdcim_cosim.experiment.runner import run_experiment
 from tdcim_cosim.experiment.schema import Experiment, load_experiment
 from tdcim_cosim.master.system import SystemDescriptionError
+from tdcim_cosim.outputs.results import write_results
 from tdcim_cosim.paths import EXPERIMENTS
 
 DRIVE = EXPERIMENTS / "drive_link1dof.yaml"
@@ -88,7 +89,8 @@ def test_gauss_seidel_forwards_the_drive_output_at_the_end_of_the_step(drive_exp
 def test_shipped_drive_experiment_both_bounded_and_reported(drive_experiment, direct,
                                                             tmp_path):
     """The figures quoted in the experiment's description (and so in the report)."""
-    result = run_experiment(drive_experiment, tmp_path / "out")
+    result = run_experiment(drive_experiment)
+    outdir = write_results(result, tmp_path / "out")
     runs = {r.label: r for r in result.runs}
     assert result.status == "ok"
     errors = {label: r.metrics.max_abs_error_deg[0] for label, r in runs.items()}
@@ -99,7 +101,7 @@ def test_shipped_drive_experiment_both_bounded_and_reported(drive_experiment, di
                                           rel=1e-5)
     ratio = errors["TDCIM"] / direct["TDCIM"].metrics.max_abs_error_deg[0]
     assert 1.03 < ratio < 1.05
-    report = (result.outdir / "report.md").read_text()
+    report = (outdir / "report.md").read_text()
     assert "| TDC | `tdc` | ok | 0.02114 |" in report
     assert "| TDCIM | `tdcim` | ok | 0.001268 |" in report
     assert "0.0211 deg" in report and "0.00127 deg" in report

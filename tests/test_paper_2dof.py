@@ -14,6 +14,7 @@ from cli_helpers import cli
 from tdcim_cosim.analysis.stability_check import check_experiment
 from tdcim_cosim.experiment.runner import run_controller, run_experiment
 from tdcim_cosim.experiment.schema import experiment_from_dict, load_experiment
+from tdcim_cosim.outputs.results import write_results
 from tdcim_cosim.paths import EXPERIMENTS
 
 CIRCLE_YAML = EXPERIMENTS / "paper_2dof_circle.yaml"
@@ -25,9 +26,13 @@ def circle_dict() -> dict:
 
 
 @pytest.fixture(scope="module")
-def circle_run(tmp_path_factory):
-    outdir = tmp_path_factory.mktemp("circle") / "out"
-    return run_experiment(load_experiment(CIRCLE_YAML), outdir)
+def circle_run():
+    return run_experiment(load_experiment(CIRCLE_YAML))
+
+
+@pytest.fixture(scope="module")
+def circle_outdir(circle_run, tmp_path_factory):
+    return write_results(circle_run, tmp_path_factory.mktemp("circle") / "out")
 
 
 def test_tdcim_max_error_is_at_most_10_percent_of_tdc_on_both_joints(circle_run):
@@ -56,8 +61,8 @@ def test_errors_peak_just_after_the_reference_velocity_crosses_zero(circle_run):
             assert after and min(after) < 0.25, (run.label, j, t_max, crossings)
 
 
-def test_outputs_have_table_iv_fig12_and_fig13(circle_run):
-    outdir = circle_run.outdir
+def test_outputs_have_table_iv_fig12_and_fig13(circle_outdir):
+    outdir = circle_outdir
     report = (outdir / "report.md").read_text()
     assert "as the paper's Table IV" in report
     assert "| 1 |" in report and "| 2 |" in report

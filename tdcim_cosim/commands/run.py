@@ -10,7 +10,7 @@ from tqdm import tqdm
 
 from tdcim_cosim.experiment.runner import ExperimentResult, run_experiment
 from tdcim_cosim.experiment.schema import load_experiment
-from tdcim_cosim.outputs.results import check_outdir
+from tdcim_cosim.outputs.results import check_outdir, write_results
 
 NAME = "run"
 HELP = ("run an experiment (every controller on the plant) and write CSVs, summary.json, "
@@ -35,25 +35,26 @@ def run(args: argparse.Namespace) -> int:
     total = experiment.n_steps * len(experiment.controllers)
     with tqdm(total=total, unit="step", desc=experiment.name, file=sys.stderr, leave=False,
               disable=args.quiet or not sys.stderr.isatty()) as bar:
-        result = run_experiment(experiment, outdir, force=args.force, progress=bar.update)
+        result = run_experiment(experiment, progress=bar.update)
+    write_results(result, outdir, force=args.force)
     if not args.quiet:
-        _print_runs(result)
-    return _exit_status(result)
+        _print_runs(result, outdir)
+    return _exit_status(result, outdir)
 
 
-def _print_runs(result: ExperimentResult) -> None:
+def _print_runs(result: ExperimentResult, outdir: Path) -> None:
     for run in result.runs:
         errors = ", ".join(f"{e:.4g}" for e in run.metrics.max_abs_error_deg)
         times = ", ".join(f"{t:.3f}" for t in run.metrics.t_max_error)
         print(f"{run.label:>12}  {run.status:<11}  max |e| = [{errors}] deg at t = [{times}] s")
-    print(f"results: {result.outdir}")
+    print(f"results: {outdir}")
 
 
-def _exit_status(result: ExperimentResult) -> int:
+def _exit_status(result: ExperimentResult, outdir: Path) -> int:
     stopped = [r for r in result.runs if r.failure is not None]
     if not stopped:
         return 0
     run = stopped[0]
     print(f"tdcim-cosim run: run {run.label!r} {run.status} at t = {run.failure.time:.6g} s: "
-          f"{run.failure.cause} (recorded data written to {result.outdir})", file=sys.stderr)
+          f"{run.failure.cause} (recorded data written to {outdir})", file=sys.stderr)
     return 130 if result.status == "interrupted" else 1

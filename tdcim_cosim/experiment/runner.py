@@ -1,9 +1,10 @@
 """The run pipeline: experiment -> system -> execution -> results.
 
 :func:`run_experiment` runs every controller of an experiment on a fresh instance of the
-plant and returns an :class:`ExperimentResult`; with ``outdir`` it also writes the
-results (:mod:`tdcim_cosim.outputs.results`). :func:`run_controller` is one run — one point of
-a parameter sweep is one call of it on an experiment changed with ``model_copy``.
+plant and returns an :class:`ExperimentResult`, which
+:func:`tdcim_cosim.outputs.results.write_results` writes. :func:`run_controller` is one
+run — one point of a parameter sweep is one call of it on an experiment changed with
+``model_copy``.
 
 The system of one run::
 
@@ -23,7 +24,7 @@ from __future__ import annotations
 
 from collections.abc import Callable, Iterator, Sequence
 from contextlib import ExitStack, contextmanager
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -89,14 +90,11 @@ class ExperimentResult:
         in the order of ``experiment.controllers`` (stops after an interrupted run)
     events : list of (float, int)
         zero-velocity crossings (t [s], joint) of the reference
-    outdir : Path or None
-        where the results were written
     """
 
     experiment: Experiment
     runs: list[RunResult]
     events: list[tuple[float, int]] = field(default_factory=list)
-    outdir: Path | None = None
 
     @property
     def status(self) -> Status:
@@ -108,18 +106,14 @@ class ExperimentResult:
         return "ok"
 
 
-def run_experiment(experiment: Experiment, outdir: str | Path | None = None, *,
-                   force: bool = False, progress: Progress | None = None) -> ExperimentResult:
-    """Run every controller of ``experiment``; write the results to ``outdir`` if given.
+def run_experiment(experiment: Experiment, *, progress: Progress | None = None
+                   ) -> ExperimentResult:
+    """Run every controller of ``experiment``, each on a fresh instance of the plant.
 
     Parameters
     ----------
     experiment : Experiment
         a validated experiment
-    outdir : path-like, optional
-        results folder; None writes nothing
-    force : bool
-        replace an existing ``outdir``
     progress : callable, optional
         called with the number of steps just done (e.g. ``tqdm.update``)
 
@@ -138,12 +132,7 @@ def run_experiment(experiment: Experiment, outdir: str | Path | None = None, *,
                 break
     t_end = experiment.start_time + experiment.duration
     events = experiment.trajectory.build().events(t_end)
-    result = ExperimentResult(experiment, runs, events=events)
-    if outdir is not None:
-        from tdcim_cosim.outputs.results import write_results
-
-        result = replace(result, outdir=write_results(result, Path(outdir), force=force))
-    return result
+    return ExperimentResult(experiment, runs, events=events)
 
 
 @contextmanager

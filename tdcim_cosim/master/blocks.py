@@ -15,15 +15,27 @@ from __future__ import annotations
 import traceback
 from abc import ABC, abstractmethod
 from pathlib import Path
+from typing import Protocol
 
 import numpy as np
 from numpy.typing import NDArray
 
 from tdcim_cosim.controllers.base import DiscreteController, Sample
 from tdcim_cosim.errors import BlockError
-from tdcim_cosim.experiment.trajectories.base import Trajectory
 
 Vector = NDArray[np.float64]
+
+
+class Trajectory(Protocol):
+    """What the reference block needs of a trajectory (the experiment layer's
+    :class:`~tdcim_cosim.experiment.trajectories.base.Trajectory` is one)."""
+
+    n: int
+
+    def sample_times(self, t: Vector) -> tuple[Vector, Vector, Vector]:
+        """(q_d, qd_d, qdd_d) at the times ``t`` [s], each shape (len(t), n)."""
+        ...
+
 
 
 class Block(ABC):
@@ -70,10 +82,10 @@ class TrajectoryBlock(Block):
 
     The reference does not depend on the plant, so it is evaluated ahead, ``chunk``
     communication points at a time, with the trajectory's vectorised
-    :meth:`~tdcim_cosim.experiment.trajectories.base.Trajectory.sample_times` at t_k = t0 + k L (the
-    master's instants, bit for bit); a step then copies one row. A call at any other
-    time evaluates from that time on. A trajectory that raises for times ahead is then
-    evaluated one instant at a time: a run fails only at an instant it reaches.
+    :meth:`Trajectory.sample_times` at t_k = t0 + k L (the master's instants, bit for
+    bit); a step then copies one row. A call at any other time evaluates from that time on.
+    A trajectory that raises for times ahead is then evaluated one instant at a time: a run
+    fails only at an instant it reaches.
 
     Parameters
     ----------
