@@ -26,8 +26,8 @@ from tdcim_cosim.sweep.backends import DaskBackend, LocalBackend
 from tdcim_cosim.sweep.engine import evaluate
 from tdcim_cosim.sweep.outputs import write_outputs
 from tdcim_cosim.sweep.overrides import apply_overrides
-from tdcim_cosim.sweep.points import expand
-from tdcim_cosim.sweep.spec import load_sweep, parse_sweep
+from tdcim_cosim.sweep.points import expand, load_sweep
+from tdcim_cosim.sweep.spec import parse_sweep
 from tdcim_cosim.sweep.stability_map import bisect_limits, stability_limits
 from tdcim_cosim.sweep.store import PointStore
 

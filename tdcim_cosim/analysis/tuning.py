@@ -9,7 +9,7 @@ error). A candidate is admissible when
 - the paper's sufficient stability condition holds along the reference with the
   plant's M(q) (Theorem 1 for TDCIM, ||I - M^-1 Mbar|| < 1 for TDC; else ``condition``),
 - its torque does not chatter: the chattering index (``torque_chattering`` of
-  :mod:`tdcim_cosim.outputs.metrics`) stays at most ``max_chattering`` on every joint
+  :mod:`tdcim_cosim.experiment.metrics`) stays at most ``max_chattering`` on every joint
   (else ``chattering``). On hardware, an Mbar at the edge of stability shows as
   vibration long before it diverges; tuning for the error alone would pick it.
 

@@ -13,8 +13,7 @@ from tdcim_cosim.errors import UserError
 from tdcim_cosim.sweep.backends import Backend, DaskBackend, LocalBackend
 from tdcim_cosim.sweep.engine import PointResult, evaluate
 from tdcim_cosim.sweep.outputs import write_outputs
-from tdcim_cosim.sweep.points import expand, sweep_id
-from tdcim_cosim.sweep.spec import load_sweep
+from tdcim_cosim.sweep.points import expand, load_sweep, sweep_id
 from tdcim_cosim.sweep.store import claim_outdir
 
 NAME = "sweep"

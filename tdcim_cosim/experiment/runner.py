@@ -32,6 +32,7 @@ import numpy as np
 
 from tdcim_cosim.errors import SimulationError
 from tdcim_cosim.experiment.fmu_checks import check_component_variables, check_plant_variables
+from tdcim_cosim.experiment.metrics import TrackingMetrics, tracking_metrics
 from tdcim_cosim.experiment.plants import BLOCK_UNITS, PORT_UNITS
 from tdcim_cosim.experiment.schema import Component, Experiment, Plant, parameter_items
 from tdcim_cosim.experiment.trajectories import Trajectory
@@ -42,7 +43,6 @@ from tdcim_cosim.master.portunits import parameter_value
 from tdcim_cosim.master.slave import FMUModel
 from tdcim_cosim.master.system import Connection, System, SystemDescription
 from tdcim_cosim.master.units import KNOWN_UNITS, convert
-from tdcim_cosim.outputs.metrics import TrackingMetrics, tracking_metrics
 
 Progress = Callable[[int], object]
 

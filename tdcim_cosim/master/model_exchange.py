@@ -42,12 +42,16 @@ from __future__ import annotations
 
 from collections.abc import Callable, Sequence
 from functools import lru_cache
+from typing import TYPE_CHECKING
 
 from fmpy.fmi1 import FMICallException
 from fmpy.fmi2 import FMU2Model
 from fmpy.fmi3 import FMU3Model
 
-from tdcim_cosim.master.slave import _FMI2, _FMI3, TERMINATED, FMUModel, Kind
+from tdcim_cosim.master.adapters import TERMINATED, FMI2Adapter, FMI3Adapter, Kind
+
+if TYPE_CHECKING:
+    from tdcim_cosim.master.slave import FMUModel
 
 RELATIVE_TOLERANCE = 1e-10
 """Relative tolerance of CVODE."""
@@ -227,7 +231,7 @@ class _ModelExchange:
         super().close(terminate=terminate)
 
 
-class _ME2(_ModelExchange, _FMI2):
+class _ME2(_ModelExchange, FMI2Adapter):
     _fmu_class = FMU2Model
 
     def _derivatives(self) -> Callable:
@@ -237,7 +241,7 @@ class _ME2(_ModelExchange, _FMI2):
         return self.fmu.newDiscreteStates()
 
 
-class _ME3(_ModelExchange, _FMI3):
+class _ME3(_ModelExchange, FMI3Adapter):
     _fmu_class = FMU3Model
 
     def _derivatives(self) -> Callable:

@@ -14,8 +14,8 @@ Modules, one job each: :mod:`~tdcim_cosim.sweep.spec` (the ``sweep`` section),
 from tdcim_cosim.sweep.backends import Backend, DaskBackend, LocalBackend
 from tdcim_cosim.sweep.engine import PointResult, evaluate
 from tdcim_cosim.sweep.overrides import apply_overrides
-from tdcim_cosim.sweep.points import expand
-from tdcim_cosim.sweep.spec import SweepSpec, load_sweep, parse_sweep
+from tdcim_cosim.sweep.points import expand, load_sweep
+from tdcim_cosim.sweep.spec import SweepSpec, parse_sweep
 from tdcim_cosim.sweep.stability_map import StabilityLimit, bisect_limits, stability_limits
 
 __all__ = ["Backend", "DaskBackend", "LocalBackend", "PointResult", "StabilityLimit",

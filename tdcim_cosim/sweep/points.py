@@ -25,9 +25,9 @@ from tdcim_cosim import __version__
 from tdcim_cosim.errors import ExperimentError, UserError
 from tdcim_cosim.experiment.fmu_checks import check_plant_variables
 from tdcim_cosim.experiment.runner import fmu_source
-from tdcim_cosim.experiment.schema import Experiment
+from tdcim_cosim.experiment.schema import Experiment, load_experiment
 from tdcim_cosim.sweep.overrides import SELECT, apply_overrides, experiment_data
-from tdcim_cosim.sweep.spec import SweepSpec, axis_values
+from tdcim_cosim.sweep.spec import SweepSpec, axis_values, parse_sweep
 
 _NOT_RESULTS = ("name", "description", "outputs", "sweep")
 
@@ -203,3 +203,32 @@ def sweep_id(base: Experiment, spec: SweepSpec) -> str:
     """Identity of a sweep [hex]: its base experiment and its sweep section."""
     return _sha({"experiment": result_data(base), "name": base.name,
                  "sweep": spec.model_dump(mode="json", by_alias=True)})
+
+
+def load_sweep(path: str | Path) -> tuple[Experiment, SweepSpec]:
+    """Read an experiment file with a ``sweep`` section; check every swept value.
+
+    Parameters
+    ----------
+    path : path-like
+        the YAML file
+
+    Returns
+    -------
+    (Experiment, SweepSpec)
+        the base experiment and its sweep
+
+    Raises
+    ------
+    ExperimentError
+        naming the file and the key path (``sweep.grid.controllers[1].params.Mbar``)
+    """
+    path = Path(path)
+    experiment = load_experiment(path)
+    raw = experiment.sweep
+    if raw is None:
+        raise ExperimentError(f"{path}: sweep: required key is missing (a section with "
+                              "'grid', 'zip' or 'random')")
+    spec = parse_sweep(raw, source=path)
+    check_values(experiment, spec)
+    return experiment, spec

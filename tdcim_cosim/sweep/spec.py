@@ -51,7 +51,6 @@ from pydantic import (
 )
 
 from tdcim_cosim.errors import ExperimentError
-from tdcim_cosim.experiment.schema import Experiment, load_experiment
 
 Metric = Literal["max_abs_error_deg", "rms_error_deg", "max_abs_torque", "t_max_error"]
 METRICS: tuple[str, ...] = Metric.__args__
@@ -262,35 +261,3 @@ def parse_sweep(raw: Any, *, source: str | Path | None = None) -> SweepSpec:
         path, message = error_location(err)
         raise ExperimentError(f"{where}: sweep{'.' + path if path else ''}: {message}") \
             from None
-
-
-def load_sweep(path: str | Path) -> tuple[Experiment, SweepSpec]:
-    """Read an experiment file with a ``sweep`` section; check every swept value.
-
-    Parameters
-    ----------
-    path : path-like
-        the YAML file
-
-    Returns
-    -------
-    (Experiment, SweepSpec)
-        the base experiment and its sweep
-
-    Raises
-    ------
-    ExperimentError
-        naming the file and the key path (``sweep.grid.controllers[1].params.Mbar``)
-    """
-    from tdcim_cosim.sweep.points import check_values
-
-    path = Path(path)
-    experiment = load_experiment(path)
-    raw = experiment.sweep
-    if raw is None:
-        raise ExperimentError(f"{path}: sweep: required key is missing (a section with "
-                              "'grid', 'zip' or 'random')")
-    spec = parse_sweep(raw, source=path)
-    check_values(experiment, spec)
-    return experiment, spec
-
