@@ -1,9 +1,10 @@
 """The run pipeline: experiment -> system -> execution -> results.
 
 :func:`run_experiment` runs every controller of an experiment on a fresh instance of the
-plant and returns an :class:`ExperimentResult`; with ``outdir`` it also writes the
-results (:mod:`tdcim_cosim.outputs.results`). :func:`run_controller` is one run — one point of
-a parameter sweep is one call of it on an experiment changed with ``model_copy``.
+plant and returns an :class:`ExperimentResult`, which
+:func:`tdcim_cosim.outputs.results.write_results` writes. :func:`run_controller` is one
+run — one point of a parameter sweep is one call of it on an experiment changed with
+``model_copy``.
 
 The system of one run::
 
@@ -23,23 +24,18 @@ from __future__ import annotations
 
 from collections.abc import Callable, Iterator, Sequence
 from contextlib import ExitStack, contextmanager
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from tdcim_cosim.errors import SimulationError
+from tdcim_cosim.experiment.fmu_checks import check_component_variables, check_plant_variables
 from tdcim_cosim.experiment.initial_state import check_initial_state
+from tdcim_cosim.experiment.metrics import TrackingMetrics, tracking_metrics
 from tdcim_cosim.experiment.plants import BLOCK_UNITS, PORT_UNITS
-from tdcim_cosim.experiment.schema import (
-    Component,
-    Experiment,
-    Plant,
-    check_component_variables,
-    check_plant_variables,
-    parameter_items,
-)
+from tdcim_cosim.experiment.schema import Component, Experiment, Plant, parameter_items
 from tdcim_cosim.experiment.trajectories import Trajectory
 from tdcim_cosim.master.blocks import ControllerBlock, TrajectoryBlock
 from tdcim_cosim.master.execution import Execution, Failure, Status
@@ -48,7 +44,6 @@ from tdcim_cosim.master.portunits import parameter_value
 from tdcim_cosim.master.slave import FMUModel
 from tdcim_cosim.master.system import Connection, System, SystemDescription
 from tdcim_cosim.master.units import KNOWN_UNITS, convert
-from tdcim_cosim.outputs.metrics import TrackingMetrics, tracking_metrics
 
 Progress = Callable[[int], object]
 
@@ -100,14 +95,11 @@ class ExperimentResult:
         in the order of ``experiment.controllers`` (stops after an interrupted run)
     events : list of (float, int)
         zero-velocity crossings (t [s], joint) of the reference
-    outdir : Path or None
-        where the results were written
     """
 
     experiment: Experiment
     runs: list[RunResult]
     events: list[tuple[float, int]] = field(default_factory=list)
-    outdir: Path | None = None
 
     @property
     def status(self) -> Status:
@@ -119,18 +111,14 @@ class ExperimentResult:
         return "ok"
 
 
-def run_experiment(experiment: Experiment, outdir: str | Path | None = None, *,
-                   force: bool = False, progress: Progress | None = None) -> ExperimentResult:
-    """Run every controller of ``experiment``; write the results to ``outdir`` if given.
+def run_experiment(experiment: Experiment, *, progress: Progress | None = None
+                   ) -> ExperimentResult:
+    """Run every controller of ``experiment``, each on a fresh instance of the plant.
 
     Parameters
     ----------
     experiment : Experiment
         a validated experiment
-    outdir : path-like, optional
-        results folder; None writes nothing
-    force : bool
-        replace an existing ``outdir``
     progress : callable, optional
         called with the number of steps just done (e.g. ``tqdm.update``)
 
@@ -149,12 +137,7 @@ def run_experiment(experiment: Experiment, outdir: str | Path | None = None, *,
                 break
     t_end = experiment.start_time + experiment.duration
     events = experiment.trajectory.build().events(t_end)
-    result = ExperimentResult(experiment, runs, events=events)
-    if outdir is not None:
-        from tdcim_cosim.outputs.results import write_results
-
-        result = replace(result, outdir=write_results(result, Path(outdir), force=force))
-    return result
+    return ExperimentResult(experiment, runs, events=events)
 
 
 @contextmanager
@@ -242,8 +225,8 @@ def run_controller(experiment: Experiment, index: int, *, model: FMUModel | None
                               observers=[recorder, _guard(experiment, system, recorder)],
                               progress=progress)
         outcome = execution.run(experiment.n_steps)
-    return replace(_result(spec, outcome.status, outcome.failure, recorder.recording(),
-                           _extra_units(experiment, model)), notes=tuple(notes))
+    return _result(spec, outcome.status, outcome.failure, recorder.recording(),
+                   _extra_units(experiment, model), notes)
 
 
 def _extra_units(experiment: Experiment, model: FMUModel) -> dict[str, str]:
@@ -371,7 +354,8 @@ def _empty_recording(signals: dict[str, str], description: SystemDescription) ->
 
 
 def _result(spec, status: Status, failure: Failure | None, recording: Recording,
-            units: dict[str, str]) -> RunResult:
+            units: dict[str, str], notes: Sequence[str] = ()) -> RunResult:
     s = recording.signals
     metrics = tracking_metrics(recording.time, s["q_d"], s["q"], s["tau"])
-    return RunResult(spec.label, spec.class_, status, failure, recording, metrics, units)
+    return RunResult(spec.label, spec.class_, status, failure, recording, metrics, units,
+                     tuple(notes))
