@@ -9,6 +9,9 @@ from __future__ import annotations
 
 import importlib
 import inspect
+import sys
+from collections.abc import Sequence
+from pathlib import Path
 from typing import Any
 
 from tdcim_cosim.controllers.base import DiscreteController
@@ -24,8 +27,12 @@ BUILTIN_CONTROLLERS: dict[str, type[DiscreteController]] = {
 }
 
 
-def resolve_controller(spec: str) -> type[DiscreteController]:
+def resolve_controller(spec: str, *, search: Sequence[Path] = ()) -> type[DiscreteController]:
     """The controller class named by ``spec``: a built-in name or ``module:Class``.
+
+    A module that is not installed is looked for in the folders ``search`` (the
+    experiment file's folder): ``mycontrol.py`` beside the experiment is importable as
+    ``mycontrol:MyController``.
 
     Raises ValueError with what was expected when it cannot be found or is no controller.
     """
@@ -38,10 +45,12 @@ def resolve_controller(spec: str) -> type[DiscreteController]:
         )
     module_name, _, attr = spec.partition(":")
     try:
-        module = importlib.import_module(module_name)
+        module = _import(module_name, search)
     except ImportError as err:
-        raise ValueError(f"controller {spec!r}: cannot import module {module_name!r}: {err}") \
-            from None
+        where = " or ".join(str(f) for f in search) or "the working folder"
+        raise ValueError(f"controller {spec!r}: cannot import module {module_name!r}: {err} "
+                         f"(put {module_name.split('.')[0]}.py beside the experiment file, "
+                         f"in {where}, or install the package that has it)") from None
     cls = getattr(module, attr, None)
     if cls is None:
         raise ValueError(f"controller {spec!r}: module {module_name!r} has no {attr!r}")
@@ -51,6 +60,23 @@ def resolve_controller(spec: str) -> type[DiscreteController]:
             "tdcim_cosim.controllers.base.DiscreteController"
         )
     return cls
+
+
+def _import(module_name: str, search: Sequence[Path]):
+    """Import ``module_name``; when its top-level package is not found, from the first of
+    ``search`` that has it (that folder is put on ``sys.path``)."""
+    try:
+        return importlib.import_module(module_name)
+    except ModuleNotFoundError as err:
+        top = module_name.split(".")[0]
+        if err.name != top:
+            raise
+        for folder in search:
+            if (Path(folder) / f"{top}.py").is_file() or (Path(folder) / top).is_dir():
+                sys.path.insert(0, str(folder))
+                importlib.invalidate_caches()
+                return importlib.import_module(module_name)
+        raise
 
 
 def make_controller(spec: str, params: dict[str, Any], *, n: int) -> DiscreteController:

@@ -303,3 +303,68 @@ def test_fmi1_said_not_supported(tmp_path, paper_dict):
     done = cli("run", path, "-o", tmp_path / "out")
     assert done.returncode == 2
     assert "FMI 1.0 is not supported (2.0 or 3.0 expected)" in done.stderr, done.stderr
+
+
+# -- 12. smaller: a controller beside the experiment, units of components and CSV ------
+
+
+DRIVE_YAML = Path(__file__).parent.parent / "experiments" / "drive_link1dof.yaml"
+
+
+def test_controller_module_beside_the_experiment(tmp_path, paper_dict):
+    (tmp_path / "mycontrol.py").write_text(
+        "from tdcim_cosim.controllers.tdc import TDC\n\n\nclass MyTDC(TDC):\n"
+        "    \"\"\"TDC under another name.\"\"\"\n", encoding="utf-8")
+    data = copy.deepcopy(paper_dict)
+    data["controllers"] = [{"label": "mine", "class": "mycontrol:MyTDC",
+                            "params": {"Mbar": 1.0, "KD": 20.0, "KP": 100.0}}]
+    data["duration"] = 1.2
+    data["outputs"] = {"plots": [], "csv": False, "report": False}
+    path = tmp_path / "mine.yaml"
+    path.write_text(yaml.safe_dump(data), encoding="utf-8")
+    summary, _ = run_ok(path, tmp_path / "out")  # run from the project root
+    assert summary["runs"][0]["status"] == "ok"
+    assert summary["runs"][0]["max_abs_error_deg"][0] < 0.03
+    data["controllers"][0]["class"] = "notthere:MyTDC"
+    path.write_text(yaml.safe_dump(data), encoding="utf-8")
+    done = cli("run", path, "-o", tmp_path / "out2")
+    assert done.returncode == 2
+    assert f"put notthere.py beside the experiment file, in {tmp_path}" in done.stderr
+
+
+def test_csv_columns_of_commanded_and_component_torques_have_units(tmp_path):
+    data = yaml.safe_load(DRIVE_YAML.read_text())
+    data["duration"] = 0.1
+    data["outputs"] = {"plots": [], "csv": True, "report": False}
+    path = tmp_path / "drive.yaml"
+    path.write_text(yaml.safe_dump(data), encoding="utf-8")
+    summary, _ = run_ok(path, tmp_path / "out")
+    header = (tmp_path / "out" / summary["runs"][0]["csv"]).read_text().splitlines()[0]
+    for column in ("tau_cmd [N.m]", "drive.tau_cmd [N.m]", "drive.tau [N.m]"):
+        assert column in header.split(","), header
+
+
+def test_component_port_without_a_unit_warns(tmp_path):
+    import zipfile
+
+    from foreign_fmus import rewritten
+
+    from tdcim_cosim.experiment.fmubuild import builtin_fmu
+
+    drive = builtin_fmu("Drive", 2)
+    with zipfile.ZipFile(drive) as zf:
+        xml = zf.read("modelDescription.xml").decode()
+    xml = re.sub(r'(name="tau_cmd".*?)<Real start="0" declaredType="Torque" ?/>',
+                 r'\1<Real start="0"/>', xml, count=1, flags=re.S)
+    fmu = rewritten(drive, tmp_path / "DriveNoUnit.fmu", replace={"modelDescription.xml":
+                                                                  xml.encode()})
+    data = yaml.safe_load(DRIVE_YAML.read_text())
+    data["components"][0] = {**data["components"][0], "fmu": str(fmu)}
+    del data["components"][0]["builtin"]
+    data["duration"] = 0.1
+    data["outputs"] = {"plots": [], "csv": False, "report": False}
+    path = tmp_path / "drive.yaml"
+    path.write_text(yaml.safe_dump(data), encoding="utf-8")
+    _, stderr = run_ok(path, tmp_path / "out")
+    assert ("warning: drive.tau_cmd: FMU 'Drive' variable 'tau_cmd' has no unit; its values "
+            "pass unconverted") in stderr, stderr

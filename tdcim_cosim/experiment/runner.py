@@ -226,12 +226,20 @@ def run_controller(experiment: Experiment, index: int, *, model: FMUModel | None
                               progress=progress)
         outcome = execution.run(experiment.n_steps)
     return _result(spec, outcome.status, outcome.failure, recorder.recording(),
-                   _extra_units(experiment, model), notes)
+                   _extra_units(experiment, model, description), notes)
 
 
-def _extra_units(experiment: Experiment, model: FMUModel) -> dict[str, str]:
-    """Unit of each extra recorded plant output that declares one (``x`` -> ``m``)."""
+def _extra_units(experiment: Experiment, model: FMUModel,
+                 description: SystemDescription | None = None) -> dict[str, str]:
+    """Unit of each extra recorded signal that has one: a plant output as the FMU declares
+    it (``x`` -> ``m``), ``tau_cmd`` [N.m], a component port in its master-side (SI) unit
+    (``drive.tau`` -> ``N.m``) once the system is built."""
     units = {name: model.variables[name].unit for name in experiment.plant.recorded_outputs}
+    units["tau_cmd"] = BLOCK_UNITS["tau"]
+    resolved = description.resolved_units if description is not None else {}
+    for ref, port_units in resolved.items():
+        if ref.element != "plant" and port_units.unit is not None:
+            units[str(ref)] = port_units.unit.name
     return {name: unit for name, unit in units.items() if unit}
 
 

@@ -563,7 +563,7 @@ def _check_wiring(experiment: Experiment, info: ValidationInfo) -> None:
 def _check_controller(spec: ControllerSpec, i: int, plant: Plant, info: ValidationInfo) -> None:
     where = f"controllers[{i}]"
     try:
-        resolve_controller(spec.class_)
+        resolve_controller(spec.class_, search=(_base_dir(info),))
     except ValueError as err:
         raise _fail(info, f"{where}.class", str(err)) from None
     if "n" in spec.params:

@@ -104,6 +104,11 @@ def resolve_port(model: FMUModel, where: str, names: Sequence[str],
                               f"unit; assumed to be in {master.name!r} (state it in the "
                               f"mapping, e.g. {{name: {name}, unit: {master.name}}})",
                               FMUWarning, stacklevel=3)
+            elif master is None and model.variables[name].kind == "real":
+                warnings.warn(f"{where}: FMU {model.model_name!r} variable {name!r} has no "
+                              "unit; its values pass unconverted and the connection's units "
+                              f"are not checked (state it in the mapping, e.g. "
+                              f"{{name: {name}, unit: N.m}})", FMUWarning, stacklevel=3)
             units[j] = master
             continue
         if not unit.compatible(master):

@@ -195,6 +195,12 @@ class SystemDescription:
                                          "connected")
         self.connections.append(connection)
 
+    @property
+    def resolved_units(self) -> dict[PortRef, PortUnits]:
+        """The units of every slave port, as resolved by the last :meth:`check` (empty
+        before)."""
+        return dict(self._units)
+
     def _check_new_name(self, name: str) -> None:
         if not name.isidentifier():
             raise SystemDescriptionError(f"element name {name!r} is not an identifier")
