@@ -368,3 +368,111 @@ def test_component_port_without_a_unit_warns(tmp_path):
     _, stderr = run_ok(path, tmp_path / "out")
     assert ("warning: drive.tau_cmd: FMU 'Drive' variable 'tau_cmd' has no unit; its values "
             "pass unconverted") in stderr, stderr
+
+
+# -- 7. probe; 6. tune and stability on a third-party plant ----------------------------
+
+
+EXPERIMENTS = Path(__file__).parent.parent / "experiments"
+
+
+def probe(path: Path, cwd: Path) -> dict:
+    done = cli("probe", path, cwd=cwd)
+    assert done.returncode == 0, done.stderr
+    return json.loads((cwd / "results" / f"{yaml.safe_load(path.read_text())['name']}-probe"
+                       / "probe.json").read_text())
+
+
+def test_probe_link1dof(tmp_path):
+    """Link1DOF of the paper: M = m l^2 = 1 kg.m2, Coulomb = break-away = 5 N.m, no delay."""
+    found = probe(EXPERIMENTS / "paper_1dof_coulomb.yaml", tmp_path)
+    assert found["inertia"][0][0] == pytest.approx(1.0, rel=0.01)
+    assert found["coulomb"][0] == pytest.approx(5.0, rel=0.05)
+    assert found["breakaway"][0] == pytest.approx(5.0, rel=0.01)
+    assert found["delay_steps"] == [0] and found["notes"] == []
+
+
+def test_probe_scara_against_its_published_mass_matrix(tmp_path):
+    """Scara2DOF: M(q0) within 1 % of the M[i,j] the FMU publishes (off-diagonal too),
+    Coulomb 19 and 9 N.m within 5 %, break-away 1.2 times that."""
+    import numpy as np
+
+    from tdcim_cosim.analysis.mass_matrix import mass_matrices
+    from tdcim_cosim.experiment.schema import load_experiment
+
+    path = EXPERIMENTS / "paper_2dof_circle.yaml"
+    found = probe(path, tmp_path)
+    experiment = load_experiment(path)
+    true = mass_matrices(experiment, np.array([experiment.start_time]))[0]
+    M = np.array(found["inertia"])
+    assert np.abs(M - true).max() <= 0.01 * np.abs(true).max()
+    for j in range(2):
+        assert M[j, j] == pytest.approx(true[j, j], rel=0.01)
+    assert found["coulomb"] == pytest.approx([19.0, 9.0], rel=0.05)
+    assert found["breakaway"] == pytest.approx([22.8, 10.8], rel=0.01)
+    assert found["delay_steps"] == [0, 0]
+
+
+@pytest.fixture(scope="session")
+def euler_link(work) -> Path:
+    """EulerLink, FMI 2.0 CS: one explicit Euler step per communication step."""
+    return shared_layer_fmu("EulerLink", 2, work)
+
+
+@pytest.mark.parametrize("lag", [0, 1], ids=["euler", "euler-output-lag"])
+def test_probe_delay_of_a_fixed_step_explicit_solver(tmp_path, paper_dict, euler_link, lag):
+    plant = {"parameters": {"output_lag": lag, "w_s": 0.001},
+             "ports": {"tau": ["tau"], "q": ["q"], "qd": ["qd"]}}
+    path = write_experiment(tmp_path, paper_dict, euler_link, plant)
+    done = cli("probe", path, cwd=tmp_path)
+    assert done.returncode == 0, done.stderr
+    found = json.loads((tmp_path / "results" / "paper_1dof_coulomb-probe" / "probe.json")
+                       .read_text())
+    assert found["delay_steps"] == [1 + lag]
+    assert found["inertia"][0][0] == pytest.approx(1.0, rel=0.01)
+    assert found["coulomb"][0] == pytest.approx(5.0, rel=0.05)
+    assert f"responds {1 + lag} communication step(s) after the torque" in done.stdout
+    assert "TDCIM assumes no such delay" in done.stdout
+    assert "export the plant with a model-exchange interface" in done.stdout
+
+
+def om_experiment(tmp_path: Path, paper_dict: dict, om_link: Path, **plant) -> Path:
+    """OMLink with J = 2 kg.m2 (so M is not the default 1)."""
+    section = copy.deepcopy(OM_PLANT)
+    section["parameters"]["J"] = 2.0
+    section.update(plant)
+    return write_experiment(tmp_path, paper_dict, om_link, section)
+
+
+def test_stability_on_a_third_party_plant(tmp_path, paper_dict, om_link):
+    """No M(q) published: estimated (and said so); with probe.json, taken from it; with
+    plant.inertia, from the experiment; TDC's ||I - M^-1 Mbar|| the same each time."""
+    path = om_experiment(tmp_path, paper_dict, om_link)
+    estimated = cli("stability", path, cwd=tmp_path)
+    assert estimated.returncode == 0, estimated.stderr
+    assert "M estimated from the FMU by torque pulses" in estimated.stderr
+    assert "--mass-matrix" not in estimated.stderr
+    assert cli("probe", path, cwd=tmp_path).returncode == 0
+    probed = cli("stability", path, cwd=tmp_path)
+    assert "probe.json (constant along the reference)" in probed.stderr
+    given = cli("stability", om_experiment(tmp_path, paper_dict, om_link, inertia=2.0),
+                cwd=tmp_path)
+    assert given.returncode == 0 and "warning" not in given.stderr, given.stderr
+    tdc = [float(re.search(r"TDC  Mbar = \[1\]  \|\|I - M\^-1 Mbar\|\| = (\S+)", d.stdout)[1])
+           for d in (estimated, probed, given)]
+    assert tdc == pytest.approx([0.5] * 3, abs=2e-4), tdc  # 1 - Mbar / M, M = 2 kg.m2
+
+
+def test_tune_on_a_third_party_plant(tmp_path, paper_dict, om_link):
+    path = om_experiment(tmp_path, paper_dict, om_link, inertia=2.0)
+    done = cli("tune", path, "--grid", "3", "--no-refine", "-q", cwd=tmp_path, timeout=300)
+    assert done.returncode == 0, done.stderr
+    assert re.search(r"TDCIM  best Mbar = \[[\d.]+\]", done.stdout)
+
+
+def test_plant_inertia_checked(tmp_path, paper_dict, om_link):
+    path = om_experiment(tmp_path, paper_dict, om_link, inertia=[[1.0, 0.0]])
+    done = cli("stability", path, cwd=tmp_path)
+    assert done.returncode == 2
+    assert "plant.inertia: expected a positive number, 1 numbers (the diagonal) or a 1 x 1" \
+        in done.stderr

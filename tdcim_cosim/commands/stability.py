@@ -23,7 +23,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="sampling interval along the reference [s] (default 0.02)")
     parser.add_argument("--mass-matrix", nargs="+", metavar="NAME",
                         help="the plant's n*n output variables holding M(q), row-major "
-                        "(built-in plants: known)")
+                        "(default: plant.mass_matrix of the experiment; built-in plants: "
+                        "known; else plant.inertia, probe.json or estimated)")
     parser.add_argument("--json", type=Path, metavar="FILE",
                         help="also write the result as JSON (refuses to overwrite)")
     parser.add_argument("--strict", action="store_true",

@@ -35,6 +35,9 @@ Example (all keys; defaults where marked)::
       record: []                        # further FMU outputs to write to the CSV
       initial_state: from_reference     # default; or 'parameters' (FMU start values)
       initial_state_check: warning      # plant at t0 off the reference: warning or error
+      inertia: null                     # M [kg.m2] for tune/stability when the plant
+                                        # publishes no M(q): a number, the diagonal or n x n
+      mass_matrix: null                 # or the FMU's n*n outputs holding M(q), row-major
     components:                         # further FMUs between controller and plant
       - name: drive
         builtin: Drive                  # or fmu: path; fmi_version, interface, strict
@@ -74,6 +77,7 @@ from functools import cache
 from pathlib import Path
 from typing import Any, Literal
 
+import numpy as np
 import yaml
 from pydantic import (
     BaseModel,
@@ -275,6 +279,8 @@ class Plant(_Strict):
     record: list[str] | None = None
     initial_state: Literal["from_reference", "parameters"] = "from_reference"
     initial_state_check: Literal["warning", "error"] = "warning"
+    inertia: float | list[float] | list[list[float]] | None = None
+    mass_matrix: list[str] | None = None
 
     @field_validator("parameters")
     @classmethod
@@ -312,6 +318,8 @@ class Plant(_Strict):
                     raise _fail(info, f"plant.parameters.{name}", "conflicts with "
                                 "'initial_state: from_reference'; set 'initial_state: "
                                 "parameters' to give the initial state yourself")
+        if self.inertia is not None:
+            self._check_inertia(info)
         if self.fmu is not None:
             model = _load_fmu(self.fmu, self.interface, self.strict, info, "plant")
             source = (info.context or {}).get("source")
@@ -321,6 +329,29 @@ class Plant(_Strict):
                         "plant.strict", "only for an FMU file ('fmu:'); built-in plants "
                         "are co-simulation FMUs that pass validation")
         return self
+
+    def _check_inertia(self, info: ValidationInfo) -> None:
+        try:
+            M = self.inertia_matrix
+        except ValueError:
+            M = None
+        if M is None or not (np.all(np.isfinite(M)) and np.all(np.diagonal(M) > 0)):
+            n = self.n
+            raise _fail(info, "plant.inertia", f"expected a positive number, {n} numbers "
+                        f"(the diagonal) or a {n} x {n} matrix [kg.m2], got {self.inertia!r}")
+
+    @property
+    def inertia_matrix(self) -> np.ndarray | None:
+        """``inertia`` as an n x n matrix [kg.m2] (a number or list: the diagonal)."""
+        if self.inertia is None:
+            return None
+        M = np.asarray(self.inertia, dtype=float)
+        n = self.n
+        if M.ndim == 0 or M.shape == (n,):
+            return np.diag(np.broadcast_to(M, (n,)))
+        if M.shape != (n, n):
+            raise ValueError(f"inertia of shape {M.shape}")
+        return M
 
     @property
     def start_names(self) -> tuple[list[str], list[str]]:
