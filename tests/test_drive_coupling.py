@@ -116,14 +116,18 @@ def test_drive_experiment_under_jacobi_loses_tdcim(drive_experiment):
 
 
 def test_loop_between_plant_and_drive_is_refused(drive_experiment):
-    """plant.tau <- drive.tau, drive.tau_cmd <- plant.tau_f: no order for Gauss-Seidel."""
+    """plant.tau <- drive.tau, drive.tau_cmd <- plant.tau_f with loop_break: none: no order
+    for Gauss-Seidel; by default (auto) the loop is broken at the connection out of the
+    plant."""
     loop = ["plant.tau <- drive.tau", "drive.tau_cmd <- plant.tau_f"]
-    e = _variant(drive_experiment, connections=loop)
+    e = _variant(drive_experiment, connections=loop, loop_break="none")
     with pytest.raises(SystemDescriptionError, match=(
             r"^loop of FMU -> FMU connections (plant -> drive -> plant|drive -> plant -> "
             r"drive) \(.*plant.tau <- drive.tau.*drive.tau_cmd <- plant.tau_f.*\): "
             r"Gauss-Seidel")):
         run_experiment(e)
+    broken = run_experiment(_variant(drive_experiment, connections=loop)).runs
+    assert {r.delayed for r in broken} == {("drive.tau_cmd <- plant.tau_f",)}
     runs = _runs(_variant(drive_experiment, algorithm="jacobi", connections=loop))
     assert {r.status for r in runs.values()} <= {"ok", "failed"}
     # Jacobi runs the loop (a step of delay on each connection): well past t = 1 s

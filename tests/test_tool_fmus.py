@@ -476,3 +476,62 @@ def test_plant_inertia_checked(tmp_path, paper_dict, om_link):
     assert done.returncode == 2
     assert "plant.inertia: expected a positive number, 1 numbers (the diagonal) or a 1 x 1" \
         in done.stderr
+
+
+# -- 5. a drive that needs the plant's motion: a loop under Gauss-Seidel --------------
+
+
+@pytest.fixture(scope="session")
+def dc_motor(work) -> Path:
+    """DCMotor, FMI 2.0 CS: v [V], w [rad/s] in, tau [N.m] out; R = 1 Ohm, k = 0.5 N.m/A,
+    L = 0.1 mH."""
+    return shared_layer_fmu("DCMotor", 2, work)
+
+
+def motor_experiment(tmp_path: Path, paper: dict, dc_motor: Path, **changes) -> Path:
+    """The paper experiment with the DC motor between controller and link: the torque
+    command scaled to a voltage (R / k = 2 V per N.m), the link's speed fed back."""
+    data = copy.deepcopy(paper)
+    data["components"] = [{"name": "motor", "fmu": str(dc_motor), "ports": {
+        "v": [{"name": "v", "unit": "N.m", "gain": 2.0}], "w": ["w"], "tau": ["tau"]}}]
+    data["connections"] = ["motor.v <- ctrl.tau", "motor.w <- plant.qd",
+                           "plant.tau <- motor.tau"]
+    data["outputs"] = {"plots": [], "csv": True, "report": True}
+    data.update(changes)
+    path = tmp_path / "motor.yaml"
+    path.write_text(yaml.safe_dump(data, sort_keys=False), encoding="utf-8")
+    return path
+
+
+def test_dc_motor_loop_broken_at_the_measured_speed(tmp_path, paper_dict, dc_motor):
+    """motor -> plant -> motor: broken automatically at motor.w <- plant.qd (said in the
+    report and summary.json); TDC and TDCIM stay close to the ideal drive (TDC 0.0211 deg,
+    TDCIM 0.00122 deg): the back-EMF acts as a viscous friction k^2/R that TDE absorbs."""
+    summary, stderr = run_ok(motor_experiment(tmp_path, paper_dict, dc_motor), tmp_path / "out")
+    assert "declares" not in stderr  # the gain turns N.m into V
+    assert [r["delayed_connections"] for r in summary["runs"]] == [["motor.w <- plant.qd"]] * 2
+    report = (tmp_path / "out" / "report.md").read_text()
+    assert "broken at `motor.w <- plant.qd`" in report
+    errors = max_errors(summary)
+    assert errors["TDC"] == pytest.approx(0.02114, rel=0.02), errors  # seen: 0.02128
+    assert errors["TDCIM"] == pytest.approx(0.001221, rel=0.05), errors  # seen: 0.001220
+    header = (tmp_path / "out" / summary["runs"][0]["csv"]).read_text().splitlines()[0]
+    assert "motor.v [N.m]" in header and "motor.tau [N.m]" in header
+
+
+def test_dc_motor_loop_named_or_refused(tmp_path, paper_dict, dc_motor):
+    """Broken at the torque instead (named): the plant's torque one step late, which the
+    time-delay estimate does not tolerate: both runs diverge; none: refused."""
+    path = motor_experiment(tmp_path, paper_dict, dc_motor, loop_break="plant.tau <- motor.tau")
+    done = cli("run", path, "-o", tmp_path / "out")
+    summary = json.loads((tmp_path / "out" / "summary.json").read_text())
+    assert [r["delayed_connections"] for r in summary["runs"]] == [["plant.tau <- motor.tau"]] * 2
+    assert [r["status"] for r in summary["runs"]] == ["failed", "failed"], done.stderr
+    path = motor_experiment(tmp_path, paper_dict, dc_motor, loop_break="none")
+    done = cli("run", path, "-o", tmp_path / "out2")
+    assert done.returncode == 2
+    assert "loop of FMU -> FMU connections" in done.stderr and "loop_break: auto" in done.stderr
+    path = motor_experiment(tmp_path, paper_dict, dc_motor, loop_break="motor.w <- ctrl.tau")
+    done = cli("run", path, "-o", tmp_path / "out3")
+    assert done.returncode == 2 and "loop_break: 'motor.w <- ctrl.tau' is not one of" \
+        in done.stderr

@@ -72,6 +72,9 @@ class RunResult:
     notes : tuple of str
         what the user should know about the run (a plant that did not start at the
         reference, see :mod:`tdcim_cosim.experiment.initial_state`)
+    delayed : tuple of str
+        the FMU -> FMU connections at which Gauss–Seidel broke a loop: fed at t_k, one
+        communication step of delay (``loop_break``)
     """
 
     label: str
@@ -82,6 +85,7 @@ class RunResult:
     metrics: TrackingMetrics
     units: dict[str, str] = field(default_factory=dict)
     notes: tuple[str, ...] = ()
+    delayed: tuple[str, ...] = ()
 
 
 @dataclass(frozen=True)
@@ -213,7 +217,8 @@ def run_controller(experiment: Experiment, index: int, *, model: FMUModel | None
     try:
         system = description.build(start_time=experiment.start_time,
                                    stop_time=experiment.start_time + experiment.duration,
-                                   algorithm=experiment.algorithm)
+                                   algorithm=experiment.algorithm,
+                                   loop_break=experiment.loop_break)
     except SimulationError as err:  # the FMU refused a parameter or failed to initialise
         return _result(spec, "failed", Failure(experiment.start_time, err.cause),
                        _empty_recording(signals, description), _extra_units(experiment, model))
@@ -226,7 +231,8 @@ def run_controller(experiment: Experiment, index: int, *, model: FMUModel | None
                               progress=progress)
         outcome = execution.run(experiment.n_steps)
     return _result(spec, outcome.status, outcome.failure, recorder.recording(),
-                   _extra_units(experiment, model, description), notes)
+                   _extra_units(experiment, model, description), notes,
+                   tuple(str(c) for c in system.breaks))
 
 
 def _extra_units(experiment: Experiment, model: FMUModel,
@@ -362,8 +368,9 @@ def _empty_recording(signals: dict[str, str], description: SystemDescription) ->
 
 
 def _result(spec, status: Status, failure: Failure | None, recording: Recording,
-            units: dict[str, str], notes: Sequence[str] = ()) -> RunResult:
+            units: dict[str, str], notes: Sequence[str] = (),
+            delayed: tuple[str, ...] = ()) -> RunResult:
     s = recording.signals
     metrics = tracking_metrics(recording.time, s["q_d"], s["q"], s["tau"])
     return RunResult(spec.label, spec.class_, status, failure, recording, metrics, units,
-                     tuple(notes))
+                     tuple(notes), delayed)

@@ -49,6 +49,11 @@ Example (all keys; defaults where marked)::
     algorithm: gauss_seidel             # default; FMU -> FMU connections: the plant gets
                                         # the drive's output at t_k+1 (drive stepped
                                         # first); jacobi: at t_k (one step of delay)
+    loop_break: auto                    # a loop of FMU -> FMU connections (a motor that
+                                        # needs the plant's speed) under gauss_seidel is
+                                        # broken at one connection, fed at t_k: auto (the
+                                        # one out of the plant), none (refuse loops) or
+                                        # one of the connections, e.g. motor.w <- plant.qd
     controllers:
       - {label: TDC, class: tdc, params: {Mbar: 1.0, KD: 20, KP: 100}}
       - {label: TDCIM, class: tdcim, params: {Mbar: 0.5}}
@@ -521,6 +526,7 @@ class Experiment(_Strict):
     components: list[Component] = Field(default_factory=list)
     connections: list[str] = Field(default_factory=list)
     algorithm: Literal["gauss_seidel", "jacobi"] = "gauss_seidel"
+    loop_break: str = "auto"
     _source: Path | None = PrivateAttr(default=None)
 
     @property
@@ -589,6 +595,15 @@ def _check_wiring(experiment: Experiment, info: ValidationInfo) -> None:
             raise _fail(info, f"connections[{i}]", f"{text!r}: {c.target} is already "
                         "connected")
         targets.append(str(c.target))
+    if experiment.loop_break not in ("auto", "none"):
+        try:
+            named = Connection.parse(experiment.loop_break)
+        except SystemDescriptionError as err:
+            raise _fail(info, "loop_break", f"expected auto, none or a connection: {err}") \
+                from None
+        if named not in [Connection.parse(t) for t in experiment.connections]:
+            raise _fail(info, "loop_break", f"{experiment.loop_break!r} is not one of the "
+                        f"connections {experiment.connections}")
 
 
 def _check_controller(spec: ControllerSpec, i: int, plant: Plant, info: ValidationInfo) -> None:

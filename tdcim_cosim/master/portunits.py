@@ -82,7 +82,9 @@ def resolve_port(model: FMUModel, where: str, names: Sequence[str],
     scaling : sequence of (float, float), optional
         (gain, offset) per variable applied after the unit conversion, in SI, in the
         direction of the signal: an input's FMU variable gets ``gain * x + offset``, an
-        output's value reaches the master as ``gain * y + offset``
+        output's value reaches the master as ``gain * y + offset``; with a gain, a unit
+        stated in the mapping may be of another dimension than the FMU's (a motor
+        voltage commanded as a torque: ``{name: v, unit: N.m, gain: 2}``)
 
     Raises
     ------
@@ -91,7 +93,9 @@ def resolve_port(model: FMUModel, where: str, names: Sequence[str],
         does not fit the port's unit (naming both)
     """
     explicit = list(explicit) if explicit is not None else [None] * len(names)
-    units = [_variable_unit(model, where, n, u) for n, u in zip(names, explicit, strict=True)]
+    scaled = [g != (1.0, 0.0) for g in scaling] if scaling is not None else [False] * len(names)
+    units = [_variable_unit(model, where, n, u, s)
+             for n, u, s in zip(names, explicit, scaled, strict=True)]
     master = master_unit(port_unit)
     known = [u for u in units if u is not None]
     if master is None and known:
@@ -134,8 +138,11 @@ def _scaled(scales, offsets, scaling: Sequence[tuple[float, float]],
     return (np.where(is_input, in_scale, out_scale), np.where(is_input, in_offset, out_offset))
 
 
-def _variable_unit(model: FMUModel, where: str, name: str, explicit: str | None
-                   ) -> Unit | None:
+def _variable_unit(model: FMUModel, where: str, name: str, explicit: str | None,
+                   scaled: bool = False) -> Unit | None:
+    """The unit of FMU variable ``name``: stated in the mapping, else declared. A stated
+    unit of another dimension than the declared one, with a gain, is the master side's:
+    the gain converts (``{name: v, unit: N.m, gain: 2}``: 2 V per N.m)."""
     declared = model.variables[name].unit
     stated = explicit if explicit is not None else declared
     if stated is None:
@@ -146,6 +153,10 @@ def _variable_unit(model: FMUModel, where: str, name: str, explicit: str | None
         raise UnitError(f"{where}: unit {stated!r} of FMU {model.model_name!r} variable "
                         f"{name!r} ({source}) is unknown: neither defined in its "
                         f"UnitDefinitions nor one of {sorted(n for n in KNOWN_UNITS if n)}")
+    if scaled and declared is not None and explicit is not None:
+        own = model.units.resolve(declared)
+        if own is not None and not own.compatible(unit):
+            return unit
     if explicit is not None and declared is not None and declared != explicit:
         warnings.warn(f"{where}: FMU {model.model_name!r} declares {name!r} in "
                       f"{declared!r}, the mapping says {explicit!r}: using {explicit!r}",

@@ -14,7 +14,9 @@ The algorithm (``build(algorithm=...)``) says how an FMU -> FMU connection is fe
   t_k+1) are read and set on the downstream inputs before the downstream doStep. The
   downstream input held over [t_k, t_k+1) is thus the upstream output at t_k+1 (the usual
   Gauss–Seidel predictor); through a pure pass-through it is exactly the direct
-  connection. A loop of FMU -> FMU connections has no such order and is refused.
+  connection. A loop of FMU -> FMU connections has no such order: it is broken at one
+  connection (``loop_break``: chosen automatically, or named), fed as under Jacobi — one
+  step of delay on that connection only — or refused (``loop_break="none"``).
 * ``jacobi``: every slave gets the other slaves' outputs at t_k, read before the step
   (one communication step of coupling delay); loops are allowed.
 
@@ -325,17 +327,69 @@ class SystemDescription:
         return [c for c in self.connections
                 if c.source.element in self.slaves and c.target.element in self.slaves]
 
-    def slave_order(self, algorithm: Algorithm = "gauss_seidel") -> list[str]:
-        """The slaves in the order they are stepped.
+    def loop_breaks(self, algorithm: Algorithm = "gauss_seidel",
+                    loop_break: str = "auto") -> list[Connection]:
+        """The FMU -> FMU connections at which Gauss–Seidel breaks loops: fed at t_k, read
+        before the step (one communication step of delay), the others as usual.
 
-        Gauss–Seidel: a slave after every slave that feeds it (topological order of the
-        FMU -> FMU connections; otherwise in the order they were added). Jacobi: in the
-        order they were added.
+        Parameters
+        ----------
+        algorithm : {'gauss_seidel', 'jacobi'}
+            Jacobi breaks nothing (every connection is delayed)
+        loop_break : str
+            ``auto``: for each loop, its connection out of the slave added first (the
+            plant in a run: where a measured signal feeds back); ``none``: refuse loops;
+            or one connection ``"target.port <- source.port"`` to break
 
         Raises
         ------
         SystemDescriptionError
-            for an unknown algorithm, or a loop of FMU -> FMU connections under
+            for an unknown algorithm, a named connection that is not an FMU -> FMU
+            connection, or a loop left (``none``, or not broken by the named connection),
+            naming the loop and its connections
+        """
+        if algorithm not in get_args(Algorithm):
+            raise SystemDescriptionError(f"algorithm: expected one of "
+                                         f"{list(get_args(Algorithm))}, got {algorithm!r}")
+        links = self.slave_connections()
+        if algorithm == "jacobi":
+            return []
+        breaks = [] if loop_break in ("auto", "none") else [Connection.parse(loop_break)]
+        if breaks and breaks[0] not in links:
+            raise SystemDescriptionError(f"loop_break: {loop_break!r} is not one of the FMU -> "
+                                         f"FMU connections {[str(c) for c in links]}")
+        first = next(iter(self.slaves), None)
+        while (loop := self._loop([c for c in links if c not in breaks])) is not None:
+            if loop_break != "auto":
+                raise _loop_error(loop, " (loop_break: auto breaks it at one connection)")
+            breaks.append(next((c for c in loop if c.source.element == first), loop[0]))
+        return breaks
+
+    def _loop(self, links: Sequence[Connection]) -> list[Connection] | None:
+        """The connections of one loop among ``links``, or None."""
+        graph: dict[str, list[str]] = {name: [] for name in self.slaves}
+        for c in links:
+            graph[c.target.element].append(c.source.element)
+        try:
+            TopologicalSorter(graph).prepare()
+        except CycleError as err:
+            loop = err.args[1]  # each element feeds the next; the first is repeated last
+            pairs = set(zip(loop[:-1], loop[1:], strict=True))
+            return [c for c in links if (c.source.element, c.target.element) in pairs]
+        return None
+
+    def slave_order(self, algorithm: Algorithm = "gauss_seidel",
+                    breaks: Sequence[Connection] = ()) -> list[str]:
+        """The slaves in the order they are stepped.
+
+        Gauss–Seidel: a slave after every slave that feeds it (topological order of the
+        FMU -> FMU connections but ``breaks``; otherwise in the order they were added).
+        Jacobi: in the order they were added.
+
+        Raises
+        ------
+        SystemDescriptionError
+            for an unknown algorithm, or a loop of FMU -> FMU connections left under
             Gauss–Seidel, naming the loop and its connections
         """
         if algorithm not in get_args(Algorithm):
@@ -343,25 +397,19 @@ class SystemDescription:
                                          f"{list(get_args(Algorithm))}, got {algorithm!r}")
         if algorithm == "jacobi":
             return list(self.slaves)
+        links = [c for c in self.slave_connections() if c not in breaks]
+        loop = self._loop(links)
+        if loop is not None:
+            raise _loop_error(loop, "")
         graph: dict[str, list[str]] = {name: [] for name in self.slaves}
-        for c in self.slave_connections():
+        for c in links:
             graph[c.target.element].append(c.source.element)
-        try:
-            return list(TopologicalSorter(graph).static_order())
-        except CycleError as err:
-            loop = err.args[1]  # each element feeds the next; the first is repeated last
-        pairs = set(zip(loop[:-1], loop[1:], strict=True))
-        links = [str(c) for c in self.slave_connections()
-                 if (c.source.element, c.target.element) in pairs]
-        raise SystemDescriptionError(
-            f"loop of FMU -> FMU connections {' -> '.join(loop)} ({', '.join(links)}): "
-            "Gauss-Seidel steps each slave after those that feed it, which a loop does not "
-            "allow; break the loop or use the Jacobi algorithm (algorithm: jacobi)")
+        return list(TopologicalSorter(graph).static_order())
 
     # -- build ---------------------------------------------------------------------
 
     def build(self, *, start_time: float = 0.0, stop_time: float | None = None,
-              algorithm: Algorithm = "gauss_seidel") -> System:
+              algorithm: Algorithm = "gauss_seidel", loop_break: str = "none") -> System:
         """Check the description, instantiate and initialise the slaves; the running system.
 
         Parameters
@@ -370,6 +418,9 @@ class SystemDescription:
             simulation start and stop time [s] given to the slaves (stop: None = open)
         algorithm : {'gauss_seidel', 'jacobi'}
             how FMU -> FMU connections are fed (module docstring)
+        loop_break : str
+            where Gauss–Seidel breaks loops (:meth:`loop_breaks`): ``none`` (default:
+            refuse them), ``auto`` or a connection
 
         Raises
         ------
@@ -380,15 +431,27 @@ class SystemDescription:
             when a slave cannot be instantiated or initialised
         """
         order = self.check()
-        slave_order = self.slave_order(algorithm)
+        breaks = self.loop_breaks(algorithm, loop_break)
+        slave_order = self.slave_order(algorithm, breaks)
         system = System(self, [self.blocks[name] for name in order], algorithm=algorithm,
-                        slave_order=slave_order)
+                        slave_order=slave_order, breaks=breaks)
         try:
             system._instantiate(start_time, stop_time)
         except BaseException:
             system.close()
             raise
         return system
+
+
+def _loop_error(loop: Sequence[Connection], hint: str) -> SystemDescriptionError:
+    names = [loop[0].source.element]
+    for _ in loop:
+        names.append(next(c.target.element for c in loop if c.source.element == names[-1]))
+    return SystemDescriptionError(
+        f"loop of FMU -> FMU connections {' -> '.join(names)} "
+        f"({', '.join(str(c) for c in loop)}): Gauss-Seidel steps each slave after those that "
+        f"feed it, which a loop does not allow; break the loop{hint} or use the Jacobi "
+        "algorithm (algorithm: jacobi)")
 
 
 @dataclass(frozen=True)
@@ -429,14 +492,19 @@ class System:
         the blocks in evaluation order
     algorithm : {'gauss_seidel', 'jacobi'}
         how FMU -> FMU connections are fed
+    breaks : list of Connection
+        Gauss–Seidel: the FMU -> FMU connections fed at t_k (one step of delay) that
+        break loops
     """
 
     def __init__(self, description: SystemDescription, blocks: list[Block], *,
                  algorithm: Algorithm = "gauss_seidel",
-                 slave_order: Sequence[str] | None = None) -> None:
+                 slave_order: Sequence[str] | None = None,
+                 breaks: Sequence[Connection] = ()) -> None:
         self.description = description
         self.blocks = blocks
         self.algorithm = algorithm
+        self.breaks = list(breaks)
         self.slaves: dict[str, Slave] = {}
         self._order = list(slave_order if slave_order is not None else description.slaves)
         self._outputs: dict[PortRef, NDArray[np.float64]] = {}
@@ -476,9 +544,11 @@ class System:
                                                         read_only(self.port(c.source)))
 
     def _forwarded(self) -> list[Connection]:
-        """The connections set during the step (Gauss–Seidel FMU -> FMU)."""
-        return (self.description.slave_connections() if self.algorithm == "gauss_seidel"
-                else [])
+        """The connections set during the step (Gauss–Seidel FMU -> FMU, but the loop
+        breaks)."""
+        if self.algorithm != "gauss_seidel":
+            return []
+        return [c for c in self.description.slave_connections() if c not in self.breaks]
 
     def _slave_step(self, name: str, units: Mapping[PortRef, PortUnits]) -> SlaveStep:
         desc, slave = self.description.slaves[name], self.slaves[name]

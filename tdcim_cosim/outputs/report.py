@@ -67,6 +67,11 @@ def _setup(result: ExperimentResult) -> list[str]:
         names = ", ".join(f"{c.name} ({c.builtin or c.fmu.name})" for c in e.components)
         lines.insert(-1, f"- components: {names}; FMU -> FMU connections: "
                      f"{algorithm[e.algorithm]}")
+        delayed = sorted({c for r in result.runs for c in r.delayed})
+        if delayed:
+            lines.insert(-1, f"- loop of FMU -> FMU connections broken at "
+                         f"{', '.join(f'`{c}`' for c in delayed)}: this connection is fed "
+                         "the value at t_k (one communication step of delay)")
     for c in e.controllers:
         p = ", ".join(f"{k} = {v}" for k, v in c.params.items()) or "defaults"
         lines.append(f"  - {c.label}: `{c.class_}` ({p})")

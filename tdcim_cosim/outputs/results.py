@@ -160,6 +160,8 @@ def summary_dict(result: ExperimentResult, csv_names: list[str] | None = None) -
             entry["failure"] = {"time": run.failure.time, "cause": run.failure.cause}
         if run.notes:
             entry["notes"] = list(run.notes)
+        if run.delayed:
+            entry["delayed_connections"] = list(run.delayed)
         if csv_names is not None:
             entry["csv"] = csv_names[i]
         runs.append(entry)
