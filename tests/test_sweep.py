@@ -199,7 +199,8 @@ def test_outputs_curves_heatmap_and_stability_map(base, local, coarse_local, tmp
     outputs = write_outputs(tmp_path, base, spec, coarse_local)
     assert {p.name for p in outputs.plots} == {
         "curves_max_abs_error_deg_vs_controllers.params.Mbar.png", "stability_map.png"}
-    assert "| TDCIM | velocity_difference |  | 1.3 | 1.4 | 1.333 |" in outputs.report.read_text()
+    assert "| TDCIM | velocity_difference |  | 1.3 | 1.4 | 1.333 | 1.329 |" \
+        in outputs.report.read_text()  # theory, then the linear closed loop
     spec2 = parse_sweep({"grid": {MBAR: [0.6, 2.1], "trajectory.acceleration": [0.5, 1.0]}})
     points = expand(spec2)
     results = evaluate(base, points, backend=local, progress=False)

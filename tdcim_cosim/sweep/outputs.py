@@ -112,7 +112,7 @@ def _plot(p: PlotSpec, rows: list[dict[str, Any]], results: Sequence[PointResult
 def _stability_map(outdir: Path, base: Experiment, spec: SweepSpec,
                    results: Sequence[PointResult], plots: list[Path]) -> list[StabilityLimit]:
     sm = spec.stability_map
-    limits = stability_limits(results, sm.parameter, inertia=sm.inertia)
+    limits = stability_limits(results, sm.parameter, inertia=sm.inertia, step=base.step)
     xs = [float(r.overrides[sm.parameter]) / sm.inertia for r in results
           if isinstance(r.overrides.get(sm.parameter), (int, float))]
     swept = (min(xs), max(xs)) if xs else None
@@ -121,7 +121,8 @@ def _stability_map(outdir: Path, base: Experiment, spec: SweepSpec,
     rows = [{"label": lim.label, "controller": lim.controller,
              "acceleration": lim.acceleration, **lim.group,
              "bounded_ratio": lim.bounded, "first_unbounded_ratio": lim.unbounded,
-             "theory_ratio": lim.theory, "relative_error": lim.relative_error}
+             "theory_ratio": lim.theory, "linear_ratio": lim.linear,
+             "relative_error": lim.relative_error}
             for lim in limits]
     write_csv(rows, outdir / "stability_map.csv")
     return limits

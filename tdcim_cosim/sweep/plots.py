@@ -176,7 +176,8 @@ def _norm(grid: np.ndarray):
 def plot_stability_map(limits: Sequence[StabilityLimit], path: Path, *,
                        experiment: Experiment, series: str | None = None,
                        range_: tuple[float, float] | None = None) -> Path:
-    """Horizontal bars: the largest bounded ratio per curve, theory as black ticks.
+    """Horizontal bars: the largest bounded ratio per curve, theory as black ticks, the
+    linear closed loop's edge (python-control) as diamonds over each bar.
 
     Parameters
     ----------
@@ -198,6 +199,7 @@ def plot_stability_map(limits: Sequence[StabilityLimit], path: Path, *,
     fig, ax = _figure(9.0, 1.2 + 0.55 * len(categories) * max(1, len(values)))
     height = 0.8 / max(1, len(values))
     names = list(categories)
+    linear_labelled = False
     for k, value in enumerate(values):
         label = f"{short_key(series)} = {_short(value)}" if series else "bounded up to"
         ys = [i + (k - (len(values) - 1) / 2) * height for i in range(len(names))]
@@ -208,6 +210,12 @@ def plot_stability_map(limits: Sequence[StabilityLimit], path: Path, *,
             lim = categories[n].get(value)
             if lim is not None and lim.unbounded is None:
                 ax.plot([lim.bounded], [y], ">", color="black", markersize=5)
+            if lim is not None and lim.linear is not None:
+                ax.plot([lim.linear], [y], "D", color="tab:red", markersize=5,
+                        markeredgecolor="black", markeredgewidth=0.5,
+                        label=None if linear_labelled else
+                        "linear closed loop, frictionless (python-control)")
+                linear_labelled = True
     labelled = False
     for i, n in enumerate(names):
         theory = next(iter(categories[n].values())).theory

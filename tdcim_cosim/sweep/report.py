@@ -93,14 +93,14 @@ def _point(overrides: dict) -> str:
 
 
 def _limits(limits: Sequence[StabilityLimit]) -> list[str]:
-    lines = ["| label | estimator | group | bounded up to | first unbounded | theory | error |",
-             "|---|---|---|---|---|---|---|"]
+    lines = ["| label | estimator | group | bounded up to | first unbounded | theory | "
+             "linear | error |", "|---|---|---|---|---|---|---|---|"]
     for lim in limits:
         group = ", ".join(f"{k} = {v}" for k, v in lim.group.items()
                           if not k.endswith(".acceleration"))
         err = f"{100 * lim.relative_error:+.1f} %" if lim.relative_error is not None else ""
         lines.append(f"| {lim.label} | {lim.acceleration} | {group} | {_num(lim.bounded)} | "
-                     f"{_num(lim.unbounded)} | {_num(lim.theory)} | {err} |")
+                     f"{_num(lim.unbounded)} | {_num(lim.theory)} | {_num(lim.linear)} | {err} |")
     return lines
 
 

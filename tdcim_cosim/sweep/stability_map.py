@@ -69,6 +69,10 @@ class StabilityLimit:
         smallest tested ratio that failed (None when none did)
     theory : float or None
         the theoretical limit, when known
+    linear : float or None
+        the largest stable ratio of the discrete closed loop on the frictionless plant with
+        this curve's gains, estimator and sample period (:mod:`tdcim_cosim.analysis.linear`);
+        None when not computed or not a TDC/TDCIM
     """
 
     label: str
@@ -78,6 +82,7 @@ class StabilityLimit:
     bounded: float | None = None
     unbounded: float | None = None
     theory: float | None = None
+    linear: float | None = None
 
     @property
     def limit(self) -> float | None:
@@ -95,7 +100,7 @@ class StabilityLimit:
 
 
 def stability_limits(results: Sequence[PointResult], parameter: str, *,
-                     inertia: float = 1.0) -> list[StabilityLimit]:
+                     inertia: float = 1.0, step: float | None = None) -> list[StabilityLimit]:
     """The limit of each curve of a sweep.
 
     Parameters
@@ -107,6 +112,9 @@ def stability_limits(results: Sequence[PointResult], parameter: str, *,
         the value each run used is read from its params
     inertia : float
         M [kg.m2]: ratios are parameter / inertia
+    step : float, optional
+        the experiment's step L [s] (a swept ``step`` overrides it): when given, each
+        curve's ``linear`` limit is computed (1-DOF: M = ``inertia``)
 
     Returns
     -------
@@ -121,8 +129,12 @@ def stability_limits(results: Sequence[PointResult], parameter: str, *,
         group = {c: r.overrides.get(c) for c in others}
         for run in r.runs:
             key = json.dumps([run["label"], group], sort_keys=True, default=str)
-            entry = curves.setdefault(key, (_identity(run, group), []))
-            entry[1].append((_value(r, run, parameter) / inertia, run["status"] == "ok"))
+            if key not in curves:
+                identity = _identity(run, group)
+                if step is not None:
+                    identity["linear"] = _linear(run, r.overrides.get("step", step), inertia)
+                curves[key] = (identity, [])
+            curves[key][1].append((_value(r, run, parameter) / inertia, run["status"] == "ok"))
     return [_limit(identity, samples) for identity, samples in curves.values()]
 
 
@@ -131,6 +143,12 @@ def _identity(run: dict[str, Any], group: dict[str, Any]) -> dict[str, Any]:
     return {"label": run["label"], "controller": run["controller"],
             "acceleration": acceleration, "group": group,
             "theory": theoretical_limit(run["controller"], acceleration)}
+
+
+def _linear(run: dict[str, Any], step: float, inertia: float) -> float | None:
+    from tdcim_cosim.analysis.linear_check import linear_edge
+
+    return linear_edge(run["controller"], run.get("params") or {}, step=float(step), M=inertia)
 
 
 def _value(result: PointResult, run: dict[str, Any], parameter: str) -> float:
