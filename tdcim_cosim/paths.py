@@ -1,13 +1,42 @@
-"""Where the project's own data lives (FMU sources, shipped experiments, build cache)."""
+"""Where the project's own data lives (FMU sources, shipped experiments, build cache).
+
+In a checkout (or an editable install) the FMU sources and the shipped experiments are the
+repository's ``fmus/`` and ``experiments/``; a wheel carries them inside the package, as
+``tdcim_cosim/fmus`` and ``tdcim_cosim/experiments`` (``pyproject.toml``).
+"""
 
 from __future__ import annotations
 
 import os
 from pathlib import Path
 
-PROJECT_ROOT = Path(__file__).resolve().parent.parent
-FMU_SOURCES = PROJECT_ROOT / "fmus"
-EXPERIMENTS = PROJECT_ROOT / "experiments"
+_PACKAGE = Path(__file__).resolve().parent
+PROJECT_ROOT = _PACKAGE.parent
+"""The repository's root when running from a checkout."""
+
+
+def _data_dir(name: str) -> Path:
+    installed = _PACKAGE / name
+    return installed if installed.is_dir() else PROJECT_ROOT / name
+
+
+FMU_SOURCES = _data_dir("fmus")
+EXPERIMENTS = _data_dir("experiments")
+
+
+def shipped_experiment(path: str | Path) -> Path | None:
+    """The shipped experiment a missing ``path`` names, or None.
+
+    ``paper_1dof_coulomb``, ``paper_1dof_coulomb.yaml`` and
+    ``experiments/paper_1dof_coulomb.yaml`` name ``EXPERIMENTS/paper_1dof_coulomb.yaml``
+    when no such file exists where the command runs (e.g. outside a checkout).
+    """
+    path = Path(path)
+    if path.exists() or str(path.parent) not in (".", "experiments"):
+        return None
+    name = path.name if path.suffix in (".yaml", ".yml") else f"{path.name}.yaml"
+    candidate = EXPERIMENTS / name
+    return candidate if candidate.is_file() else None
 
 
 def cache_dir() -> Path:

@@ -5,8 +5,6 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from tdcim_cosim.master.inspection import format_info, inspect_fmu, mapping_skeleton
-
 NAME = "inspect"
 HELP = ("show an FMU's FMI version, interfaces, platforms, capabilities, variables (with "
         "units) and validation problems, without instantiating it")
@@ -19,6 +17,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    from tdcim_cosim.master.inspection import format_info, inspect_fmu, mapping_skeleton
+
     info = inspect_fmu(args.fmu)
     print(mapping_skeleton(info) if args.mapping else format_info(info))
     return 0

@@ -5,11 +5,6 @@ from __future__ import annotations
 import argparse
 import inspect
 
-import yaml
-
-from tdcim_cosim.controllers.registry import BUILTIN_CONTROLLERS
-from tdcim_cosim.experiment.plants import BUILTIN_PLANTS
-from tdcim_cosim.experiment.trajectories import TRAJECTORIES
 from tdcim_cosim.paths import EXPERIMENTS
 
 NAME = "list"
@@ -21,6 +16,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    from tdcim_cosim.controllers.registry import BUILTIN_CONTROLLERS
+    from tdcim_cosim.experiment.plants import BUILTIN_PLANTS
+    from tdcim_cosim.experiment.trajectories import TRAJECTORIES
+
     print("plants (plant.builtin):")
     for name, plant in BUILTIN_PLANTS.items():
         print(f"  {name:<12} {plant.n} joint(s): {plant.description}")
@@ -41,6 +40,8 @@ def _first_line(obj: object) -> str:
 
 
 def _description(path) -> str:
+    import yaml
+
     try:
         data = yaml.safe_load(path.read_text(encoding="utf-8"))
     except (OSError, yaml.YAMLError) as err:

@@ -5,12 +5,10 @@ from __future__ import annotations
 import argparse
 import sys
 from pathlib import Path
+from typing import TYPE_CHECKING
 
-from tqdm import tqdm
-
-from tdcim_cosim.experiment.runner import ExperimentResult, run_experiment
-from tdcim_cosim.experiment.schema import load_experiment
-from tdcim_cosim.outputs.results import check_outdir
+if TYPE_CHECKING:
+    from tdcim_cosim.experiment.runner import ExperimentResult
 
 NAME = "run"
 HELP = ("run an experiment (every controller on the plant) and write CSVs, summary.json, "
@@ -29,6 +27,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    from tqdm import tqdm
+
+    from tdcim_cosim.experiment.runner import run_experiment
+    from tdcim_cosim.experiment.schema import load_experiment
+    from tdcim_cosim.outputs.results import check_outdir
+
     experiment = load_experiment(args.experiment)
     outdir = args.outdir or Path("results") / experiment.name
     check_outdir(outdir, force=args.force)  # refuse before spending time on the runs

@@ -7,14 +7,14 @@ import json
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-import numpy as np
-
-from tdcim_cosim.analysis.stability_check import ControllerCheck, check_experiment
 from tdcim_cosim.errors import UserError
-from tdcim_cosim.experiment.schema import Experiment, load_experiment
 
 if TYPE_CHECKING:
+    import numpy as np
+
     from tdcim_cosim.analysis.linear_check import LinearCheck
+    from tdcim_cosim.analysis.stability_check import ControllerCheck
+    from tdcim_cosim.experiment.schema import Experiment
 
 NAME = "stability"
 HELP = ("evaluate Theorem 1 (TDCIM) and ||I - M^-1 Mbar|| < 1 (TDC) along the reference, "
@@ -51,6 +51,9 @@ def run(args: argparse.Namespace) -> int:
         raise UserError(f"--interval: expected a positive number of seconds, got {args.interval}")
     if args.json is not None and args.json.exists():
         raise UserError(f"{args.json} exists; choose another --json file")
+    from tdcim_cosim.analysis.stability_check import check_experiment
+    from tdcim_cosim.experiment.schema import load_experiment
+
     experiment = load_experiment(args.experiment)
     if args.linear:
         return _run_linear(args, experiment)

@@ -3,19 +3,20 @@
 from __future__ import annotations
 
 import argparse
+import logging
 import os
-import sys
 import time
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from tdcim_cosim import __version__
 from tdcim_cosim.errors import UserError
-from tdcim_cosim.sweep.backends import Backend, DaskBackend, LocalBackend
-from tdcim_cosim.sweep.engine import PointResult, evaluate
-from tdcim_cosim.sweep.outputs import write_outputs
-from tdcim_cosim.sweep.points import expand, sweep_id
-from tdcim_cosim.sweep.spec import load_sweep
-from tdcim_cosim.sweep.store import claim_outdir
+
+if TYPE_CHECKING:
+    from tdcim_cosim.sweep.backends import Backend
+    from tdcim_cosim.sweep.engine import PointResult
+
+log = logging.getLogger(__name__)
 
 NAME = "sweep"
 HELP = ("run an experiment over the grid/zip/random points of its 'sweep' section (resumable) "
@@ -47,6 +48,8 @@ def add_backend_arguments(parser: argparse.ArgumentParser) -> None:
 
 def make_backend(args: argparse.Namespace) -> Backend:
     """The backend asked for on the command line."""
+    from tdcim_cosim.sweep.backends import DaskBackend, LocalBackend
+
     if args.workers is not None and (args.scheduler or args.dask_local):
         raise UserError("--workers is for local processes; with Dask the cluster sets them")
     for option, value in (("--workers", args.workers), ("--dask-local", args.dask_local)):
@@ -60,6 +63,13 @@ def make_backend(args: argparse.Namespace) -> Backend:
 
 
 def run(args: argparse.Namespace) -> int:
+    from tdcim_cosim.sweep.engine import evaluate
+    from tdcim_cosim.sweep.outputs import write_outputs
+    from tdcim_cosim.sweep.points import expand, sweep_id
+    from tdcim_cosim.sweep.spec import load_sweep
+    from tdcim_cosim.sweep.store import claim_outdir
+
+    backend = make_backend(args)  # a missing Dask is said before any work
     experiment, spec = load_sweep(args.experiment)
     points = expand(spec)
     outdir = args.outdir or Path("results") / f"{experiment.name}-sweep"
@@ -67,9 +77,9 @@ def run(args: argparse.Namespace) -> int:
                 "source": str(args.experiment), "points": len(points), "version": __version__}
     resumed = claim_outdir(outdir, identity, force=args.force)
     if resumed and not args.quiet:
-        print(f"sweep: resuming {outdir}", file=sys.stderr)
+        log.info("sweep: resuming %s", outdir)
     start = time.perf_counter()
-    with make_backend(args) as backend:
+    with backend:
         results = evaluate(experiment, points, backend=backend, store=outdir,
                            progress=not args.quiet)
         where = repr(backend)
@@ -91,7 +101,7 @@ def _print_summary(results: list[PointResult], seconds: float, outdir: Path) -> 
           f"{counts['error']} in error")
     for r in results:
         if r.status == "error":
-            print(f"  error at {r.overrides}: {r.error}", file=sys.stderr)
+            log.error("  error at %s: %s", r.overrides, r.error)
     print(f"results: {outdir}")
 
 

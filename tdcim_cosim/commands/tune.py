@@ -7,13 +7,8 @@ import sys
 from pathlib import Path
 
 from tdcim_cosim import __version__
-from tdcim_cosim.analysis.tuning import tune
-from tdcim_cosim.analysis.tuning_outputs import rounded, write_tune_outputs, write_tuned_experiment
 from tdcim_cosim.commands.sweep import add_backend_arguments, make_backend
 from tdcim_cosim.errors import UserError
-from tdcim_cosim.experiment.schema import load_experiment
-from tdcim_cosim.sweep.points import point_key
-from tdcim_cosim.sweep.store import claim_outdir
 
 NAME = "tune"
 HELP = ("tune each controller's diagonal Mbar to minimise the maximum tracking errors "
@@ -49,8 +44,19 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    from tdcim_cosim.analysis.tuning import tune
+    from tdcim_cosim.analysis.tuning_outputs import (
+        rounded,
+        write_tune_outputs,
+        write_tuned_experiment,
+    )
+    from tdcim_cosim.experiment.schema import load_experiment
+    from tdcim_cosim.sweep.points import point_key
+    from tdcim_cosim.sweep.store import claim_outdir
+
     if args.write_experiment is not None and args.write_experiment.exists() and not args.force:
         raise UserError(f"{args.write_experiment} exists; use --force to replace it")
+    backend = make_backend(args)  # a missing Dask is said before any work
     experiment = load_experiment(args.experiment)
     outdir = args.outdir or Path("results") / f"{experiment.name}-tune"
     settings = {"grid": args.grid, "span": list(args.span), "refine": not args.no_refine,
@@ -58,7 +64,7 @@ def run(args: argparse.Namespace) -> int:
     identity = {"id": f"tune-{point_key(experiment)}", "experiment": experiment.name,
                 "source": str(args.experiment), "version": __version__}
     claim_outdir(outdir, identity, force=args.force)
-    with make_backend(args) as backend:
+    with backend:
         results = tune(experiment, labels=args.controllers, grid=args.grid,
                        span=tuple(args.span), refine=not args.no_refine,
                        max_chattering=args.max_chattering, backend=backend, store=outdir,

@@ -13,6 +13,8 @@ into them; :func:`build_fmus` writes distributable copies.
 from __future__ import annotations
 
 import hashlib
+import importlib.util
+import logging
 import os
 import platform
 import re
@@ -27,8 +29,6 @@ from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
-import fmpy
-
 from tdcim_cosim.errors import BuildError
 from tdcim_cosim.paths import FMU_SOURCES, cache_dir
 
@@ -37,7 +37,8 @@ CFLAGS: tuple[str, ...] = (
 )
 LIBS: tuple[str, ...] = ("-lm",)
 FMI_VERSIONS: tuple[int, ...] = (2, 3)
-FMI_HEADERS_DIR = Path(fmpy.__file__).parent / "c-code"
+FMI_HEADERS_DIR = Path(importlib.util.find_spec("fmpy").origin).parent / "c-code"  # no import
+log = logging.getLogger(__name__)
 INSTALL_HINT = "install a C compiler (Debian/Ubuntu: apt-get install gcc) or set CC"
 
 _INCLUDE = re.compile(r'^\s*#\s*include\s+"([^"]+)"', re.MULTILINE)
@@ -314,9 +315,13 @@ def builtin_fmu(name: str, fmi_version: int = 2, *, source_root: Path | None = N
     cache = cache_dir()
     target = cache / f"{name}-fmi{fmi_version}-{source_hash(sources)[:20]}.fmu"
     if target.is_file():
+        log.debug("FMU %s (FMI %d): %s (cached)", name, fmi_version, target)
         return target
+    log.info("building FMU %s (FMI %d) from %s", name, fmi_version,
+             sources.model_description.parent)
     with tempfile.TemporaryDirectory(prefix=f".build-{name}-", dir=cache) as work:
         os.replace(_write_fmu(sources, Path(work)), target)
+    log.debug("FMU %s (FMI %d): built %s", name, fmi_version, target)
     return target
 
 

@@ -94,6 +94,7 @@ from tdcim_cosim.experiment.plants import BUILTIN_PLANTS, PORT_NAMES, joint_name
 from tdcim_cosim.experiment.schema_errors import first_error, yaml_message
 from tdcim_cosim.experiment.trajectories import Trajectory, trajectory_class
 from tdcim_cosim.master.slave import FMUModel
+from tdcim_cosim.paths import shipped_experiment
 
 Interface = Literal["auto", "co-simulation", "model-exchange"]
 RESERVED_ELEMENTS = ("plant", "ctrl", "ref")
@@ -140,6 +141,11 @@ class PortVariable(_Strict):
     @model_serializer
     def _dump(self) -> str | dict[str, str]:
         return self.name if self.unit is None else {"name": self.name, "unit": self.unit}
+
+    @classmethod
+    def __get_pydantic_json_schema__(cls, core_schema: Any, handler: Any) -> dict[str, Any]:
+        """JSON Schema: the mapping form, or a string ``name`` / ``"name [unit]"``."""
+        return {"anyOf": [{"type": "string", "minLength": 1}, handler(core_schema)]}
 
 
 def _names(variables: list[PortVariable]) -> list[str]:
@@ -605,14 +611,17 @@ def load_experiment(path: str | Path) -> Experiment:
     Parameters
     ----------
     path : path-like
-        the YAML file; relative paths in it are taken from its folder
+        the YAML file; relative paths in it are taken from its folder. A shipped
+        experiment can be named without its folder (``paper_1dof_coulomb``, or
+        ``experiments/paper_1dof_coulomb.yaml`` where no such file is):
+        :func:`tdcim_cosim.paths.shipped_experiment`
 
     Raises
     ------
     ExperimentError
         one line naming the file, the key path and what was expected
     """
-    path = Path(path)
+    path = shipped_experiment(path) or Path(path)
     try:
         text = path.read_text(encoding="utf-8")
     except OSError as err:

@@ -42,6 +42,7 @@ from fmpy.logging import addLoggerProxy  # formats the printf-style FMI 2 log me
 from numpy.typing import NDArray
 
 from tdcim_cosim.errors import FMUError, SimulationError
+from tdcim_cosim.master import fmu_log
 from tdcim_cosim.master.archive import Archive, binary_member, extract_archive, open_archive
 from tdcim_cosim.master.units import UnitCatalog
 
@@ -172,8 +173,9 @@ class FMUModel:
             self._unzip_dir = extract_archive(self.archive, folder)
         return self._unzip_dir
 
-    def instantiate(self, instance_name: str, *, logging_on: bool = False) -> Slave:
-        """A new slave (instantiated FMU, not yet initialised) called ``instance_name``."""
+    def instantiate(self, instance_name: str, *, logging_on: bool | None = None) -> Slave:
+        """A new slave (instantiated FMU, not yet initialised) called ``instance_name``;
+        ``logging_on`` None follows :func:`tdcim_cosim.master.fmu_log.fmu_log_setting`."""
         if self.interface == "model-exchange":
             from tdcim_cosim.master.model_exchange import ME_ADAPTERS
 
@@ -422,7 +424,9 @@ class Slave:
     """
 
     def __init__(self, model: FMUModel, name: str, adapter_cls: type[_Adapter], *,
-                 logging_on: bool = False) -> None:
+                 logging_on: bool | None = None) -> None:
+        setting, categories = fmu_log.fmu_log_setting()
+        logging_on = setting if logging_on is None else logging_on
         self.model = model
         self.name = name
         self.time = 0.0
@@ -435,6 +439,21 @@ class Slave:
             raise FMUError(f"FMU {model.model_name!r} ({model.path}): cannot instantiate "
                            f"{name!r}: {err}{self._last_messages()}") from None
         self._do_step = self._fmi.do_step
+        if logging_on and categories:
+            self._set_debug_logging(categories)
+
+    def _set_debug_logging(self, categories: list[str]) -> None:
+        """Enable only these log categories (fmi2/fmi3SetDebugLogging): all debug logging
+        off first, for FMUs that add the listed categories to those already on."""
+        try:
+            self._fmi.fmu.setDebugLogging(False, [])
+            self._fmi.fmu.setDebugLogging(True, categories)
+        except Exception as err:  # fmpy raises a bare Exception for a non-OK status
+            self._failed = True
+            messages = self._last_messages()
+            self.close()
+            raise FMUError(f"FMU {self.model.model_name!r} ({self.model.path}): "
+                           f"SetDebugLogging({categories}) failed: {err}{messages}") from None
 
     # -- setup -----------------------------------------------------------------------
 
@@ -534,7 +553,9 @@ class Slave:
     def _log(self, status: int, category: bytes | None, message: bytes | None) -> None:
         text = (message or b"").decode("utf-8", "replace")
         cat = (category or b"").decode("utf-8", "replace")
-        self.messages.append(f"[{STATUS_NAMES.get(status, status)}] {cat}: {text}".rstrip())
+        status_name = STATUS_NAMES.get(status, str(status))
+        self.messages.append(f"[{status_name}] {cat}: {text}".rstrip())
+        fmu_log.emit(self.name, status_name, cat, text)
 
     def _last_messages(self) -> str:
         if not self.messages:

@@ -20,6 +20,8 @@ from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass
 from typing import Any
 
+from tdcim_cosim.errors import UserError
+
 
 @dataclass(frozen=True)
 class Done:
@@ -122,6 +124,15 @@ class LocalBackend(Backend):
         return f"LocalBackend(workers={self._workers})"
 
 
+def _require_distributed() -> None:
+    """Raise UserError when Dask distributed (the ``dask`` extra) is not installed."""
+    try:
+        import distributed  # noqa: F401
+    except ImportError:
+        raise UserError("Dask is not installed (--dask-local, --scheduler and DaskBackend "
+                        "need it): pip install 'tdcim-cosim[dask]'") from None
+
+
 class DaskBackend(Backend):
     """Dask distributed: an existing scheduler at ``address``, or a local cluster of
     ``n_workers`` processes with one thread each when ``address`` is None.
@@ -139,6 +150,7 @@ class DaskBackend(Backend):
             raise ValueError("give either a scheduler address or n_workers, not both")
         if n_workers is not None and n_workers < 1:
             raise ValueError(f"n_workers: expected >= 1, got {n_workers}")
+        _require_distributed()
         self.address = address
         self.n_workers = n_workers
         self._client = None

@@ -9,6 +9,7 @@ stored, so a rerun tries it again.
 
 from __future__ import annotations
 
+import logging
 import os
 import sys
 from collections.abc import Mapping, Sequence
@@ -24,6 +25,8 @@ from tdcim_cosim.sweep.backends import Backend, Done, LocalBackend
 from tdcim_cosim.sweep.points import PreparedPoint, prepare, result_data
 from tdcim_cosim.sweep.store import PointStore
 from tdcim_cosim.sweep.worker import run_point
+
+log = logging.getLogger(__name__)
 
 PointStatus = Literal["ok", "failed", "error"]
 
@@ -89,8 +92,8 @@ def evaluate(base: Experiment, points: Sequence[Mapping[str, Any]], *,
     todo = list({p.key: p for p in prepared if p.key not in found}.values())
     if progress and point_store is not None:
         reused = sum(r.reused for r in found.values())
-        print(f"sweep: {len(found) + len(todo)} distinct points: {reused} reused from "
-              f"{point_store.folder}, {len(todo)} to compute", file=sys.stderr)
+        log.info("sweep: %d distinct points: %d reused from %s, %d to compute",
+                 len(found) + len(todo), reused, point_store.folder, len(todo))
     if todo:
         found.update(_compute(todo, backend, point_store, progress, done=len(found)))
     return [replace(found[p.key], overrides=p.overrides) for p in prepared]

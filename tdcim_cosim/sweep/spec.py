@@ -284,8 +284,8 @@ def load_sweep(path: str | Path) -> tuple[Experiment, SweepSpec]:
     """
     from tdcim_cosim.sweep.points import check_values
 
-    path = Path(path)
     experiment = load_experiment(path)
+    path = experiment.source or Path(path)
     raw = experiment.sweep
     if raw is None:
         raise ExperimentError(f"{path}: sweep: required key is missing (a section with "
