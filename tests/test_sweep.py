@@ -20,14 +20,15 @@ import pytest
 import yaml
 
 from tdcim_cosim import cli
+from tdcim_cosim.analysis.linear_check import linear_edge
 from tdcim_cosim.errors import ExperimentError
 from tdcim_cosim.experiment.schema import experiment_from_dict
 from tdcim_cosim.sweep.backends import DaskBackend, LocalBackend
 from tdcim_cosim.sweep.engine import evaluate
 from tdcim_cosim.sweep.outputs import write_outputs
 from tdcim_cosim.sweep.overrides import apply_overrides
-from tdcim_cosim.sweep.points import expand
-from tdcim_cosim.sweep.spec import load_sweep, parse_sweep
+from tdcim_cosim.sweep.points import expand, load_sweep
+from tdcim_cosim.sweep.spec import parse_sweep
 from tdcim_cosim.sweep.stability_map import bisect_limits, stability_limits
 from tdcim_cosim.sweep.store import PointStore
 
@@ -196,7 +197,7 @@ def test_killed_cli_sweep_resumes_with_the_missing_points(base_dict, tmp_path, c
 def test_outputs_curves_heatmap_and_stability_map(base, local, coarse_local, tmp_path):
     spec = parse_sweep({"grid": {MBAR: [0.6, 1.3, 1.4, 1.9, 2.1]},
                         "plots": [{"x": MBAR}], "stability_map": {"parameter": MBAR}})
-    outputs = write_outputs(tmp_path, base, spec, coarse_local)
+    outputs = write_outputs(tmp_path, base, spec, coarse_local, predict=linear_edge)
     assert {p.name for p in outputs.plots} == {
         "curves_max_abs_error_deg_vs_controllers.params.Mbar.png", "stability_map.png"}
     assert "| TDCIM | velocity_difference |  | 1.3 | 1.4 | 1.333 | 1.329 |" \

@@ -61,7 +61,7 @@ def _loop_of(spec: ControllerSpec, step: float, M: float) -> linear.Loop | None:
                        filter_time_constant=controller.filter_time_constant)
 
 
-def linear_edge(class_spec: str, params: dict[str, Any], *, step: float, M: float
+def linear_edge(class_spec: str, params: dict[str, Any], step: float, M: float
                 ) -> float | None:
     """The largest stable Mbar / M [1] of a TDC/TDCIM controller given by class and
     parameters (its own Mbar is irrelevant) on inertia M [kg.m2] with the master step

@@ -63,10 +63,10 @@ def make_backend(args: argparse.Namespace) -> Backend:
 
 
 def run(args: argparse.Namespace) -> int:
+    from tdcim_cosim.analysis.linear_check import linear_edge
     from tdcim_cosim.sweep.engine import evaluate
     from tdcim_cosim.sweep.outputs import write_outputs
-    from tdcim_cosim.sweep.points import expand, sweep_id
-    from tdcim_cosim.sweep.spec import load_sweep
+    from tdcim_cosim.sweep.points import expand, load_sweep, sweep_id
     from tdcim_cosim.sweep.store import claim_outdir
 
     backend = make_backend(args)  # a missing Dask is said before any work
@@ -83,7 +83,8 @@ def run(args: argparse.Namespace) -> int:
         results = evaluate(experiment, points, backend=backend, store=outdir,
                            progress=not args.quiet)
         where = repr(backend)
-    outputs = write_outputs(outdir, experiment, spec, results, backend=where)
+    outputs = write_outputs(outdir, experiment, spec, results, backend=where,
+                            predict=linear_edge)
     if not args.quiet:
         _print_summary(results, time.perf_counter() - start, outdir)
         for lim in outputs.limits:

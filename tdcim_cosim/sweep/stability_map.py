@@ -16,7 +16,7 @@ from __future__ import annotations
 import json
 import os
 import re
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -99,8 +99,15 @@ class StabilityLimit:
         return (self.limit - self.theory) / self.theory
 
 
+EdgePrediction = Callable[[str, dict[str, Any], float, float], "float | None"]
+"""(controller class, params, step L [s], inertia M [kg.m2]) -> predicted largest stable
+Mbar/M, or None: e.g. :func:`tdcim_cosim.analysis.linear_check.linear_edge` (the analysis
+layer builds on the sweep, so it is passed in, not imported here)."""
+
+
 def stability_limits(results: Sequence[PointResult], parameter: str, *,
-                     inertia: float = 1.0, step: float | None = None) -> list[StabilityLimit]:
+                     inertia: float = 1.0, step: float | None = None,
+                     predict: EdgePrediction | None = None) -> list[StabilityLimit]:
     """The limit of each curve of a sweep.
 
     Parameters
@@ -113,8 +120,10 @@ def stability_limits(results: Sequence[PointResult], parameter: str, *,
     inertia : float
         M [kg.m2]: ratios are parameter / inertia
     step : float, optional
-        the experiment's step L [s] (a swept ``step`` overrides it): when given, each
-        curve's ``linear`` limit is computed (1-DOF: M = ``inertia``)
+        the experiment's step L [s] (a swept ``step`` overrides it)
+    predict : callable, optional
+        with ``step``: each curve's ``linear`` limit is ``predict(controller, params, L,
+        inertia)``
 
     Returns
     -------
@@ -131,8 +140,10 @@ def stability_limits(results: Sequence[PointResult], parameter: str, *,
             key = json.dumps([run["label"], group], sort_keys=True, default=str)
             if key not in curves:
                 identity = _identity(run, group)
-                if step is not None:
-                    identity["linear"] = _linear(run, r.overrides.get("step", step), inertia)
+                if predict is not None and step is not None:
+                    identity["linear"] = predict(run["controller"], run.get("params") or {},
+                                                 float(r.overrides.get("step", step)),
+                                                 inertia)
                 curves[key] = (identity, [])
             curves[key][1].append((_value(r, run, parameter) / inertia, run["status"] == "ok"))
     return [_limit(identity, samples) for identity, samples in curves.values()]
@@ -143,12 +154,6 @@ def _identity(run: dict[str, Any], group: dict[str, Any]) -> dict[str, Any]:
     return {"label": run["label"], "controller": run["controller"],
             "acceleration": acceleration, "group": group,
             "theory": theoretical_limit(run["controller"], acceleration)}
-
-
-def _linear(run: dict[str, Any], step: float, inertia: float) -> float | None:
-    from tdcim_cosim.analysis.linear_check import linear_edge
-
-    return linear_edge(run["controller"], run.get("params") or {}, step=float(step), M=inertia)
 
 
 def _value(result: PointResult, run: dict[str, Any], parameter: str) -> float:
