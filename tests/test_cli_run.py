@@ -57,8 +57,7 @@ def test_summary_fields(paper_run):
 def test_csv_time_series(paper_run):
     with open(paper_run[1] / "TDC.csv", newline="") as f:
         rows = list(csv.reader(f))
-    assert rows[0] == ["time [s]", "q_d [rad]", "qd_d [rad/s]", "q [rad]", "qd [rad/s]",
-                       "e [rad]", "e [deg]", "tau [N.m]", "tau_f [N.m]", "mode [-]"]
+    assert rows[0] == ["time", "q_d", "qd_d", "q", "qd", "e", "e_deg", "tau", "tau_f", "mode"]
     assert len(rows) == 1 + 2001
     assert float(rows[1][0]) == 0.0 and float(rows[-1][0]) == pytest.approx(2.0)
     modes = {float(r[9]) for r in rows[1:]}

@@ -73,7 +73,9 @@ def test_outputs_have_table_iv_fig12_and_fig13(circle_outdir):
     assert [r["label"] for r in summary["runs"]] == ["TDC", "TDCIM"]
     assert len(summary["runs"][0]["torque_chattering"]) == 2
     header = (outdir / "TDC.csv").read_text().splitlines()[0].split(",")
-    assert header[-2:] == ["x [m]", "y [m]"]  # extra outputs with the FMU's unit
+    assert header[:3] == ["time", "q_d[1]", "q_d[2]"] and header[-2:] == ["x", "y"]
+    units = summary["runs"][0]["units"]
+    assert list(units) == header and units["x"] == units["y"] == "m"  # the FMU's unit
 
 
 def test_theorem1_holds_for_the_shipped_mbar():

@@ -31,6 +31,7 @@ from typing import Any
 import numpy as np
 
 from tdcim_cosim.errors import SimulationError
+from tdcim_cosim.experiment import run_table
 from tdcim_cosim.experiment.fmu_checks import check_component_variables, check_plant_variables
 from tdcim_cosim.experiment.metrics import TrackingMetrics, tracking_metrics
 from tdcim_cosim.experiment.plants import BLOCK_UNITS, PORT_UNITS
@@ -77,6 +78,21 @@ class RunResult:
     recording: Recording
     metrics: TrackingMetrics
     units: dict[str, str] = field(default_factory=dict)
+
+    def to_array(self) -> np.ndarray:
+        """The time series as a NumPy structured array, one field per column of the run's
+        CSV (:mod:`tdcim_cosim.experiment.run_table`)."""
+        return run_table.to_array(self)
+
+    def to_dataframe(self) -> Any:
+        """The time series as a pandas DataFrame indexed by time [s], with the units in
+        ``df.attrs["units"]`` (needs pandas)."""
+        return run_table.to_dataframe(self)
+
+    @property
+    def column_units(self) -> dict[str, str | None]:
+        """Unit of each column of :meth:`to_array` (``{"time": "s", "q": "rad", ...}``)."""
+        return run_table.units(self)
 
 
 @dataclass(frozen=True)

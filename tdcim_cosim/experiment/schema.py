@@ -441,6 +441,7 @@ class Outputs(_Strict):
 
     plots: list[PlotName] = Field(default_factory=lambda: ["error", "torque"])
     csv: bool = True
+    mat: bool = False  # <label>.mat per run (MATLAB 5 format, scipy.io.savemat)
     report: bool = True
 
 

@@ -19,10 +19,8 @@ from typing import Any
 import numpy as np
 
 from tdcim_cosim.errors import UserError
+from tdcim_cosim.experiment import run_table
 from tdcim_cosim.experiment.runner import ExperimentResult, RunResult
-
-SIGNAL_UNITS = {"q_d": "rad", "qd_d": "rad/s", "q": "rad", "qd": "rad/s", "tau": "N.m",
-                "tau_f": "N.m", "mode": "-"}
 
 
 def check_outdir(outdir: Path, *, force: bool = False) -> None:
@@ -62,6 +60,9 @@ def _write_all(result: ExperimentResult, folder: Path) -> None:
     if outputs.csv:
         for run, name in zip(result.runs, csv_names, strict=True):
             write_csv(run, folder / name)
+    if outputs.mat:
+        for run, name in zip(result.runs, csv_names, strict=True):
+            write_mat(run, folder / f"{name[:-4]}.mat")
     summary = summary_dict(result, csv_names if outputs.csv else None)
     (folder / "summary.json").write_text(json.dumps(summary, indent=2) + "\n", encoding="utf-8")
     plots = write_plots(result, folder, outputs.plots) if result.runs else []
@@ -97,37 +98,39 @@ def _csv_names(runs: list[RunResult]) -> list[str]:
     return names
 
 
-def csv_columns(run: RunResult) -> tuple[list[str], np.ndarray]:
-    """(header, table) of a run's time series: time, references, angles, errors, torques,
-    friction torque/mode and extra outputs; a joint index is appended when n > 1."""
-    rec = run.recording
-    s = rec.signals
-    n = s["q"].shape[1]
-    e = s["q_d"] - s["q"]
-    columns: list[tuple[str, np.ndarray]] = [("time [s]", rec.time[:, None])]
-    order = [("q_d", s["q_d"], "rad"), ("qd_d", s["qd_d"], "rad/s"), ("q", s["q"], "rad")]
-    if "qd" in s:
-        order.append(("qd", s["qd"], "rad/s"))
-    order += [("e", e, "rad"), ("e", np.rad2deg(e), "deg"), ("tau", s["tau"], "N.m")]
-    for name in ("tau_f", "mode"):
-        if name in s:
-            order.append((name, s[name], SIGNAL_UNITS[name]))
-    for name, values, unit in order:
-        for j in range(n):
-            columns.append((f"{name}{j + 1 if n > 1 else ''} [{unit}]", values[:, j:j + 1]))
-    for name, values in s.items():
-        if name not in SIGNAL_UNITS:
-            unit = run.units.get(name)
-            columns.append((name if unit is None else f"{name} [{unit}]", values))
-    header = [c[0] for c in columns]
-    return header, np.hstack([c[1] for c in columns])
-
-
 def write_csv(run: RunResult, path: Path) -> Path:
-    """Write a run's time series as CSV (header line, then one row per point)."""
-    header, table = csv_columns(run)
+    """Write a run's time series as CSV in the FMI cross-check layout that
+    ``fmpy.util.read_csv`` reads: a header line of plain names, ``time`` first, then one
+    row per point (columns of :mod:`tdcim_cosim.experiment.run_table`; their units are
+    in summary.json)."""
+    header, table = run_table.columns(run)
     np.savetxt(path, table, delimiter=",", header=",".join(header), comments="", fmt="%.10g")
     return path
+
+
+def write_mat(run: RunResult, path: Path) -> Path:
+    """Write a run's time series as a MATLAB 5 .mat file (scipy): one variable per signal,
+    shape (m, k) (``time``, ``q_d``, ..., names made valid MATLAB identifiers), and a
+    struct ``units`` with the unit of each."""
+    from scipy.io import savemat
+
+    data: dict[str, Any] = {}
+    units: dict[str, str] = {}
+    for sig in run_table.signals(run):
+        name = _mat_name(sig.name, data)
+        data[name] = sig.values
+        units[name] = sig.unit or ""
+    savemat(path, {**data, "units": units, "label": run.label}, do_compression=True)
+    return path
+
+
+def _mat_name(name: str, taken: dict[str, Any]) -> str:
+    base = re.sub(r"\W+", "_", name).strip("_") or "signal"
+    base = base if base[0].isalpha() else f"s_{base}"
+    candidate, i = base, 2
+    while candidate in taken or candidate in ("units", "label"):
+        candidate, i = f"{base}_{i}", i + 1
+    return candidate
 
 
 def summary_dict(result: ExperimentResult, csv_names: list[str] | None = None) -> dict[str, Any]:
@@ -142,6 +145,7 @@ def summary_dict(result: ExperimentResult, csv_names: list[str] | None = None) -
             entry["failure"] = {"time": run.failure.time, "cause": run.failure.cause}
         if csv_names is not None:
             entry["csv"] = csv_names[i]
+        entry["units"] = run_table.units(run)  # of the CSV's columns, in their order
         runs.append(entry)
     return {
         "experiment": e.name,
