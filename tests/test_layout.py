@@ -11,7 +11,7 @@ from pathlib import Path
 import tdcim_cosim
 
 PACKAGE = Path(tdcim_cosim.__file__).parent
-LAYERS = ["master", "experiment", "outputs", "sweep", "analysis", "commands", "cli"]
+LAYERS = ["master", "experiment", "outputs", "sweep", "analysis", "commands", "cli", "api"]
 """In import order; errors, paths and the controllers come before all of them."""
 
 

@@ -112,6 +112,13 @@ class ExperimentResult:
     runs: list[RunResult]
     events: list[tuple[float, int]] = field(default_factory=list)
 
+    def __getitem__(self, label: str) -> RunResult:
+        """The run labelled ``label``; KeyError naming the labels there are."""
+        for run in self.runs:
+            if run.label == label:
+                return run
+        raise KeyError(f"no run labelled {label!r}; runs: {[r.label for r in self.runs]}")
+
     @property
     def status(self) -> Status:
         """'interrupted' or 'failed' if any run was, else 'ok'."""

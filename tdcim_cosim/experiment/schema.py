@@ -470,6 +470,13 @@ class Experiment(_Strict):
         """The YAML file it was loaded from."""
         return self._source
 
+    @classmethod
+    def from_dict(cls, data: dict[str, Any], *, source: str | Path | None = None
+                  ) -> Experiment:
+        """Validate an experiment given as a dict of the YAML form (as
+        :func:`experiment_from_dict`; ``source`` for messages and relative paths)."""
+        return experiment_from_dict(data, source=source)
+
     @property
     def n_steps(self) -> int:
         """Number of communication steps: duration / step."""

@@ -224,11 +224,21 @@ def load_sweep(path: str | Path) -> tuple[Experiment, SweepSpec]:
         naming the file and the key path (``sweep.grid.controllers[1].params.Mbar``)
     """
     experiment = load_experiment(path)
-    path = experiment.source or Path(path)
-    raw = experiment.sweep
-    if raw is None:
-        raise ExperimentError(f"{path}: sweep: required key is missing (a section with "
+    return experiment, sweep_of(experiment)
+
+
+def sweep_of(experiment: Experiment) -> SweepSpec:
+    """The experiment's ``sweep`` section, validated, every swept value checked.
+
+    Raises
+    ------
+    ExperimentError
+        naming the file and the key path, or saying that there is no ``sweep`` section
+    """
+    where = experiment.source or experiment.name
+    if experiment.sweep is None:
+        raise ExperimentError(f"{where}: sweep: required key is missing (a section with "
                               "'grid', 'zip' or 'random')")
-    spec = parse_sweep(raw, source=path)
+    spec = parse_sweep(experiment.sweep, source=where)
     check_values(experiment, spec)
-    return experiment, spec
+    return spec
