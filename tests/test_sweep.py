@@ -20,6 +20,7 @@ import pytest
 import yaml
 
 from tdcim_cosim import cli
+from tdcim_cosim.analysis.linear_check import linear_edge
 from tdcim_cosim.errors import ExperimentError
 from tdcim_cosim.experiment.schema import experiment_from_dict
 from tdcim_cosim.sweep.backends import DaskBackend, LocalBackend
@@ -196,10 +197,11 @@ def test_killed_cli_sweep_resumes_with_the_missing_points(base_dict, tmp_path, c
 def test_outputs_curves_heatmap_and_stability_map(base, local, coarse_local, tmp_path):
     spec = parse_sweep({"grid": {MBAR: [0.6, 1.3, 1.4, 1.9, 2.1]},
                         "plots": [{"x": MBAR}], "stability_map": {"parameter": MBAR}})
-    outputs = write_outputs(tmp_path, base, spec, coarse_local)
+    outputs = write_outputs(tmp_path, base, spec, coarse_local, predict=linear_edge)
     assert {p.name for p in outputs.plots} == {
         "curves_max_abs_error_deg_vs_controllers.params.Mbar.png", "stability_map.png"}
-    assert "| TDCIM | velocity_difference |  | 1.3 | 1.4 | 1.333 |" in outputs.report.read_text()
+    assert "| TDCIM | velocity_difference |  | 1.3 | 1.4 | 1.333 | 1.329 |" \
+        in outputs.report.read_text()  # theory, then the linear closed loop
     spec2 = parse_sweep({"grid": {MBAR: [0.6, 2.1], "trajectory.acceleration": [0.5, 1.0]}})
     points = expand(spec2)
     results = evaluate(base, points, backend=local, progress=False)

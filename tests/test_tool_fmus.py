@@ -332,7 +332,7 @@ def test_controller_module_beside_the_experiment(tmp_path, paper_dict):
     assert f"put notthere.py beside the experiment file, in {tmp_path}" in done.stderr
 
 
-def test_csv_columns_of_commanded_and_component_torques_have_units(tmp_path):
+def test_columns_of_commanded_and_component_torques_have_units(tmp_path):
     data = yaml.safe_load(DRIVE_YAML.read_text())
     data["duration"] = 0.1
     data["outputs"] = {"plots": [], "csv": True, "report": False}
@@ -340,8 +340,9 @@ def test_csv_columns_of_commanded_and_component_torques_have_units(tmp_path):
     path.write_text(yaml.safe_dump(data), encoding="utf-8")
     summary, _ = run_ok(path, tmp_path / "out")
     header = (tmp_path / "out" / summary["runs"][0]["csv"]).read_text().splitlines()[0]
-    for column in ("tau_cmd [N.m]", "drive.tau_cmd [N.m]", "drive.tau [N.m]"):
-        assert column in header.split(","), header
+    units = summary["runs"][0]["units"]  # of the CSV's columns
+    for column in ("tau_cmd", "drive.tau_cmd", "drive.tau"):
+        assert column in header.split(",") and units[column] == "N.m", (header, units)
 
 
 def test_component_port_without_a_unit_warns(tmp_path):
@@ -515,8 +516,9 @@ def test_dc_motor_loop_broken_at_the_measured_speed(tmp_path, paper_dict, dc_mot
     errors = max_errors(summary)
     assert errors["TDC"] == pytest.approx(0.02114, rel=0.02), errors  # seen: 0.02128
     assert errors["TDCIM"] == pytest.approx(0.001221, rel=0.05), errors  # seen: 0.001220
-    header = (tmp_path / "out" / summary["runs"][0]["csv"]).read_text().splitlines()[0]
-    assert "motor.v [N.m]" in header and "motor.tau [N.m]" in header
+    units = summary["runs"][0]["units"]
+    assert units["motor.v"] == "N.m" and units["motor.tau"] == "N.m" and units["motor.w"] \
+        == "rad/s"
 
 
 def test_dc_motor_loop_named_or_refused(tmp_path, paper_dict, dc_motor):
@@ -535,3 +537,62 @@ def test_dc_motor_loop_named_or_refused(tmp_path, paper_dict, dc_motor):
     done = cli("run", path, "-o", tmp_path / "out3")
     assert done.returncode == 2 and "loop_break: 'motor.w <- ctrl.tau' is not one of" \
         in done.stderr
+
+
+# -- 10. FMI 3.0 arrays ------------------------------------------------------------------
+
+
+@pytest.fixture(scope="session")
+def array_link(work) -> Path:
+    """ForeignLink (FMI 3.0) with arrays as FMI 3.0 tools write them: an input u [2], a
+    parameter K [n] sized by the structural parameter n."""
+    import zipfile
+
+    from foreign_fmus import rewritten
+
+    fmu = shared_layer_fmu("ForeignLink", 3, work)
+    with zipfile.ZipFile(fmu) as zf:
+        xml = zf.read("modelDescription.xml").decode()
+    arrays = ('<UInt64 name="n" valueReference="20" causality="structuralParameter" '
+              'variability="fixed" start="2"/>'
+              '<Float64 name="u" valueReference="21" causality="input" '
+              'variability="continuous" start="0 0"><Dimension start="2"/></Float64>'
+              '<Float64 name="K" valueReference="22" causality="parameter" variability="fixed" '
+              'start="1 1"><Dimension valueReference="20"/></Float64>')
+    xml = xml.replace("</ModelVariables>", arrays + "</ModelVariables>")
+    return rewritten(fmu, work / "ArrayLink.fmu", replace={"modelDescription.xml":
+                                                           xml.encode()})
+
+
+ARRAY_PLANT = {"strict": False, "ports": {"tau": ["joint.torque"], "q": ["joint.angle"]}}
+
+
+def test_inspect_shows_array_dimensions(array_link):
+    done = cli("inspect", array_link)
+    assert done.returncode == 0, done.stderr
+    rows = {line.split()[0]: line for line in done.stdout.splitlines()
+            if line.startswith("  ") and len(line.split()) > 3}
+    assert rows["u"].rstrip().endswith("[2]") and rows["K"].rstrip().endswith("[n]")
+    assert "structuralParameter" in rows["n"]
+    assert "u" not in yaml.safe_load(cli("inspect", array_link, "--mapping").stdout)[
+        "plant"]["ports"].get("tau", [])
+
+
+@pytest.mark.parametrize(("change", "message"), [
+    ({"ports": {"tau": ["u"], "q": ["joint.angle"]}},
+     r"plant.ports.tau\[0\]: 'u' of FMU .* is an FMI 3.0 array \[2\]: array variables "
+     r"cannot be mapped yet"),
+    ({"ports": {"tau": ["u[1]"], "q": ["joint.angle"]}},
+     r"has no variable 'u\[1\]'; 'u' is an FMI 3.0 array \[2\], whose elements cannot be "
+     r"mapped one by one yet"),
+    ({"parameters": {"n": 3}}, r"plant.parameters.n: 'n' of FMU .* is a structural "
+                               r"parameter .* does not enter Configuration Mode"),
+    ({"parameters": {"K": 2.0}}, r"plant.parameters.K: 'K' .* is an FMI 3.0 array \[n\]: "
+                                 r"array parameters cannot be set yet"),
+], ids=["array-input", "array-element", "structural-parameter", "array-parameter"])
+def test_arrays_refused_when_the_experiment_is_loaded(tmp_path, paper_dict, array_link,
+                                                      change, message):
+    path = write_experiment(tmp_path, paper_dict, array_link, {**ARRAY_PLANT, **change})
+    done = cli("run", path, "-o", tmp_path / "out")
+    assert done.returncode == 2 and "Traceback" not in done.stderr
+    assert re.search(message, done.stderr), done.stderr

@@ -5,9 +5,6 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from tdcim_cosim.analysis.probe import default_probe_path, format_probe, probe_plant
-from tdcim_cosim.experiment.schema import load_experiment
-
 NAME = "probe"
 HELP = ("identify what TDC needs to know about the plant before choosing Mbar, from short "
         "open-loop runs of its FMU at the reference's start: inertia M(q0), break-away "
@@ -25,6 +22,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    from tdcim_cosim.analysis.probe import default_probe_path, format_probe, probe_plant
+    from tdcim_cosim.experiment.schema import load_experiment
+
     experiment = load_experiment(args.experiment)
     result = probe_plant(experiment, max_torque=args.max_torque)
     path = result.write(args.output or default_probe_path(experiment))

@@ -72,7 +72,12 @@ def _check_port(variables: dict[str, Any], names: list[str], wanted: str,
     for j, name in enumerate(names):
         var = variables.get(name)
         if var is None:
-            raise ExperimentError(f"{where}[{j}]: FMU {fmu!r} has no variable {name!r}")
+            raise ExperimentError(f"{where}[{j}]: FMU {fmu!r} has no variable {name!r}"
+                                  f"{_array_hint(variables, name)}")
+        if getattr(var, "dimensions", ()):
+            raise ExperimentError(f"{where}[{j}]: {name!r} of FMU {fmu!r} is an FMI 3.0 "
+                                  f"array [{', '.join(var.dimensions)}]: array variables "
+                                  "cannot be mapped yet (map scalar variables)")
         if var.causality != wanted:
             raise ExperimentError(f"{where}[{j}]: {name!r} is not an {wanted} of FMU "
                                   f"{fmu!r} (causality: {var.causality})")
@@ -82,12 +87,30 @@ def _check_port(variables: dict[str, Any], names: list[str], wanted: str,
                                   "Real/Float64 variable")
 
 
+def _array_hint(variables: dict[str, Any], name: str) -> str:
+    """``; 'u' is an array ...`` when ``name`` is an element ``u[1]`` of an array ``u``."""
+    base = name.split("[")[0]
+    var = variables.get(base)
+    if base == name or var is None or not getattr(var, "dimensions", ()):
+        return ""
+    return (f"; {base!r} is an FMI 3.0 array [{', '.join(var.dimensions)}], whose elements "
+            "cannot be mapped one by one yet")
+
+
 def _check_parameter_names(variables: dict[str, Any], parameters: dict[str, Any], where: str,
                            fmu: str, *, indexed: bool = False) -> None:
     for j, name in enumerate(parameters):
         var = variables.get(name)
+        key = f"{where}[{j}]" if indexed else f"{where}.parameters.{name}"
+        if var is not None and var.causality == "structuralParameter":
+            raise ExperimentError(f"{key}: {name!r} of FMU {fmu!r} is a structural "
+                                  "parameter (it sets array sizes): tdcim-cosim does not "
+                                  "enter Configuration Mode to set it; leave it at its start")
+        if var is not None and getattr(var, "dimensions", ()):
+            raise ExperimentError(f"{key}: {name!r} of FMU {fmu!r} is an FMI 3.0 array "
+                                  f"[{', '.join(var.dimensions)}]: array parameters cannot "
+                                  "be set yet")
         if var is None or not var.settable_before_initialization:
-            key = f"{where}[{j}]" if indexed else f"{where}.parameters.{name}"
             why = ("" if var is None else f" ({name!r} is {var.causality}, initial "
                    f"{var.initial or 'calculated'}: FMI does not allow setting it before "
                    "initialization)")

@@ -31,6 +31,7 @@ from typing import Any
 import numpy as np
 
 from tdcim_cosim.errors import SimulationError
+from tdcim_cosim.experiment import run_table
 from tdcim_cosim.experiment.fmu_checks import check_component_variables, check_plant_variables
 from tdcim_cosim.experiment.initial_state import check_initial_state
 from tdcim_cosim.experiment.metrics import TrackingMetrics, tracking_metrics
@@ -87,6 +88,21 @@ class RunResult:
     notes: tuple[str, ...] = ()
     delayed: tuple[str, ...] = ()
 
+    def to_array(self) -> np.ndarray:
+        """The time series as a NumPy structured array, one field per column of the run's
+        CSV (:mod:`tdcim_cosim.experiment.run_table`)."""
+        return run_table.to_array(self)
+
+    def to_dataframe(self) -> Any:
+        """The time series as a pandas DataFrame indexed by time [s], with the units in
+        ``df.attrs["units"]`` (needs pandas)."""
+        return run_table.to_dataframe(self)
+
+    @property
+    def column_units(self) -> dict[str, str | None]:
+        """Unit of each column of :meth:`to_array` (``{"time": "s", "q": "rad", ...}``)."""
+        return run_table.units(self)
+
 
 @dataclass(frozen=True)
 class ExperimentResult:
@@ -104,6 +120,13 @@ class ExperimentResult:
     experiment: Experiment
     runs: list[RunResult]
     events: list[tuple[float, int]] = field(default_factory=list)
+
+    def __getitem__(self, label: str) -> RunResult:
+        """The run labelled ``label``; KeyError naming the labels there are."""
+        for run in self.runs:
+            if run.label == label:
+                return run
+        raise KeyError(f"no run labelled {label!r}; runs: {[r.label for r in self.runs]}")
 
     @property
     def status(self) -> Status:

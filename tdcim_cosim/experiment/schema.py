@@ -105,6 +105,7 @@ from tdcim_cosim.experiment.plants import BUILTIN_PLANTS, PORT_NAMES, joint_name
 from tdcim_cosim.experiment.schema_errors import first_error, yaml_message
 from tdcim_cosim.experiment.trajectories import Trajectory, trajectory_class
 from tdcim_cosim.master.slave import FMUModel
+from tdcim_cosim.paths import shipped_experiment
 
 Interface = Literal["auto", "co-simulation", "model-exchange"]
 RESERVED_ELEMENTS = ("plant", "ctrl", "ref")
@@ -173,6 +174,11 @@ class PortVariable(_Strict):
     def scaling(self) -> tuple[float, float]:
         """(gain, offset) applied after the unit conversion."""
         return self.gain, self.offset
+
+    @classmethod
+    def __get_pydantic_json_schema__(cls, core_schema: Any, handler: Any) -> dict[str, Any]:
+        """JSON Schema: the mapping form, or a string ``name`` / ``"name [unit]"``."""
+        return {"anyOf": [{"type": "string", "minLength": 1}, handler(core_schema)]}
 
 
 def _names(variables: list[PortVariable]) -> list[str]:
@@ -505,6 +511,7 @@ class Outputs(_Strict):
 
     plots: list[PlotName] = Field(default_factory=lambda: ["error", "torque"])
     csv: bool = True
+    mat: bool = False  # <label>.mat per run (MATLAB 5 format, scipy.io.savemat)
     report: bool = True
 
 
@@ -533,6 +540,13 @@ class Experiment(_Strict):
     def source(self) -> Path | None:
         """The YAML file it was loaded from."""
         return self._source
+
+    @classmethod
+    def from_dict(cls, data: dict[str, Any], *, source: str | Path | None = None
+                  ) -> Experiment:
+        """Validate an experiment given as a dict of the YAML form (as
+        :func:`experiment_from_dict`; ``source`` for messages and relative paths)."""
+        return experiment_from_dict(data, source=source)
 
     @property
     def n_steps(self) -> int:
@@ -685,14 +699,17 @@ def load_experiment(path: str | Path) -> Experiment:
     Parameters
     ----------
     path : path-like
-        the YAML file; relative paths in it are taken from its folder
+        the YAML file; relative paths in it are taken from its folder. A shipped
+        experiment can be named without its folder (``paper_1dof_coulomb``, or
+        ``experiments/paper_1dof_coulomb.yaml`` where no such file is):
+        :func:`tdcim_cosim.paths.shipped_experiment`
 
     Raises
     ------
     ExperimentError
         one line naming the file, the key path and what was expected
     """
-    path = Path(path)
+    path = shipped_experiment(path) or Path(path)
     try:
         text = path.read_text(encoding="utf-8")
     except OSError as err:
