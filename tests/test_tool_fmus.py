@@ -80,6 +80,7 @@ def test_dimensionless_radian_runs(tmp_path, paper_dict, om_link):
 def test_real_unit_mismatch_refused(tmp_path, paper_dict, om_link, port, item, message):
     plant = copy.deepcopy(OM_PLANT)
     plant["ports"][port] = [item]
+    plant["joints"] = ["revolute"]  # else a position in m makes the joint prismatic
     path = write_experiment(tmp_path, paper_dict, om_link, plant)
     done = cli("run", path, "-o", tmp_path / "out")
     assert done.returncode != 0
@@ -596,3 +597,90 @@ def test_arrays_refused_when_the_experiment_is_loaded(tmp_path, paper_dict, arra
     done = cli("run", path, "-o", tmp_path / "out")
     assert done.returncode == 2 and "Traceback" not in done.stderr
     assert re.search(message, done.stderr), done.stderr
+
+
+# -- 4. prismatic joints ---------------------------------------------------------------
+
+
+@pytest.fixture(scope="session")
+def slider_link(work) -> Path:
+    """SliderLink, FMI 2.0 CS: force F [N] in, x [m], v [m/s] out; m = 2 kg, F_c = 3 N."""
+    return shared_layer_fmu("SliderLink", 2, work)
+
+
+@pytest.fixture(scope="session")
+def turn_slide(work) -> Path:
+    """TurnSlide, FMI 2.0 CS: a revolute joint (N.m, rad) and a prismatic one (N, mm)."""
+    return shared_layer_fmu("TurnSlide", 2, work)
+
+
+def test_prismatic_joint_in_its_units(tmp_path, paper_dict, slider_link):
+    """A prismatic joint: metrics, CSV, report and the run line in mm / N / m; summary.json
+    says the unit of each figure; the figures match the CSV's error."""
+    import numpy as np
+
+    plant = {"ports": {"tau": ["F"], "q": ["x"], "qd": ["v"]},
+             "start": {"q": ["x_start"], "qd": ["v_start"]}}
+    paper_dict["trajectory"]["acceleration"] = 0.1  # m/s2
+    paper_dict["controllers"][0]["params"]["Mbar"] = 2.0  # kg
+    paper_dict["controllers"][1]["params"]["Mbar"] = 1.0
+    path = write_experiment(tmp_path, paper_dict, slider_link, plant, outputs={
+        "plots": ["error", "joints"], "csv": True, "report": True})
+    done = cli("run", path, "-o", tmp_path / "out", "--force")
+    assert done.returncode == 0, done.stderr
+    assert re.search(r"TDC  ok +max \|e\| = \[[\d.]+\] mm", done.stdout), done.stdout
+    summary = json.loads((tmp_path / "out" / "summary.json").read_text())
+    run = summary["runs"][0]
+    assert run["metric_units"]["max_abs_error_deg"] == ["mm"]
+    assert run["metric_units"]["max_abs_torque"] == ["N"]
+    assert {k: run["units"][k] for k in ("q", "qd", "e", "e_deg", "tau")} == {
+        "q": "m", "qd": "m/s", "e": "m", "e_deg": "mm", "tau": "N"}
+    table = np.genfromtxt(tmp_path / "out" / run["csv"], delimiter=",", names=True)
+    assert np.abs(table["e"]).max() * 1e3 == pytest.approx(run["max_abs_error_deg"][0])
+    errors = max_errors(summary)
+    assert errors["TDCIM"] < errors["TDC"] < 0.2  # mm
+    report = (tmp_path / "out" / "report.md").read_text()
+    assert r"max \|e\| [mm]" in report and r"max \|tau\| [N]" in report
+    assert (tmp_path / "out" / "joints.png").is_file()
+
+
+def test_revolute_and_prismatic_mixed(tmp_path, paper_dict, turn_slide):
+    """Joint 1 revolute (deg, N.m), joint 2 prismatic in mm in the FMU (converted to m; the
+    errors shown in mm, the force in N)."""
+    plant = {"ports": {"tau": ["tau", "F"], "q": ["phi", "x"], "qd": ["w", "v"]}}
+    paper_dict["trajectory"] = {"type": "paper_ramp", "acceleration": [1.0, 0.1],
+                                "t_cross": 1.0}
+    paper_dict["controllers"][0]["params"]["Mbar"] = [1.0, 2.0]
+    paper_dict["controllers"][1]["params"]["Mbar"] = [0.5, 1.0]
+    summary, stderr = run_ok(write_experiment(tmp_path, paper_dict, turn_slide, plant),
+                             tmp_path / "out")
+    assert "does not start at the reference" not in stderr
+    run = summary["runs"][0]
+    assert run["metric_units"]["max_abs_error_deg"] == ["deg", "mm"]
+    assert run["metric_units"]["max_abs_torque"] == ["N.m", "N"]
+    assert (run["units"]["q[1]"], run["units"]["q[2]"]) == ("rad", "m")
+    for r in summary["runs"]:
+        assert r["max_abs_error_deg"][0] < 0.03 and r["max_abs_error_deg"][1] < 0.2
+    report = (tmp_path / "out" / "report.md").read_text()
+    assert r"max \|e\| [deg] j1 | max \|e\| [mm] j2" in report
+
+
+def test_joints_stated_for_a_unitless_position(tmp_path, paper_dict, slider_link):
+    """A position without a unit is a prismatic joint only when the experiment says so:
+    plant.joints: [prismatic] (the unit then assumed m, with a warning)."""
+    import zipfile
+
+    from foreign_fmus import rewritten
+
+    with zipfile.ZipFile(slider_link) as zf:
+        xml = zf.read("modelDescription.xml").decode()
+    xml = xml.replace('quantity="Position" unit="m"', "")
+    fmu = rewritten(slider_link, tmp_path / "NoUnit.fmu", replace={"modelDescription.xml":
+                                                                   xml.encode()})
+    plant = {"ports": {"tau": ["F"], "q": ["x"], "qd": ["v"]}, "joints": ["prismatic"],
+             "start": {"q": ["x_start"], "qd": ["v_start"]}}
+    paper_dict["trajectory"]["acceleration"] = 0.1
+    summary, stderr = run_ok(write_experiment(tmp_path, paper_dict, fmu, plant),
+                             tmp_path / "out")
+    assert "'x' has no unit; assumed to be in 'm'" in stderr
+    assert summary["runs"][0]["metric_units"]["max_abs_error_deg"] == ["mm"]

@@ -37,7 +37,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from tdcim_cosim.errors import ExperimentError
-from tdcim_cosim.experiment.plants import PORT_UNITS
+from tdcim_cosim.experiment.joints import port_units
 from tdcim_cosim.experiment.runner import plant_model, plant_parameters_at
 from tdcim_cosim.experiment.schema import Experiment
 from tdcim_cosim.master.portunits import UnitError, resolve_port
@@ -70,11 +70,12 @@ class ProbeResult:
     Attributes
     ----------
     q0 : list of float
-        the configuration probed [rad]
+        the configuration probed [rad] (a prismatic joint's [m])
     inertia : list of list of float
-        M(q0) [kg.m2], n x n
+        M(q0) [kg.m2] (a prismatic joint's mass [kg]), n x n
     breakaway, coulomb, bias : list of float
         break-away and Coulomb friction torques, bias (gravity) torque [N.m] per joint
+        (a prismatic joint's forces [N])
     delay_steps : list of int
         input-to-output delay per joint [communication steps]
     step : float
@@ -109,10 +110,11 @@ class _OpenLoop:
                                  plant.port_map.scaling())
         self.tau_names, self.q_names = ports["tau"], ports["q"]
         try:
+            types = plant.joint_types
             self.tau = resolve_port(model, "plant.tau", ports["tau"], units["tau"],
-                                    PORT_UNITS["tau"], scaling["tau"])
-            self.q = resolve_port(model, "plant.q", ports["q"], units["q"], PORT_UNITS["q"],
-                                  scaling["q"])
+                                    port_units(types, "tau"), scaling["tau"])
+            self.q = resolve_port(model, "plant.q", ports["q"], units["q"],
+                                  port_units(types, "q"), scaling["q"])
         except UnitError as err:
             raise ExperimentError(str(err)) from None
         self.n, self.h, self.t0 = plant.n, experiment.step, experiment.start_time
@@ -231,7 +233,7 @@ def _start_notes(experiment: Experiment, model: FMUModel, loop: _OpenLoop) -> li
     if names and all(n in model.variables for n in names):
         return []
     return [f"the plant has no start variables (plant.start): probed at its own start "
-            f"configuration, not at q_d(t0) = {np.rad2deg(loop.q_ref).round(4).tolist()} deg"]
+            f"configuration, not at q_d(t0) = {np.round(loop.q_ref, 6).tolist()}"]
 
 
 def _delay_notes(delays: list[int], model: FMUModel, experiment: Experiment) -> list[str]:
@@ -249,12 +251,13 @@ def _delay_notes(delays: list[int], model: FMUModel, experiment: Experiment) -> 
 
 
 def format_probe(result: ProbeResult, n: int) -> str:
-    """The table ``tdcim-cosim probe`` prints."""
+    """The table ``tdcim-cosim probe`` prints (SI: a prismatic joint's mass in kg and
+    forces in N where a revolute joint's are in kg.m2 and N.m)."""
     M = np.array(result.inertia)
-    lines = [f"probed at q0 = {np.rad2deg(result.q0).round(4).tolist()} deg, "
+    lines = [f"probed at q0 = {np.round(result.q0, 6).tolist()} (SI: rad or m), "
              f"L = {result.step:g} s",
-             f"{'joint':>5}  {'M_ii [kg.m2]':>12}  {'break-away [N.m]':>16}  "
-             f"{'Coulomb [N.m]':>13}  {'bias [N.m]':>10}  {'delay [steps]':>13}"]
+             f"{'joint':>5}  {'M_ii':>12}  {'break-away':>16}  "
+             f"{'Coulomb':>13}  {'bias':>10}  {'delay [steps]':>13}"]
     for j in range(n):
         lines.append(f"{j + 1:>5}  {M[j, j]:>12.5g}  {result.breakaway[j]:>16.4g}  "
                      f"{result.coulomb[j]:>13.4g}  {result.bias[j]:>10.4g}  "

@@ -47,10 +47,17 @@ def run(args: argparse.Namespace) -> int:
 
 
 def _print_runs(result: ExperimentResult, outdir: Path) -> None:
+    from tdcim_cosim.experiment.joints import shown
+
     for run in result.runs:
-        errors = ", ".join(f"{e:.4g}" for e in run.metrics.max_abs_error_deg)
+        units = shown(run.joint_types)[0]
+        unit = units[0] if len(set(units)) == 1 else None
+        errors = ", ".join(f"{e:.4g}" + ("" if unit else f" {u}")
+                           for e, u in zip(run.metrics.max_abs_error_deg, units, strict=True))
         times = ", ".join(f"{t:.3f}" for t in run.metrics.t_max_error)
-        print(f"{run.label:>12}  {run.status:<11}  max |e| = [{errors}] deg at t = [{times}] s")
+        suffix = f" {unit}" if unit else ""
+        print(f"{run.label:>12}  {run.status:<11}  max |e| = [{errors}]{suffix} at t = "
+              f"[{times}] s")
     print(f"results: {outdir}")
 
 

@@ -20,11 +20,12 @@ class TrackingMetrics:
     Attributes
     ----------
     max_abs_error_deg : list of float
-        max_t |q_d - q| [deg]
+        max_t |q_d - q| [deg] (a prismatic joint's in mm: see
+        :mod:`tdcim_cosim.experiment.joints`)
     rms_error_deg : list of float
-        root mean square of q_d - q over the recorded points [deg]
+        root mean square of q_d - q over the recorded points [deg] (or mm)
     max_abs_torque : list of float
-        max_t |tau| [N.m]
+        max_t |tau| [N.m] (a prismatic joint's force [N])
     t_max_error : list of float
         time [s] at which |q_d - q| is largest
     torque_variation : list of float
@@ -48,7 +49,8 @@ class TrackingMetrics:
                 for k, v in asdict(self).items()}
 
 
-def tracking_metrics(time: Array, q_d: Array, q: Array, tau: Array) -> TrackingMetrics:
+def tracking_metrics(time: Array, q_d: Array, q: Array, tau: Array, *,
+                     scale: Array | None = None) -> TrackingMetrics:
     """Metrics of one run.
 
     Parameters
@@ -58,13 +60,16 @@ def tracking_metrics(time: Array, q_d: Array, q: Array, tau: Array) -> TrackingM
     q_d, q : ndarray, shape (m, n)
         desired and measured joint angles [rad]
     tau : ndarray, shape (m, n)
-        applied joint torques [N.m]
+        applied joint torques [N.m] (forces [N] of prismatic joints)
+    scale : ndarray, shape (n,), optional
+        factor from SI to the unit errors are given in, per joint: default deg
+        (180 / pi); 1000 (mm) for a prismatic joint [m]
     """
     n = q.shape[1]
     if time.size == 0:
         nan = [float("nan")] * n
         return TrackingMetrics(nan, nan, nan, nan, nan, nan)
-    e = np.rad2deg(q_d - q)
+    e = (q_d - q) * (np.rad2deg(1.0) if scale is None else np.asarray(scale))
     abs_e = np.where(np.isfinite(e), np.abs(e), np.inf)  # a NaN error counts as the worst
     i_max = np.argmax(abs_e, axis=0)
     return TrackingMetrics(

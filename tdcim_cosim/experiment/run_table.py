@@ -18,7 +18,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import NDArray
 
-from tdcim_cosim.experiment.plants import BLOCK_UNITS
+from tdcim_cosim.experiment.joints import port_units, shown
 
 if TYPE_CHECKING:
     from tdcim_cosim.experiment.runner import RunResult
@@ -34,7 +34,7 @@ class Signal:
     size), in ``unit``."""
 
     name: str
-    unit: str | None
+    unit: str | None | list[str | None]
     values: NDArray[np.float64]
 
     def column_names(self) -> list[str]:
@@ -42,26 +42,44 @@ class Signal:
         k = self.values.shape[1]
         return [self.name] if k == 1 else [f"{self.name}[{j + 1}]" for j in range(k)]
 
+    def column_units(self) -> list[str | None]:
+        """The unit of each column (``unit`` may give one per joint)."""
+        k = self.values.shape[1]
+        return list(self.unit) if isinstance(self.unit, list) else [self.unit] * k
+
 
 def signals(run: RunResult) -> list[Signal]:
-    """The run's signals in table order, ``time`` first (shape (m, 1))."""
+    """The run's signals in table order, ``time`` first (shape (m, 1)); a joint signal's
+    unit per joint (rad or m, N.m or N); ``e_deg`` is the error as shown: deg for a
+    revolute joint, mm for a prismatic one."""
     rec = run.recording
     s = rec.signals
     e = s["q_d"] - s["q"]
+    types = run.joint_types
+    shown_units, factors = shown(types)
     out = [Signal("time", "s", rec.time[:, None])]
     for name in ("q_d", "qd_d", "q", "qd"):
         if name in s:
-            out.append(Signal(name, BLOCK_UNITS[name], s[name]))
-    out += [Signal("e", "rad", e), Signal("e_deg", "deg", np.rad2deg(e)),
-            Signal("tau", BLOCK_UNITS["tau"], s["tau"])]
+            out.append(Signal(name, _units(types, name), s[name]))
+    out += [Signal("e", _units(types, "q"), e), Signal("e_deg", _one(shown_units), e * factors),
+            Signal("tau", _units(types, "tau"), s["tau"])]
     if "tau_f" in s:
-        out.append(Signal("tau_f", BLOCK_UNITS["tau_f"], s["tau_f"]))
+        out.append(Signal("tau_f", _units(types, "tau_f"), s["tau_f"]))
     if "mode" in s:
         out.append(Signal("mode", "-", s["mode"]))
     for name, values in s.items():
         if name not in OWN_SIGNALS:
             out.append(Signal(name, run.units.get(name), values))
     return out
+
+
+def _units(types: tuple[str, ...], name: str) -> str | list[str | None]:
+    return _one(port_units(types, {"q_d": "q", "qd_d": "qd"}.get(name, name)) or [])
+
+
+def _one(units: list) -> str | list:
+    """One unit when all joints share it, else the list."""
+    return units[0] if len(set(units)) == 1 else list(units)
 
 
 def columns(run: RunResult) -> tuple[list[str], NDArray[np.float64]]:
@@ -73,7 +91,8 @@ def columns(run: RunResult) -> tuple[list[str], NDArray[np.float64]]:
 
 def units(run: RunResult) -> dict[str, str | None]:
     """Unit of every column, in column order."""
-    return {c: s.unit for s in signals(run) for c in s.column_names()}
+    return {c: u for s in signals(run) for c, u in zip(s.column_names(), s.column_units(),
+                                                       strict=True)}
 
 
 def to_array(run: RunResult) -> NDArray[Any]:

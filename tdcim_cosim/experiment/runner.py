@@ -30,12 +30,12 @@ from typing import Any
 
 import numpy as np
 
-from tdcim_cosim.errors import SimulationError
+from tdcim_cosim.errors import ExperimentError, SimulationError
 from tdcim_cosim.experiment import run_table
 from tdcim_cosim.experiment.fmu_checks import check_component_variables, check_plant_variables
 from tdcim_cosim.experiment.initial_state import check_initial_state
+from tdcim_cosim.experiment.joints import block_units, effort_units, port_units, shown
 from tdcim_cosim.experiment.metrics import TrackingMetrics, tracking_metrics
-from tdcim_cosim.experiment.plants import BLOCK_UNITS, PORT_UNITS
 from tdcim_cosim.experiment.schema import Component, Experiment, Plant, parameter_items
 from tdcim_cosim.experiment.trajectories import Trajectory
 from tdcim_cosim.master.blocks import ControllerBlock, TrajectoryBlock
@@ -76,6 +76,9 @@ class RunResult:
     delayed : tuple of str
         the FMU -> FMU connections at which Gauss–Seidel broke a loop: fed at t_k, one
         communication step of delay (``loop_break``)
+    joints : tuple of str
+        ``revolute`` or ``prismatic`` per joint: the metrics' error figures are in deg
+        for a revolute joint, in mm for a prismatic one (and torques in N.m or N)
     """
 
     label: str
@@ -87,6 +90,13 @@ class RunResult:
     units: dict[str, str] = field(default_factory=dict)
     notes: tuple[str, ...] = ()
     delayed: tuple[str, ...] = ()
+    joints: tuple[str, ...] = ()
+
+    @property
+    def joint_types(self) -> tuple[str, ...]:
+        """``revolute`` or ``prismatic`` per joint (revolute when not known)."""
+        n = self.recording.signals["q"].shape[1]
+        return self.joints or ("revolute",) * n
 
     def to_array(self) -> np.ndarray:
         """The time series as a NumPy structured array, one field per column of the run's
@@ -244,7 +254,8 @@ def run_controller(experiment: Experiment, index: int, *, model: FMUModel | None
                                    loop_break=experiment.loop_break)
     except SimulationError as err:  # the FMU refused a parameter or failed to initialise
         return _result(spec, "failed", Failure(experiment.start_time, err.cause),
-                       _empty_recording(signals, description), _extra_units(experiment, model))
+                       _empty_recording(signals, description), _extra_units(experiment, model),
+                       joints=experiment.plant.joint_types)
     with system:
         q_d, qd_d, _ = trajectory.sample(experiment.start_time)
         notes = check_initial_state(experiment, system, model, q_d, qd_d)
@@ -255,7 +266,7 @@ def run_controller(experiment: Experiment, index: int, *, model: FMUModel | None
         outcome = execution.run(experiment.n_steps)
     return _result(spec, outcome.status, outcome.failure, recorder.recording(),
                    _extra_units(experiment, model, description), notes,
-                   tuple(str(c) for c in system.breaks))
+                   tuple(str(c) for c in system.breaks), joints=experiment.plant.joint_types)
 
 
 def _extra_units(experiment: Experiment, model: FMUModel,
@@ -264,11 +275,12 @@ def _extra_units(experiment: Experiment, model: FMUModel,
     it (``x`` -> ``m``), ``tau_cmd`` [N.m], a component port in its master-side (SI) unit
     (``drive.tau`` -> ``N.m``) once the system is built."""
     units = {name: model.variables[name].unit for name in experiment.plant.recorded_outputs}
-    units["tau_cmd"] = BLOCK_UNITS["tau"]
+    efforts = set(effort_units(experiment.plant.joint_types))
+    units["tau_cmd"] = efforts.pop() if len(efforts) == 1 else None
     resolved = description.resolved_units if description is not None else {}
-    for ref, port_units in resolved.items():
-        if ref.element != "plant" and port_units.unit is not None:
-            units[str(ref)] = port_units.unit.name
+    for ref, resolved_port in resolved.items():
+        if ref.element != "plant" and resolved_port.unit is not None:
+            units[str(ref)] = resolved_port.unit.name
     return {name: unit for name, unit in units.items() if unit}
 
 
@@ -284,15 +296,16 @@ def describe_system(experiment: Experiment, model: FMUModel, trajectory: Traject
     description.add_slave("plant", model, ports={**ports, **recorded},
                           parameters=_plant_parameters(experiment, model, trajectory),
                           units=plant.port_map.units(), scaling=plant.port_map.scaling(),
-                          port_units={p: PORT_UNITS[p] for p in ports if p in PORT_UNITS})
+                          port_units=_plant_port_units(plant.joint_types, ports))
     for c in experiment.components:
         c_model = (components or {})[c.name]
         description.add_slave(c.name, c_model, ports=c.mapping(), units=c.units(),
                               scaling=c.scaling(),
                               parameters=_parameters(c_model, c.parameters))
-    description.add_block(TrajectoryBlock("ref", trajectory), units=BLOCK_UNITS)
+    blocks = block_units(plant.joint_types)
+    description.add_block(TrajectoryBlock("ref", trajectory), units=blocks)
     description.add_block(ControllerBlock("ctrl", controller, velocity="qd" in ports,
-                                          acceleration="qdd" in ports), units=BLOCK_UNITS)
+                                          acceleration="qdd" in ports), units=blocks)
     for text in experiment.connections:
         description.connect(text)
     targets = {c.target for c in description.connections}
@@ -300,6 +313,18 @@ def describe_system(experiment: Experiment, model: FMUModel, trajectory: Traject
         if Connection.parse(text).target not in targets:
             description.connect(text)
     return description
+
+
+def _plant_port_units(types: Sequence[str], ports: dict[str, list[str]]
+                      ) -> dict[str, str | list[str]]:
+    """The SI unit of each plant port: one for all joints of one type (``rad``), else one
+    per joint (``["rad", "m"]``)."""
+    out: dict[str, str | list[str]] = {}
+    for port in ports:
+        units = port_units(types, port)
+        if units is not None:
+            out[port] = units[0] if len(set(units)) == 1 else units
+    return out
 
 
 def _default_connections(ports: dict[str, list[str]]) -> list[str]:
@@ -326,23 +351,31 @@ def _plant_parameters(experiment: Experiment, model: FMUModel,
 
 def plant_parameters_at(experiment: Experiment, model: FMUModel, q: Sequence[float],
                         qd: Sequence[float]) -> dict[str, float | int | bool]:
-    """The plant's parameters with its start angle/velocity parameters (``plant.start``,
-    default q_start/qd_start) set to q [rad], qd [rad/s], converted to their units, where
-    the plant has them."""
+    """The plant's parameters with its start position/velocity parameters (``plant.start``,
+    default q_start/qd_start) set to q [rad or m], qd [rad/s or m/s], converted to their
+    units, where the plant has them."""
     plant = experiment.plant
     parameters = _parameters(model, plant.parameters)
-    for names, units, values, si in zip(plant.start_names, plant.start_units, (q, qd),
-                                        ("rad", "rad/s"), strict=True):
+    for names, units, values, port in zip(plant.start_names, plant.start_units, (q, qd),
+                                          ("q", "qd"), strict=True):
         if names and all(name in model.variables for name in names):
-            for name, unit, v in zip(names, units, values, strict=True):
-                parameters[name] = _start_value(model, name, float(v), si, unit)
+            si = port_units(plant.joint_types, port)
+            for name, unit, v, s in zip(names, units, values, si, strict=True):
+                parameters[name] = _start_value(model, name, float(v), s, unit)
     return parameters
 
 
 def _start_value(model: FMUModel, name: str, value: float, si: str, unit: str | None) -> float:
     """``value`` [si] in the unit of start parameter ``name`` (stated, else the FMU's)."""
     target = model.units.resolve(unit or model.variables[name].unit)
-    return value if target is None else convert(value, KNOWN_UNITS[si], target)
+    if target is None:
+        return value
+    try:
+        return convert(value, KNOWN_UNITS[si], target)
+    except ValueError as err:
+        raise ExperimentError(f"plant.start: start value {name!r} of FMU "
+                              f"{model.model_name!r}: {err} (the joint's position is in "
+                              f"{si}: plant.joints)") from None
 
 
 def _signals(experiment: Experiment, description: SystemDescription) -> dict[str, str]:
@@ -392,8 +425,9 @@ def _empty_recording(signals: dict[str, str], description: SystemDescription) ->
 
 def _result(spec, status: Status, failure: Failure | None, recording: Recording,
             units: dict[str, str], notes: Sequence[str] = (),
-            delayed: tuple[str, ...] = ()) -> RunResult:
+            delayed: tuple[str, ...] = (), *, joints: Sequence[str] = ()) -> RunResult:
     s = recording.signals
-    metrics = tracking_metrics(recording.time, s["q_d"], s["q"], s["tau"])
+    scale = shown(joints)[1] if joints else None
+    metrics = tracking_metrics(recording.time, s["q_d"], s["q"], s["tau"], scale=scale)
     return RunResult(spec.label, spec.class_, status, failure, recording, metrics, units,
-                     tuple(notes), delayed)
+                     tuple(notes), delayed, tuple(joints))

@@ -38,6 +38,8 @@ Example (all keys; defaults where marked)::
       inertia: null                     # M [kg.m2] for tune/stability when the plant
                                         # publishes no M(q): a number, the diagonal or n x n
       mass_matrix: null                 # or the FMU's n*n outputs holding M(q), row-major
+      joints: null                      # [revolute, prismatic, ...]; default: prismatic
+                                        # where q is in a unit of length, else revolute
     components:                         # further FMUs between controller and plant
       - name: drive
         builtin: Drive                  # or fmu: path; fmi_version, interface, strict
@@ -101,6 +103,7 @@ from pydantic import (
 from tdcim_cosim.controllers.registry import make_controller, resolve_controller
 from tdcim_cosim.errors import ExperimentError, FMUError
 from tdcim_cosim.experiment.fmu_checks import check_component_variables, check_plant_variables
+from tdcim_cosim.experiment.joints import joint_type_of
 from tdcim_cosim.experiment.plants import BUILTIN_PLANTS, PORT_NAMES, joint_names
 from tdcim_cosim.experiment.schema_errors import first_error, yaml_message
 from tdcim_cosim.experiment.trajectories import Trajectory, trajectory_class
@@ -292,6 +295,8 @@ class Plant(_Strict):
     initial_state_check: Literal["warning", "error"] = "warning"
     inertia: float | list[float] | list[list[float]] | None = None
     mass_matrix: list[str] | None = None
+    joints: list[Literal["revolute", "prismatic"]] | None = None
+    _inferred_joints: tuple[str, ...] | None = PrivateAttr(default=None)
 
     @field_validator("parameters")
     @classmethod
@@ -331,10 +336,14 @@ class Plant(_Strict):
                                 "parameters' to give the initial state yourself")
         if self.inertia is not None:
             self._check_inertia(info)
+        if self.joints is not None and len(self.joints) != self.n:
+            raise _fail(info, "plant.joints", f"expected {self.n} joint types (revolute or "
+                        f"prismatic), got {len(self.joints)}")
         if self.fmu is not None:
             model = _load_fmu(self.fmu, self.interface, self.strict, info, "plant")
             source = (info.context or {}).get("source")
             check_plant_variables(self, model.variables, source=source)
+            self._inferred_joints = _joint_types(self, model)
         elif self.interface != "auto" or not self.strict:
             raise _fail(info, "plant.interface" if self.interface != "auto" else
                         "plant.strict", "only for an FMU file ('fmu:'); built-in plants "
@@ -363,6 +372,14 @@ class Plant(_Strict):
         if M.shape != (n, n):
             raise ValueError(f"inertia of shape {M.shape}")
         return M
+
+    @property
+    def joint_types(self) -> tuple[str, ...]:
+        """``revolute`` or ``prismatic`` per joint: ``joints`` if given, else prismatic
+        where the FMU's q variable is in a unit of length (m, mm), else revolute."""
+        if self.joints is not None:
+            return tuple(self.joints)
+        return self._inferred_joints or ("revolute",) * self.n
 
     @property
     def start_names(self) -> tuple[list[str], list[str]]:
@@ -461,6 +478,14 @@ class Component(_Strict):
     def scaling(self) -> dict[str, list[tuple[float, float]]]:
         """Port -> (gain, offset) of each variable (see :class:`PortVariable`)."""
         return {p: [x.scaling for x in v] for p, v in self.ports.items()}
+
+
+def _joint_types(plant: Plant, model: FMUModel) -> tuple[str, ...]:
+    """Joint types from the units of the q variables (stated in the mapping, else the
+    FMU's)."""
+    items = plant.port_map.q
+    units = [model.units.resolve(v.unit or model.variables[v.name].unit) for v in items]
+    return tuple(joint_type_of(u) for u in units)
 
 
 def _builtin_fmus() -> tuple[str, ...]:

@@ -62,7 +62,7 @@ def master_unit(name: str | None) -> Unit | None:
 
 def resolve_port(model: FMUModel, where: str, names: Sequence[str],
                  explicit: Sequence[str | None] | None = None,
-                 port_unit: str | None = None,
+                 port_unit: str | Sequence[str] | None = None,
                  scaling: Sequence[tuple[float, float]] | None = None) -> PortUnits:
     """Units and conversion of a port of FMU variables ``names``.
 
@@ -76,8 +76,9 @@ def resolve_port(model: FMUModel, where: str, names: Sequence[str],
         FMU variable names
     explicit : sequence of (str or None), optional
         units stated in the mapping, one per variable (None: the FMU's)
-    port_unit : str, optional
-        the SI unit the master expects on this port (``rad``); default the SI unit of
+    port_unit : str or sequence of str, optional
+        the SI unit the master expects on this port (``rad``), or one per variable
+        (``["rad", "m"]`` for a revolute and a prismatic joint); default the SI unit of
         the variables' dimension
     scaling : sequence of (float, float), optional
         (gain, offset) per variable applied after the unit conversion, in SI, in the
@@ -94,6 +95,8 @@ def resolve_port(model: FMUModel, where: str, names: Sequence[str],
     """
     explicit = list(explicit) if explicit is not None else [None] * len(names)
     scaled = [g != (1.0, 0.0) for g in scaling] if scaling is not None else [False] * len(names)
+    if port_unit is not None and not isinstance(port_unit, str):
+        return _per_variable(model, where, names, explicit, list(port_unit), scaling)
     units = [_variable_unit(model, where, n, u, s)
              for n, u, s in zip(names, explicit, scaled, strict=True)]
     master = master_unit(port_unit)
@@ -124,6 +127,22 @@ def resolve_port(model: FMUModel, where: str, names: Sequence[str],
         inputs = [model.variables[n].causality == "input" for n in names]
         scales, offsets = _scaled(scales, offsets, scaling, inputs)
     return PortUnits(master, tuple(units), (scales, offsets))
+
+
+def _per_variable(model: FMUModel, where: str, names: Sequence[str],
+                  explicit: Sequence[str | None], port_units: Sequence[str],
+                  scaling: Sequence[tuple[float, float]] | None) -> PortUnits:
+    """A port whose variables have master units of their own (a revolute and a prismatic
+    joint: rad and m): each variable resolved as a port of one; the port's unit is the
+    common one, or None when they differ."""
+    parts = [resolve_port(model, where, [n], [u], p, None if scaling is None else [g])
+             for n, u, p, g in zip(names, explicit, port_units,
+                                   scaling or [(1.0, 0.0)] * len(names), strict=True)]
+    masters = {p.unit.name if p.unit else None for p in parts}
+    unit = parts[0].unit if len(masters) == 1 else None
+    return PortUnits(unit, tuple(p.variable_units[0] for p in parts),
+                     (np.concatenate([p.conversion[0] for p in parts]),
+                      np.concatenate([p.conversion[1] for p in parts])))
 
 
 def _scaled(scales, offsets, scaling: Sequence[tuple[float, float]],

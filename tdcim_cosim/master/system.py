@@ -122,7 +122,7 @@ class SlaveDescription:
     ports: dict[str, list[str]]
     parameters: dict[str, float | int | bool] = field(default_factory=dict)
     units: dict[str, list[str | None]] = field(default_factory=dict)
-    port_units: dict[str, str] = field(default_factory=dict)
+    port_units: dict[str, str | list[str]] = field(default_factory=dict)
     scaling: dict[str, list[tuple[float, float]]] = field(default_factory=dict)
 
     def resolve_units(self, port: str) -> PortUnits:
@@ -155,7 +155,7 @@ class SystemDescription:
     def add_slave(self, name: str, model: FMUModel, *, ports: Mapping[str, Sequence[str]],
                   parameters: Mapping[str, float | int | bool] | None = None,
                   units: Mapping[str, Sequence[str | None]] | None = None,
-                  port_units: Mapping[str, str] | None = None,
+                  port_units: Mapping[str, str | Sequence[str]] | None = None,
                   scaling: Mapping[str, Sequence[tuple[float, float]]] | None = None) -> None:
         """Add an instance ``name`` of ``model`` with vector ``ports`` of FMU variables.
 
@@ -170,8 +170,9 @@ class SystemDescription:
             parameter / start values by FMU variable name, in the FMU's units
         units : mapping of str to sequence of (str or None), optional
             port name -> unit of each variable, where the FMU's is missing or wrong
-        port_units : mapping of str to str, optional
-            port name -> SI unit the master side expects (``rad``, ``N.m``)
+        port_units : mapping of str to str or sequence of str, optional
+            port name -> SI unit the master side expects (``rad``, ``N.m``), or one per
+            variable
         scaling : mapping of str to sequence of (float, float), optional
             port name -> (gain, offset) of each variable, after the unit conversion
         """

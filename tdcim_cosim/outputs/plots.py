@@ -15,6 +15,7 @@ from matplotlib.axes import Axes
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
+from tdcim_cosim.experiment.joints import effort_units, shown
 from tdcim_cosim.experiment.runner import ExperimentResult, RunResult
 from tdcim_cosim.experiment.schema import parameters_text
 
@@ -68,12 +69,24 @@ def _joint(n: int, j: int) -> str:
 
 
 def _error_deg(run: RunResult) -> np.ndarray:
+    """e = q_d - q as shown: deg per revolute joint, mm per prismatic one."""
     s = run.recording.signals
-    return np.rad2deg(s["q_d"] - s["q"])
+    return (s["q_d"] - s["q"]) * shown(run.joint_types)[1]
+
+
+def _shown_unit(result: ExperimentResult, j: int) -> str:
+    """deg, or mm for a prismatic joint."""
+    return shown(result.experiment.plant.joint_types)[0][j]
+
+
+def _effort_unit(result: ExperimentResult, j: int) -> str:
+    """N.m, or N for a prismatic joint."""
+    return effort_units(result.experiment.plant.joint_types)[j]
 
 
 def _run_label(run: RunResult, j: int) -> str:
-    label = f"{run.label}: max |e| = {run.metrics.max_abs_error_deg[j]:.4g} deg at " \
+    unit = shown(run.joint_types)[0][j]
+    label = f"{run.label}: max |e| = {run.metrics.max_abs_error_deg[j]:.4g} {unit} at " \
             f"t = {run.metrics.t_max_error[j]:.3f} s"
     return label if run.status == "ok" else f"{label} ({run.status})"
 
@@ -90,7 +103,8 @@ def plot_errors(result: ExperimentResult, path: Path) -> Path:
             t, e = run.recording.time, _error_deg(run)[:, j]
             lin.plot(t, e, linewidth=1.2, label=_run_label(run, j))
             log.semilogy(t, np.abs(e), linewidth=1.0, label=run.label)
-        for ax, ylabel in ((lin, "e [deg]"), (log, "|e| [deg] (log)")):
+        unit = _shown_unit(result, j)
+        for ax, ylabel in ((lin, f"e [{unit}]"), (log, f"|e| [{unit}] (log)")):
             _mark_events(ax, result, j, label=ax is lin)
             ax.set_ylabel(ylabel)
             ax.grid(True, alpha=0.3)
@@ -110,8 +124,8 @@ def plot_torques(result: ExperimentResult, path: Path) -> Path:
         for run in result.runs:
             peak = run.metrics.max_abs_torque[j]
             ax.plot(run.recording.time, run.recording.signals["tau"][:, j], linewidth=1.0,
-                    label=f"{run.label}: max |tau| = {peak:.3g} N.m")
-        _finish(ax, result, j, "Torque", "tau [N.m]")
+                    label=f"{run.label}: max |tau| = {peak:.3g} {_effort_unit(result, j)}")
+        _finish(ax, result, j, "Torque", f"tau [{_effort_unit(result, j)}]")
     axes[-1].set_xlabel("time t [s]")
     return _save(fig, path)
 
@@ -129,7 +143,8 @@ def plot_friction(result: ExperimentResult, path: Path) -> Path | None:
         for run in runs:
             ax.plot(run.recording.time, run.recording.signals["tau_f"][:, j], linewidth=1.0,
                     label=run.label)
-        _finish(ax, result, j, "Friction torque tau_f (acts against the motion)", "tau_f [N.m]")
+        _finish(ax, result, j, "Friction torque tau_f (acts against the motion)",
+                f"tau_f [{_effort_unit(result, j)}]")
     axes[-1].set_xlabel("time t [s]")
     return _save(fig, path)
 
@@ -138,15 +153,17 @@ def plot_tracking(result: ExperimentResult, path: Path) -> Path:
     """Desired and measured joint angle [deg], per joint."""
     n = result.experiment.plant.n
     fig, axes = _figure(n, f"Joint angle — {result.experiment.name}\n{_setup_line(result)}")
+    units, factors = shown(result.experiment.plant.joint_types)
     for j, ax in enumerate(axes):
         first = result.runs[0].recording if result.runs else None
         if first is not None:
-            ax.plot(first.time, np.rad2deg(first.signals["q_d"][:, j]), "k--", linewidth=1.5,
-                    label="reference q_d")
+            ax.plot(first.time, factors[j] * first.signals["q_d"][:, j], "k--",
+                    linewidth=1.5, label="reference q_d")
         for run in result.runs:
-            ax.plot(run.recording.time, np.rad2deg(run.recording.signals["q"][:, j]),
+            ax.plot(run.recording.time, factors[j] * run.recording.signals["q"][:, j],
                     linewidth=1.0, label=f"q, {run.label}")
-        _finish(ax, result, j, "Joint angle", "q [deg]")
+        _finish(ax, result, j, "Joint angle" if units[j] == "deg" else "Joint position",
+                f"q [{units[j]}]")
     axes[-1].set_xlabel("time t [s]")
     return _save(fig, path)
 
@@ -168,8 +185,8 @@ def plot_joints(result: ExperimentResult, path: Path) -> Path:
             err_ax.plot(t, _error_deg(run)[:, j], style, linewidth=1.1, label=_run_label(run, j))
             tau_ax.plot(t, run.recording.signals["tau"][:, j], style, linewidth=1.0,
                         label=run.label)
-        _finish(err_ax, result, j, "Error", "error e [deg]")
-        _finish(tau_ax, result, j, "Torque", "torque tau [N.m]")
+        _finish(err_ax, result, j, "Error", f"error e [{_shown_unit(result, j)}]")
+        _finish(tau_ax, result, j, "Torque", f"torque tau [{_effort_unit(result, j)}]")
     for ax in axes[-1]:
         ax.set_xlabel("time t [s]")
     return _save(fig, path)

@@ -5,6 +5,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 from pathlib import Path
 
+from tdcim_cosim.experiment.joints import effort_units, shown
 from tdcim_cosim.experiment.runner import ExperimentResult, RunResult
 from tdcim_cosim.experiment.schema import parameters_text
 
@@ -89,9 +90,11 @@ def _initial_state(result: ExperimentResult) -> str:
 def _metrics_table(result: ExperimentResult) -> list[str]:
     n = result.experiment.plant.n
     joints = [""] if n == 1 else [f" j{j + 1}" for j in range(n)]
+    errors, efforts = _units(result)
     header = ["run", "controller", "status"]
-    for name in (r"max \|e\| [deg]", "at t [s]", "rms e [deg]", r"max \|tau\| [N.m]"):
-        header += [f"{name}{j}" for j in joints]
+    for name, units in ((r"max \|e\|", errors), ("at t", ["s"] * n), ("rms e", errors),
+                        (r"max \|tau\|", efforts)):
+        header += [f"{name} [{u}]{j}" for j, u in zip(joints, units, strict=True)]
     lines = ["## Results", "", "| " + " | ".join(header) + " |",
              "|" + "---|" * len(header)]
     for run in result.runs:
@@ -108,6 +111,13 @@ def _row(run: RunResult) -> list[str]:
     return cells
 
 
+def _units(result: ExperimentResult) -> tuple[list[str], list[str]]:
+    """Per joint: the unit of errors (deg, or mm for a prismatic joint) and of torques
+    (N.m, or N)."""
+    types = result.experiment.plant.joint_types
+    return shown(types)[0], effort_units(types)
+
+
 def _comparison_table(result: ExperimentResult) -> list[str]:
     """The paper's Table IV: maximum error per joint of each run, and each run's error as a
     percentage of the first run's."""
@@ -115,7 +125,9 @@ def _comparison_table(result: ExperimentResult) -> list[str]:
     if len(runs) < 2:
         return []
     first = runs[0]
-    header = ["joint"] + [f"{r.label} max \\|e\\| [deg]" for r in runs]
+    errors = _units(result)[0]
+    same = errors[0] if len(set(errors)) == 1 else "deg or mm"
+    header = ["joint"] + [f"{r.label} max \\|e\\| [{same}]" for r in runs]
     header += [f"{r.label} / {first.label} [%]" for r in runs[1:]]
     lines = ["## Maximum tracking errors (as the paper's Table IV)", "",
              "| " + " | ".join(header) + " |", "|" + "---|" * len(header)]

@@ -13,6 +13,7 @@ import os
 import re
 import shutil
 import tempfile
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
@@ -20,6 +21,7 @@ import numpy as np
 
 from tdcim_cosim.errors import UserError
 from tdcim_cosim.experiment import run_table
+from tdcim_cosim.experiment.joints import effort_units, shown
 from tdcim_cosim.experiment.runner import ExperimentResult, RunResult
 from tdcim_cosim.master.slave import VALIDATION_FILE, validation_problems
 
@@ -126,6 +128,14 @@ def write_csv(run: RunResult, path: Path) -> Path:
     return path
 
 
+def metric_units(types: Sequence[str]) -> dict[str, list[str]]:
+    """The unit of each joint's figure of each metric (deg or mm, N.m or N)."""
+    errors, efforts = shown(types)[0], effort_units(types)
+    return {"max_abs_error_deg": errors, "rms_error_deg": errors, "max_abs_torque": efforts,
+            "t_max_error": ["s"] * len(types), "torque_variation": efforts,
+            "torque_chattering": ["1"] * len(types)}
+
+
 def write_mat(run: RunResult, path: Path) -> Path:
     """Write a run's time series as a MATLAB 5 .mat file (scipy): one variable per signal,
     shape (m, k) (``time``, ``q_d``, ..., names made valid MATLAB identifiers), and a
@@ -137,7 +147,8 @@ def write_mat(run: RunResult, path: Path) -> Path:
     for sig in run_table.signals(run):
         name = _mat_name(sig.name, data)
         data[name] = sig.values
-        units[name] = sig.unit or ""
+        units[name] = ", ".join(u or "" for u in sig.column_units()) if isinstance(
+            sig.unit, list) else sig.unit or ""
     savemat(path, {**data, "units": units, "label": run.label}, do_compression=True)
     return path
 
@@ -168,6 +179,7 @@ def summary_dict(result: ExperimentResult, csv_names: list[str] | None = None) -
         if csv_names is not None:
             entry["csv"] = csv_names[i]
         entry["units"] = run_table.units(run)  # of the CSV's columns, in their order
+        entry["metric_units"] = metric_units(run.joint_types)
         runs.append(entry)
     return {
         "experiment": e.name,
