@@ -33,7 +33,8 @@ from tdcim_cosim.errors import BuildError
 from tdcim_cosim.paths import FMU_SOURCES, cache_dir
 
 CFLAGS: tuple[str, ...] = (
-    "-std=c99", "-pedantic", "-O2", "-fPIC", "-shared", "-Wall", "-Wextra", "-Werror",
+    "-std=c99", "-pedantic", "-O2", "-ffp-contract=off", "-fPIC", "-shared", "-Wall", "-Wextra",
+    "-Werror",
 )
 LIBS: tuple[str, ...] = ("-lm",)
 FMI_VERSIONS: tuple[int, ...] = (2, 3)
