@@ -8,12 +8,12 @@ import subprocess
 from pathlib import Path
 
 import numpy as np
+from tdcim_cosim.controllers.base import DiscreteController
+from tdcim_cosim.controllers.pid import PD, PID
+from tdcim_cosim.controllers.tdc import TDC
+from tdcim_cosim.controllers.tdcim import TDCIM
 
-from controllers.base import DiscreteController
-from controllers.pid import PD, PID
-from controllers.tdc import TDC
-from controllers.tdcim import TDCIM
-from tdcim_cosim import fmubuild
+from tdcim_cosim.experiment import fmubuild
 from tdcim_cosim.paths import FMU_SOURCES
 
 ESTIMATORS = {"velocity_difference": 0, "position_difference": 1, "plant": 2}
