@@ -136,7 +136,7 @@ def test_missing_listed_source(tmp_cache: Path, sources_copy: Path) -> None:
 
 
 def test_unknown_model() -> None:
-    with pytest.raises(BuildError, match=r"no FMU 'Drive3' .*known: .*Link1DOF, Scara2DOF"):
+    with pytest.raises(BuildError, match=r"no FMU 'Drive3' .*known: .*Link1DOF, .*Scara2DOF"):
         builtin_fmu("Drive3", 2)
     with pytest.raises(BuildError, match="FMI version must be 2 or 3"):
         builtin_fmu("Link1DOF", 1)

@@ -20,6 +20,14 @@
 #define PARAMETER_STATES (STATE_INSTANTIATED | STATE_INITIALIZATION)
 #define ALWAYS_LOGGED (LOG_WARNING | LOG_DISCARD | LOG_ERROR)
 
+#ifdef MODEL_FEEDTHROUGH
+#define FEEDTHROUGH true
+#else
+#define FEEDTHROUGH false
+#endif
+
+static bool update_outputs(ModelInstance *inst, const char *fname);
+
 static const struct {
     const char *name;
     LogCategory bit;
@@ -250,12 +258,14 @@ Status instance_do_step(ModelInstance *inst, const char *fname, double t, double
         return STATUS_ERROR;
     }
     instance_log(inst, STATUS_OK, "%s: t = %.17g, h = %.17g", fname, now, h);
+    if (FEEDTHROUGH && inst->outputs_stale && !update_outputs(inst, fname)) return STATUS_ERROR;
     if (model_do_step(&inst->data, h, msg, sizeof msg) != 0) {
         instance_log(inst, STATUS_ERROR, "%s: step from t = %.17g failed: %s", fname, now, msg);
         inst->state = STATE_ERROR;
         return STATUS_ERROR;
     }
     clock_advance(&inst->clock, h);
+    inst->outputs_stale = false;
     return STATUS_OK;
 }
 
@@ -312,14 +322,36 @@ static void *address_of(ModelInstance *inst, const VariableInfo *v)
     return (char *)&inst->data + v->offset;
 }
 
-/* Outputs read in initialization mode are computed from the values set so far. */
+/* Step mode, direct feedthrough: the outputs for the inputs set since they were computed. */
+static bool update_outputs(ModelInstance *inst, const char *fname)
+{
+#ifdef MODEL_FEEDTHROUGH
+    char msg[MSG_LEN] = "";
+
+    if (model_outputs(&inst->data, msg, sizeof msg) != 0) {
+        instance_log(inst, STATUS_ERROR, "%s: outputs at t = %.17g: %s", fname,
+                     instance_time(inst), msg);
+        inst->state = STATE_ERROR;
+        return false;
+    }
+#else
+    (void)fname;
+#endif
+    inst->outputs_stale = false;
+    return true;
+}
+
+/* Outputs read in initialization mode are computed from the values set so far, and in step
+ * mode (direct feedthrough only) from the inputs set since the last computation. */
 static bool outputs_current(ModelInstance *inst, const char *fname, const VariableInfo *v)
 {
-    if (v->causality != CAUSALITY_OUTPUT || inst->state != STATE_INITIALIZATION ||
-        !inst->outputs_stale) {
+    if (v->causality != CAUSALITY_OUTPUT || !inst->outputs_stale) {
         return true;
     }
-    return initialize_model(inst, fname);
+    if (inst->state == STATE_INITIALIZATION) {
+        return initialize_model(inst, fname);
+    }
+    return inst->state == STATE_STEP && FEEDTHROUGH ? update_outputs(inst, fname) : true;
 }
 
 static const VariableInfo *readable(ModelInstance *inst, const char *fname, uint32_t vr,
@@ -386,7 +418,7 @@ static bool can_set_all(ModelInstance *inst, const char *fname, const uint32_t v
 
 static void values_changed(ModelInstance *inst)
 {
-    if (inst->state != STATE_STEP) inst->outputs_stale = true;
+    if (inst->state != STATE_STEP || FEEDTHROUGH) inst->outputs_stale = true;
 }
 
 Status instance_get_float64(ModelInstance *inst, const char *fname, const uint32_t vr[], size_t nvr,

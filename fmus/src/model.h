@@ -63,4 +63,13 @@ int model_initialize(ModelData *d, char *msg, size_t len);
  * nonzero with a message in msg; d is then unchanged. */
 int model_do_step(ModelData *d, double h, char *msg, size_t len);
 
+#ifdef MODEL_FEEDTHROUGH
+/* A model whose config.h defines MODEL_FEEDTHROUGH has outputs that depend on its inputs at
+ * the same instant (declared in the ModelStructure). In step mode the shared layer then
+ * calls model_outputs when an output is read after an input was set, and before doStep
+ * when inputs were set since; the outputs are those at the current time for the inputs
+ * set. Returns 0, or nonzero with a message in msg. */
+int model_outputs(ModelData *d, char *msg, size_t len);
+#endif
+
 #endif /* MODEL_H */

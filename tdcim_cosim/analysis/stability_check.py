@@ -98,9 +98,11 @@ def condition_holds(report: Theorem1Report, condition: Condition) -> bool:
     return report.tdcim_holds if condition == "theorem1" else report.tdc_holds
 
 
-def condition_of(class_spec: str) -> Condition | None:
+def condition_of(class_spec: str | None) -> Condition | None:
     """Which sufficient condition applies to a controller class: 'theorem1' for TDCIM and
-    its subclasses, 'tdc' for TDC, None for others."""
+    its subclasses, 'tdc' for TDC, None for others (and for a controller FMU file)."""
+    if class_spec is None:
+        return None
     cls = resolve_controller(class_spec)
     if issubclass(cls, TDCIM):
         return "theorem1"

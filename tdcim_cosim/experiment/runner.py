@@ -30,6 +30,11 @@ from typing import Any
 import numpy as np
 
 from tdcim_cosim.errors import SimulationError
+from tdcim_cosim.experiment.controller_slaves import (
+    open_controller_fmu,
+    ports_of,
+    slave_parameters,
+)
 from tdcim_cosim.experiment.plants import BLOCK_UNITS, PORT_UNITS
 from tdcim_cosim.experiment.schema import (
     Component,
@@ -218,9 +223,18 @@ def run_controller(experiment: Experiment, index: int, *, model: FMUModel | None
             return run_controller(experiment, index, model=model, components=c,
                                   progress=progress)
     spec = experiment.controllers[index]
+    if spec.fmu is not None:
+        with open_controller_fmu(spec, experiment.plant.n) as ctrl_model:
+            return _run(experiment, spec, model, components, progress, ctrl_model)
+    return _run(experiment, spec, model, components, progress)
+
+
+def _run(experiment: Experiment, spec, model: FMUModel, components, progress,
+         ctrl_model: FMUModel | None = None) -> RunResult:
     trajectory = experiment.trajectory.build()
-    description = describe_system(experiment, model, trajectory, spec.make(experiment.plant.n),
-                                  components=components)
+    controller = ctrl_model if ctrl_model is not None else spec.make(experiment.plant.n)
+    description = describe_system(experiment, model, trajectory, controller,
+                                  components=components, spec=spec)
     signals = _signals(experiment, description)
     try:
         system = description.build(start_time=experiment.start_time,
@@ -246,10 +260,11 @@ def _extra_units(experiment: Experiment, model: FMUModel) -> dict[str, str]:
 
 
 def describe_system(experiment: Experiment, model: FMUModel, trajectory: Trajectory,
-                    controller, *, components: dict[str, FMUModel] | None = None
-                    ) -> SystemDescription:
+                    controller, *, components: dict[str, FMUModel] | None = None,
+                    spec=None) -> SystemDescription:
     """The system description of one run: reference, controller, plant, the components
-    and the connections (see the module docstring)."""
+    and the connections (see the module docstring). ``controller`` is a Python controller
+    or, for an entry ``spec`` with ``fmu``, the controller FMU (slave ``ctrl``)."""
     plant = experiment.plant
     ports = plant.port_map.mapping()
     recorded = {f"rec{j}": [name] for j, name in enumerate(plant.recorded_outputs)}
@@ -263,8 +278,11 @@ def describe_system(experiment: Experiment, model: FMUModel, trajectory: Traject
         description.add_slave(c.name, c_model, ports=c.mapping(), units=c.units(),
                               parameters=_parameters(c_model, c.parameters))
     description.add_block(TrajectoryBlock("ref", trajectory), units=BLOCK_UNITS)
-    description.add_block(ControllerBlock("ctrl", controller, velocity="qd" in ports,
-                                          acceleration="qdd" in ports), units=BLOCK_UNITS)
+    if isinstance(controller, FMUModel):
+        _add_controller_slave(description, experiment, controller, spec)
+    else:
+        description.add_block(ControllerBlock("ctrl", controller, velocity="qd" in ports,
+                                              acceleration="qdd" in ports), units=BLOCK_UNITS)
     for text in experiment.connections:
         description.connect(text)
     targets = {c.target for c in description.connections}
@@ -272,6 +290,21 @@ def describe_system(experiment: Experiment, model: FMUModel, trajectory: Traject
         if Connection.parse(text).target not in targets:
             description.connect(text)
     return description
+
+
+def _add_controller_slave(description: SystemDescription, experiment: Experiment,
+                          model: FMUModel, spec) -> None:
+    """The controller FMU of entry ``spec`` as slave ``ctrl`` (direct feedthrough)."""
+    plant_ports = experiment.plant.port_map.mapping()
+    n, velocity = experiment.plant.n, "qd" in plant_ports
+    ports = ports_of(spec, model, n, velocity=velocity, acceleration="qdd" in plant_ports)
+    if spec.builtin_fmu:
+        parameters = slave_parameters(spec, n, velocity=velocity, step=experiment.step)
+    else:
+        parameters = _parameters(model, spec.params)
+    units = {p: [v.unit for v in names] for p, names in (spec.ports or {}).items()}
+    description.add_slave("ctrl", model, ports=ports, parameters=parameters, units=units,
+                          port_units={p: BLOCK_UNITS[p] for p in ports if p in BLOCK_UNITS})
 
 
 def _default_connections(ports: dict[str, list[str]]) -> list[str]:
@@ -366,4 +399,4 @@ def _result(spec, status: Status, failure: Failure | None, recording: Recording,
             units: dict[str, str]) -> RunResult:
     s = recording.signals
     metrics = tracking_metrics(recording.time, s["q_d"], s["q"], s["tau"])
-    return RunResult(spec.label, spec.class_, status, failure, recording, metrics, units)
+    return RunResult(spec.label, spec.kind, status, failure, recording, metrics, units)

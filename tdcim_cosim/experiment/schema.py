@@ -385,15 +385,53 @@ def _builtin_fmus() -> tuple[str, ...]:
 
 
 class ControllerSpec(_Strict):
-    """One run: a labelled controller with its parameters."""
+    """One run: a labelled controller with its parameters — a Python class, the built-in
+    controller FMU of that class (``fmu: builtin``), or a controller FMU file (``fmu:
+    path``, whose ``params`` are FMU parameters by name)."""
 
     label: str = Field(min_length=1)
-    class_: str = Field(alias="class", min_length=1)
+    class_: str | None = Field(default=None, alias="class", min_length=1)
     params: dict[str, Any] = Field(default_factory=dict)
+    fmu: str | None = Field(default=None, min_length=1)
+    fmi_version: Literal[2, 3] | None = None
+    strict: bool = True
+    ports: dict[str, list[PortVariable]] | None = None
+
+    @field_validator("fmu")
+    @classmethod
+    def _fmu_file(cls, value: str | None, info: ValidationInfo) -> str | None:
+        if value is None or value == "builtin":
+            return value
+        return str(_fmu_path(Path(value), info, "controllers[]"))
 
     def make(self, n: int):
-        """A fresh instance of the controller for n joints."""
+        """A fresh instance of the Python controller for n joints (with ``fmu: builtin``:
+        the one whose parameters the FMU gets)."""
+        if self.class_ is None:
+            raise ValueError(f"controller {self.label!r} is an FMU ({self.fmu}), not a class")
         return make_controller(self.class_, dict(self.params), n=n)
+
+    @property
+    def builtin_fmu(self) -> bool:
+        """The built-in controller FMU of ``class`` (``fmu: builtin``)."""
+        return self.fmu == "builtin"
+
+    @property
+    def fmu_file(self) -> Path | None:
+        """A controller FMU file (``fmu: path``, made absolute at load time)."""
+        return None if self.fmu is None or self.builtin_fmu else Path(self.fmu)
+
+    @property
+    def version(self) -> int:
+        """FMI version asked for the built-in controller FMU (2 unless given)."""
+        return self.fmi_version or 2
+
+    @property
+    def kind(self) -> str:
+        """What runs, for reports: the class spec, ``tdcim (FMU, FMI 3)``, or the file name."""
+        if self.builtin_fmu:
+            return f"{self.class_} (FMU, FMI {self.version})"
+        return self.class_ if self.fmu is None else f"FMU {Path(self.fmu).name}"
 
 
 class TrajectorySpec(BaseModel):
@@ -519,6 +557,11 @@ def _check_wiring(experiment: Experiment, info: ValidationInfo) -> None:
 
 def _check_controller(spec: ControllerSpec, i: int, plant: Plant, info: ValidationInfo) -> None:
     where = f"controllers[{i}]"
+    from tdcim_cosim.experiment.controller_slaves import check_controller_fmu
+
+    check_controller_fmu(spec, plant, info, where)
+    if spec.class_ is None:
+        return
     try:
         resolve_controller(spec.class_)
     except ValueError as err:

@@ -3,8 +3,9 @@
 Time is an integer step count k, t_k = t0 + k L. At each communication point k:
 
 1. get every slave output (values at t_k);
-2. evaluate the blocks in dependency order (reference, controller, ...), which read
-   their inputs from their sources' buffers;
+2. evaluate the blocks and feedthrough slaves in dependency order (reference,
+   controller, ...), which read their inputs from their sources' buffers (a feedthrough
+   slave: set its inputs, get its outputs at t_k);
 3. copy the connected values into the slave inputs — from the blocks, and under Jacobi
    from the other slaves' outputs got in 1. (one step of coupling delay) — then let the
    manipulators change them;
@@ -145,7 +146,7 @@ class Execution:
         # attribute look-ups and helper calls per step shows (benchmarks/).
         system, L, t0 = self.system, self.step, self.start_time
         reads = system.output_reads()
-        blocks = [b.do_step for b in system.blocks]
+        blocks = system.evaluations()
         to_slaves = system.slave_inputs()
         manipulate = [m.before_step for m in self.manipulators]
         observe = [o.observe for o in self.observers]

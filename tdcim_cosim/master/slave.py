@@ -158,6 +158,7 @@ class FMUModel:
         self.model_name = self.description.modelName
         self.variables = {v.name: _variable(v) for v in self.description.modelVariables}
         self.units = UnitCatalog(self.description.unitDefinitions)
+        self.feedthrough = _declares_feedthrough(self.description)
         self._unzip_dir: Path | None = None
 
     def _interface_description(self):
@@ -230,6 +231,14 @@ def _choose_interface(md, interface: Interface, where: str) -> str:
         raise FMUError(f"{where}: has no {interface} interface (it has: "
                        f"{', '.join(available)})")
     return interface
+
+
+def _declares_feedthrough(md) -> bool:
+    """Whether an output declares (ModelStructure ``dependencies``) that it depends on an
+    input at the same instant. Outputs without a declaration count as not: a master that
+    took them for feedthrough would find an algebraic loop around every plant."""
+    return any(v.causality == "input" for unknown in md.outputs
+               for v in (unknown.dependencies or ()))
 
 
 def _a(word: str) -> str:

@@ -18,6 +18,14 @@ The algorithm (``build(algorithm=...)``) says how an FMU -> FMU connection is fe
 * ``jacobi``: every slave gets the other slaves' outputs at t_k, read before the step
   (one communication step of coupling delay); loops are allowed.
 
+A slave with direct feedthrough — an output declared (ModelStructure ``dependencies``) to
+depend on an input at the same instant, such as a discrete controller FMU, or one marked
+``feedthrough=True`` — is evaluated like a block under either algorithm: at t_k, in
+dependency order with the blocks, its inputs are set from their sources' values at t_k and
+its outputs got, before any slave steps; its doStep then only commits the step. Its
+connections therefore take no part in the Gauss–Seidel order, and a controller FMU adds no
+step of delay. A loop through feedthrough slaves and blocks is an algebraic loop, refused.
+
 Block inputs are not copied: a block input shares its source's buffer (a read-only view,
 :meth:`~tdcim_cosim.master.blocks.Block.connect_input`), which holds the value at t_k when the
 block is evaluated (slave outputs are read, and blocks evaluated, in order, before it).
@@ -110,6 +118,9 @@ class SlaveDescription:
     port_units : dict of str to str
         port name -> the SI unit the master expects on it (``rad``); default: the SI
         unit of its variables' dimension
+    feedthrough : bool or None
+        whether its outputs depend on its inputs at the same instant; None: as the FMU
+        declares (:attr:`~tdcim_cosim.master.slave.FMUModel.feedthrough`)
     """
 
     name: str
@@ -118,6 +129,12 @@ class SlaveDescription:
     parameters: dict[str, float | int | bool] = field(default_factory=dict)
     units: dict[str, list[str | None]] = field(default_factory=dict)
     port_units: dict[str, str] = field(default_factory=dict)
+    feedthrough: bool | None = None
+
+    @property
+    def is_feedthrough(self) -> bool:
+        """Whether the master evaluates it with the blocks (module docstring)."""
+        return self.model.feedthrough if self.feedthrough is None else self.feedthrough
 
     def resolve_units(self, port: str) -> PortUnits:
         """The units and conversion of ``port`` (see :func:`~tdcim_cosim.master.portunits.
@@ -148,7 +165,8 @@ class SystemDescription:
     def add_slave(self, name: str, model: FMUModel, *, ports: Mapping[str, Sequence[str]],
                   parameters: Mapping[str, float | int | bool] | None = None,
                   units: Mapping[str, Sequence[str | None]] | None = None,
-                  port_units: Mapping[str, str] | None = None) -> None:
+                  port_units: Mapping[str, str] | None = None,
+                  feedthrough: bool | None = None) -> None:
         """Add an instance ``name`` of ``model`` with vector ``ports`` of FMU variables.
 
         Parameters
@@ -164,11 +182,15 @@ class SystemDescription:
             port name -> unit of each variable, where the FMU's is missing or wrong
         port_units : mapping of str to str, optional
             port name -> SI unit the master side expects (``rad``, ``N.m``)
+        feedthrough : bool, optional
+            outputs depend on the inputs at the same instant (default: as the FMU
+            declares in its ModelStructure)
         """
         self._check_new_name(name)
         self.slaves[name] = SlaveDescription(
             name, model, {p: list(v) for p, v in ports.items()}, dict(parameters or {}),
-            {p: list(u) for p, u in (units or {}).items()}, dict(port_units or {}))
+            {p: list(u) for p, u in (units or {}).items()}, dict(port_units or {}),
+            feedthrough)
 
     def add_block(self, block: Block, *, units: Mapping[str, str] | None = None) -> None:
         """Add a Python block (its ``name`` is used in connections); ``units`` gives the
@@ -195,7 +217,8 @@ class SystemDescription:
     # -- checks --------------------------------------------------------------------
 
     def check(self) -> list[str]:
-        """Check the description; returns the blocks in evaluation order.
+        """Check the description; returns the blocks and feedthrough slaves in evaluation
+        order.
 
         Raises
         ------
@@ -294,21 +317,29 @@ class SystemDescription:
                 f"connection {c}: sizes differ ({c.source} has {source_size} values, "
                 f"{c.target} {target_size})")
 
+    def feedthrough_slaves(self) -> list[str]:
+        """The slaves evaluated with the blocks (direct feedthrough, module docstring)."""
+        return [name for name, slave in self.slaves.items() if slave.is_feedthrough]
+
     def _evaluation_order(self) -> list[str]:
-        graph: dict[str, set[str]] = {name: set() for name in self.blocks}
+        evaluated = {*self.blocks, *self.feedthrough_slaves()}
+        graph: dict[str, set[str]] = {name: set() for name in evaluated}
         for c in self.connections:
-            if c.target.element in self.blocks and c.source.element in self.blocks:
+            if c.target.element in evaluated and c.source.element in evaluated:
                 graph[c.target.element].add(c.source.element)
         try:
             return list(TopologicalSorter(graph).static_order())
         except CycleError as err:
-            raise SystemDescriptionError(f"algebraic loop between blocks {err.args[1]}") \
-                from None
+            raise SystemDescriptionError(
+                f"algebraic loop between blocks / feedthrough slaves {err.args[1]}") from None
 
     def slave_connections(self) -> list[Connection]:
-        """The FMU -> FMU connections (source and target both slaves)."""
+        """The FMU -> FMU connections (source and target both slaves) that the algorithm
+        feeds: those of feedthrough slaves are fed at t_k with the blocks."""
+        through = set(self.feedthrough_slaves())
         return [c for c in self.connections
-                if c.source.element in self.slaves and c.target.element in self.slaves]
+                if c.source.element in self.slaves and c.target.element in self.slaves
+                and not {c.source.element, c.target.element} & through]
 
     def slave_order(self, algorithm: Algorithm = "gauss_seidel") -> list[str]:
         """The slaves in the order they are stepped.
@@ -366,8 +397,8 @@ class SystemDescription:
         """
         order = self.check()
         slave_order = self.slave_order(algorithm)
-        system = System(self, [self.blocks[name] for name in order], algorithm=algorithm,
-                        slave_order=slave_order)
+        system = System(self, [self.blocks[name] for name in order if name in self.blocks],
+                        algorithm=algorithm, slave_order=slave_order, evaluation_order=order)
         try:
             system._instantiate(start_time, stop_time)
         except BaseException:
@@ -418,16 +449,22 @@ class System:
 
     def __init__(self, description: SystemDescription, blocks: list[Block], *,
                  algorithm: Algorithm = "gauss_seidel",
-                 slave_order: Sequence[str] | None = None) -> None:
+                 slave_order: Sequence[str] | None = None,
+                 evaluation_order: Sequence[str] | None = None) -> None:
         self.description = description
         self.blocks = blocks
         self.algorithm = algorithm
         self.slaves: dict[str, Slave] = {}
         self._order = list(slave_order if slave_order is not None else description.slaves)
+        self._evaluation_order = list(evaluation_order if evaluation_order is not None
+                                      else [b.name for b in blocks])
+        self._feedthrough = set(description.feedthrough_slaves())
         self._outputs: dict[PortRef, NDArray[np.float64]] = {}
         self._inputs: dict[PortRef, InputPort] = {}
         self._reads: list[Callable[[], object]] = []
+        self._feedthrough_reads: dict[str, list[Callable[[], object]]] = {}
         self._steps: list[SlaveStep] = []
+        self._evaluations: list[Callable[[float], None]] = []
 
     def _instantiate(self, start_time: float, stop_time: float | None) -> None:
         units = self.description._units  # resolved by check() in build()
@@ -440,17 +477,39 @@ class System:
                        if desc.port_direction(p) == "output"}
             if outputs:
                 group = slave.output_group(outputs, conversions=conversions)
-                self._reads.extend(group._reads)  # one call per get, not via group.read
+                reads = (self._feedthrough_reads.setdefault(desc.name, [])
+                         if desc.name in self._feedthrough else self._reads)
+                reads.extend(group._reads)  # one call per get, not via group.read
                 for port, values in group.values.items():
                     self._outputs[PortRef(desc.name, port)] = values
             for port, names in desc.ports.items():
                 if port not in outputs:
                     self._inputs[PortRef(desc.name, port)] = slave.input_port(
                         names, conversion=conversions[port])
-        for read in self._reads:
+        for read in [*self._reads, *(r for rs in self._feedthrough_reads.values() for r in rs)]:
             read()  # outputs at the start time, before the first step
         self._connect_blocks()
         self._steps = [self._slave_step(name, units) for name in self._order]
+        blocks = {b.name: b for b in self.blocks}
+        self._evaluations = [blocks[name].do_step if name in blocks
+                             else self._feedthrough_evaluation(name)
+                             for name in self._evaluation_order]
+
+    def _feedthrough_evaluation(self, name: str) -> Callable[[float], None]:
+        """``evaluate(t)`` of feedthrough slave ``name``: set its connected inputs from
+        their sources (values at t_k), then get its outputs (at t_k)."""
+        ports = [(self._inputs[c.target], self.port(c.source))
+                 for c in self.description.connections if c.target.element == name]
+        reads = self._feedthrough_reads.get(name, [])
+
+        def evaluate(t: float) -> None:
+            for port, source in ports:
+                port.values[...] = source
+                port.write()
+            for read in reads:
+                read()
+
+        return evaluate
 
     def _connect_blocks(self) -> None:
         """Every block input shares its source's buffer (read-only view)."""
@@ -469,7 +528,8 @@ class System:
         desc, slave = self.description.slaves[name], self.slaves[name]
         targets = {c.target for c in self.description.connections}
         writes = [p.write for ref, p in self._inputs.items()
-                  if ref.element == name and ref in targets]
+                  if ref.element == name and ref in targets
+                  and name not in self._feedthrough]  # set when evaluated
         out = [c for c in self._forwarded() if c.source.element == name]
         if not out:
             return SlaveStep(name, writes, slave.do_step)
@@ -507,8 +567,13 @@ class System:
     # -- what the execution needs --------------------------------------------------
 
     def output_reads(self) -> list[Callable[[], object]]:
-        """The calls that get every slave's output ports from its FMU (values at t_k)."""
+        """The calls that get the output ports of every slave but the feedthrough ones
+        from its FMU (values at t_k)."""
         return list(self._reads)
+
+    def evaluations(self) -> list[Callable[[float], None]]:
+        """``evaluate(t)`` of the blocks and feedthrough slaves, in dependency order."""
+        return list(self._evaluations)
 
     def slave_steps(self) -> list[SlaveStep]:
         """What each slave does in a step, in stepping order (see :class:`SlaveStep`)."""
@@ -520,7 +585,8 @@ class System:
         forwarded = {c.target for c in self._forwarded()}
         return [(self._inputs[c.target].values, self.port(c.source))
                 for c in self.description.connections
-                if c.target in self._inputs and c.target not in forwarded]
+                if c.target in self._inputs and c.target not in forwarded
+                and c.target.element not in self._feedthrough]
 
     def close(self) -> None:
         """Terminate and free every slave."""

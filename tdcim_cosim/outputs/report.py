@@ -65,7 +65,7 @@ def _setup(result: ExperimentResult) -> list[str]:
                      f"{algorithm[e.algorithm]}")
     for c in e.controllers:
         p = ", ".join(f"{k} = {v}" for k, v in c.params.items()) or "defaults"
-        lines.append(f"  - {c.label}: `{c.class_}` ({p})")
+        lines.append(f"  - {c.label}: `{c.kind}` ({p})")
     return lines
 
 
