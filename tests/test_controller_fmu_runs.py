@@ -18,6 +18,7 @@ from tdcim_cosim.experiment.runner import plant_parameters_at, run_controller
 from tdcim_cosim.experiment.schema import experiment_from_dict, load_experiment
 from tdcim_cosim.master.slave import FMUModel
 from tdcim_cosim.paths import PROJECT_ROOT
+from tests.test_controller_fmus import fmi2_callbacks
 
 EXPERIMENTS = PROJECT_ROOT / "experiments"
 
@@ -127,7 +128,8 @@ def _slave(name: str, tmp_path, parameters) -> _Handle:
     ints = {v.name for v in md.modelVariables if v.type == "Integer"}
     fmu = FMU2Slave(guid=md.guid, unzipDirectory=extract(str(path), str(tmp_path / name)),
                     modelIdentifier=name, instanceName=name)
-    fmu.instantiate()
+    handle = _Handle(fmu, vr)
+    fmu.instantiate(callbacks=fmi2_callbacks(handle))
     fmu.setupExperiment(startTime=0.0)
     fmu.enterInitializationMode()
     for key, value in parameters.items():
@@ -136,7 +138,7 @@ def _slave(name: str, tmp_path, parameters) -> _Handle:
         else:
             fmu.setReal([vr[key]], [float(value)])
     fmu.exitInitializationMode()
-    return _Handle(fmu, vr)
+    return handle
 
 
 def test_master_ignoring_the_feedthrough_delays_the_torque_one_step(python_runs):

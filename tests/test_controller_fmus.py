@@ -7,8 +7,14 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from fmpy import read_model_description
-from fmpy.fmi2 import FMU2Slave
+from fmpy import calloc, free, read_model_description
+from fmpy.fmi2 import (
+    FMU2Slave,
+    fmi2CallbackAllocateMemoryTYPE,
+    fmi2CallbackFreeMemoryTYPE,
+    fmi2CallbackFunctions,
+    fmi2CallbackLoggerTYPE,
+)
 from fmpy.fmi3 import FMU3Slave
 from fmpy.validation import validate_fmu
 from numpy.testing import assert_array_equal
@@ -56,6 +62,23 @@ def test_controller_fmu_validates_and_declares_feedthrough(name, version):
         "rad", "rad/s", "rad/s2", "N.m")
 
 
+def fmi2_callbacks(owner) -> fmi2CallbackFunctions:
+    """FMI 2 callbacks whose logger prints the message, kept alive by ``owner``: not fmpy's
+    default ones, whose logger proxy another FMU of the test session may have rebound."""
+    def log(env, instance, status, category, message):
+        print(f"[{STATUS[status]}] {message.decode()}")
+
+    callbacks = fmi2CallbackFunctions()
+    callbacks.logger = fmi2CallbackLoggerTYPE(log)
+    callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
+    callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
+    owner._callbacks = callbacks
+    return callbacks
+
+
+STATUS = ["OK", "WARNING", "DISCARD", "ERROR", "FATAL", "PENDING"]
+
+
 class FmuController:
     """A controller FMU in a plain fmpy loop: set the inputs at t_k, get tau, doStep."""
 
@@ -72,7 +95,10 @@ class FmuController:
         self.fmu = cls(guid=md.guid if version == 2 else md.instantiationToken,
                        unzipDirectory=unzip, modelIdentifier=name, instanceName="ctrl")
         self.version = version
-        self.fmu.instantiate()
+        if version == 2:
+            self.fmu.instantiate(callbacks=fmi2_callbacks(self))
+        else:
+            self.fmu.instantiate()
         if version == 2:
             self.fmu.setupExperiment(startTime=0.0)
             self.fmu.enterInitializationMode()

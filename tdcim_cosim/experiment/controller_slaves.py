@@ -17,18 +17,13 @@ from typing import Any
 
 from pydantic import ValidationInfo
 
-from tdcim_cosim.errors import ExperimentError, FMUError
+from tdcim_cosim.errors import FMUError
 from tdcim_cosim.experiment.controller_fmus import INPUTS, fmu_name, fmu_ports
+from tdcim_cosim.experiment.schema_errors import key_error as _fail
 from tdcim_cosim.master.slave import FMUModel
 
 REQUIRED_PORTS = ("q_d", "qd_d", "qdd_d", "q", "tau")
 _INDEXED = re.compile(r"^(\w+)\[(\d+)\]$")
-
-
-def _fail(info: ValidationInfo | None, path: str, message: str) -> ExperimentError:
-    from tdcim_cosim.experiment.schema import _fail as fail
-
-    return fail(info, path, message)
 
 
 def check_controller_fmu(spec, plant, info: ValidationInfo | None, where: str) -> None:
