@@ -234,6 +234,7 @@ class Plant(_Strict):
 
     builtin: str | None = None
     fmu: Path | None = None
+    ssp: Path | None = None  # the SSP package the plant came from (fmu: its plant FMU)
     fmi_version: Literal[2, 3] | None = None
     interface: Interface = "auto"
     strict: bool = True
@@ -683,6 +684,10 @@ def experiment_from_dict(data: dict[str, Any], *, source: str | Path | None = No
     if base_dir is None:
         base_dir = Path(source).resolve().parent if source is not None else Path.cwd()
     context = {"source": str(source) if source is not None else None, "base_dir": base_dir}
+    if isinstance(data.get("plant"), dict) and "ssp" in data["plant"]:
+        from tdcim_cosim.experiment.ssp_import import expand_plant_ssp
+
+        data = expand_plant_ssp(data, base_dir=Path(base_dir), source=context["source"])
     try:
         experiment = Experiment.model_validate(data, context=context)
     except ValidationError as err:
