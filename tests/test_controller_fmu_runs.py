@@ -10,6 +10,7 @@ import pytest
 from fmpy import extract, read_model_description
 from fmpy.fmi2 import FMU2Slave
 from numpy.testing import assert_allclose, assert_array_equal
+from tdcim_cosim.controllers.tdc import TDC
 
 from tdcim_cosim.errors import ExperimentError
 from tdcim_cosim.experiment.controller_fmus import fmu_parameters
@@ -171,6 +172,20 @@ def test_master_ignoring_the_feedthrough_delays_the_torque_one_step(python_runs)
     assert [r.failure.time for r in results] == pytest.approx([1.259, 0.066])
 
 
+class MyController(TDC):
+    """A user's controller class: no built-in FMU computes it."""
+
+
+def test_shipped_sweep_experiment_with_controller_fmus():
+    """stability_map_1dof.yaml (the base of the stability sweep) as with the blocks."""
+    experiment = load_experiment(EXPERIMENTS / "stability_map_1dof.yaml")
+    for index in range(len(experiment.controllers)):
+        python = run_controller(experiment, index)
+        for version in (2, 3):
+            _assert_same_run(python, run_controller(_with_fmu(experiment, index, version),
+                                                    0))
+
+
 def _experiment(controller: dict, plant: str = "Link1DOF", tmp_path=None):
     data = {
         "name": "x", "plant": {"builtin": plant}, "controllers": [{"label": "C", **controller}],
@@ -190,6 +205,11 @@ def _experiment(controller: dict, plant: str = "Link1DOF", tmp_path=None):
     ({"class": "tdc", "fmi_version": 3}, r"controllers\[0\]\.fmi_version: only for a "
                                          r"controller FMU"),
     ({"label": "C"}, r"controllers\[0\]: expected 'class' .* or 'fmu'"),
+    ({"class": "tdc", "fmu": "builtin", "params": {"Mbar": 1.0, "period": 0.002}},
+     r"controllers\[0\]\.params\.period: 0\.002 s: a controller FMU samples at every "
+     r"communication step"),
+    ({"class": "tests.test_controller_fmu_runs:MyController", "fmu": "builtin"},
+     r"controllers\[0\]\.fmu: MyController has no controller FMU"),
 ])
 def test_bad_controller_fmu_entries_are_one_line(controller, message, tmp_path):
     with pytest.raises(ExperimentError, match=message):

@@ -515,6 +515,11 @@ class Experiment(_Strict):
                 raise _fail(info, f"controllers[{i}].label", f"{label!r} is used twice")
         for i, spec in enumerate(self.controllers):
             _check_controller(spec, i, self.plant, info)
+            period = spec.params.get("period")
+            if spec.builtin_fmu and period is not None and period != self.step:
+                raise _fail(info, f"controllers[{i}].params.period", f"{period} s: a "
+                            f"controller FMU samples at every communication step "
+                            f"({self.step} s); leave period out")
         trajectory = _check_trajectory(self.trajectory, info)
         if trajectory.n != self.plant.n:
             raise _fail(info, "trajectory", f"gives {trajectory.n} joint(s), the plant has "
