@@ -90,6 +90,12 @@ def test_package_imported_as_plant_with_its_drive_gives_the_same_run(drive, tmp_
     run = run_controller(imported, 0)
     assert run.status == "ok"
     _assert_bit_identical(original, run.recording.signals)
+    # dumped and validated again (as a sweep point is): the package is not expanded twice
+    again = experiment_from_dict(imported.model_dump(mode="json", by_alias=True,
+                                                     exclude={"sweep"}),
+                                 source=tmp_path / "imported.yaml")
+    assert again.components == imported.components
+    assert again.connections == imported.connections
 
 
 @pytest.mark.parametrize("version", [2, 3])

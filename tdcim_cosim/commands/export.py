@@ -5,9 +5,6 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from tdcim_cosim.experiment.schema import load_experiment
-from tdcim_cosim.experiment.ssp_export import export_ssp
-
 NAME = "export"
 HELP = ("write the system of an experiment with one controller (plant, components, the "
         "reference as a table FMU, the controller FMU) as an SSP 1.0 package")
@@ -25,6 +22,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    from tdcim_cosim.experiment.schema import load_experiment
+    from tdcim_cosim.experiment.ssp_export import export_ssp
+
     experiment = load_experiment(args.experiment)
     out = export_ssp(experiment, args.label, args.ssp, fmi_version=args.fmi_version,
                      force=args.force)

@@ -94,6 +94,7 @@ from tdcim_cosim.experiment.plants import BUILTIN_PLANTS, PORT_NAMES, joint_name
 from tdcim_cosim.experiment.schema_errors import first_error, key_error, yaml_message
 from tdcim_cosim.experiment.trajectories import Trajectory, trajectory_class
 from tdcim_cosim.master.slave import FMUModel
+from tdcim_cosim.paths import shipped_experiment
 
 Interface = Literal["auto", "co-simulation", "model-exchange"]
 RESERVED_ELEMENTS = ("plant", "ctrl", "ref")
@@ -137,6 +138,11 @@ class PortVariable(_Strict):
     @model_serializer
     def _dump(self) -> str | dict[str, str]:
         return self.name if self.unit is None else {"name": self.name, "unit": self.unit}
+
+    @classmethod
+    def __get_pydantic_json_schema__(cls, core_schema: Any, handler: Any) -> dict[str, Any]:
+        """JSON Schema: the mapping form, or a string ``name`` / ``"name [unit]"``."""
+        return {"anyOf": [{"type": "string", "minLength": 1}, handler(core_schema)]}
 
 
 def _names(variables: list[PortVariable]) -> list[str]:
@@ -471,6 +477,7 @@ class Outputs(_Strict):
 
     plots: list[PlotName] = Field(default_factory=lambda: ["error", "torque"])
     csv: bool = True
+    mat: bool = False  # <label>.mat per run (MATLAB 5 format, scipy.io.savemat)
     report: bool = True
 
 
@@ -498,6 +505,13 @@ class Experiment(_Strict):
     def source(self) -> Path | None:
         """The YAML file it was loaded from."""
         return self._source
+
+    @classmethod
+    def from_dict(cls, data: dict[str, Any], *, source: str | Path | None = None
+                  ) -> Experiment:
+        """Validate an experiment given as a dict of the YAML form (as
+        :func:`experiment_from_dict`; ``source`` for messages and relative paths)."""
+        return experiment_from_dict(data, source=source)
 
     @property
     def n_steps(self) -> int:
@@ -651,14 +665,17 @@ def load_experiment(path: str | Path) -> Experiment:
     Parameters
     ----------
     path : path-like
-        the YAML file; relative paths in it are taken from its folder
+        the YAML file; relative paths in it are taken from its folder. A shipped
+        experiment can be named without its folder (``paper_1dof_coulomb``, or
+        ``experiments/paper_1dof_coulomb.yaml`` where no such file is):
+        :func:`tdcim_cosim.paths.shipped_experiment`
 
     Raises
     ------
     ExperimentError
         one line naming the file, the key path and what was expected
     """
-    path = Path(path)
+    path = shipped_experiment(path) or Path(path)
     try:
         text = path.read_text(encoding="utf-8")
     except OSError as err:
@@ -689,7 +706,9 @@ def experiment_from_dict(data: dict[str, Any], *, source: str | Path | None = No
     if base_dir is None:
         base_dir = Path(source).resolve().parent if source is not None else Path.cwd()
     context = {"source": str(source) if source is not None else None, "base_dir": base_dir}
-    if isinstance(data.get("plant"), dict) and "ssp" in data["plant"]:
+    plant = data.get("plant")
+    if isinstance(plant, dict) and plant.get("ssp") is not None and "fmu" not in plant:
+        # (with 'fmu' it was expanded already: a dumped experiment, e.g. a sweep point)
         from tdcim_cosim.experiment.ssp_import import expand_plant_ssp
 
         data = expand_plant_ssp(data, base_dir=Path(base_dir), source=context["source"])
