@@ -229,3 +229,28 @@ def test_bad_parameters_are_refused_naming_them(parameters, message, tmp_path, c
     with pytest.raises(Exception, match="failed with status 3"):
         FmuController("TDCIM", 2, parameters, tmp_path)
     assert message in capfd.readouterr().out
+
+
+@pytest.mark.parametrize("version", VERSIONS)
+def test_full_mbar_as_fmu_parameters(version, tmp_path):
+    """Mbar[i,j] with off-diagonal terms: tau[k] = tau[k-1] - Mbar thdd[k-1] + Mbar u[k]
+    (TDC, velocity difference) against numpy."""
+    Mbar = np.array([[1.2, 0.3], [0.3, 0.8]])
+    KD, KP = np.array([20.0, 30.0]), np.array([100.0, 200.0])
+    parameters = {"n": 2, "L": L, **{f"Mbar[{i + 1},{j + 1}]": Mbar[i, j] for i in range(2)
+                                     for j in range(2)},
+                  **{f"KD[{i + 1}]": KD[i] for i in range(2)},
+                  **{f"KP[{i + 1}]": KP[i] for i in range(2)}}
+    fmu = FmuController("TDC", version, parameters, tmp_path)
+    tau, qd_prev = np.zeros(2), None
+    try:
+        for s in _samples(2, 100, seed=8):
+            q_d, qd_d, qdd_d, q, qd, _ = s
+            fmu.set_sample(s)
+            thdd = np.zeros(2) if qd_prev is None else (qd - qd_prev) / L
+            qd_prev = qd
+            tau = tau - Mbar @ thdd + Mbar @ (qdd_d + KD * (qd_d - qd) + KP * (q_d - q))
+            np.testing.assert_allclose(fmu.tau(2), tau, rtol=1e-12, atol=1e-9)
+            fmu.do_step()
+    finally:
+        fmu.close()
