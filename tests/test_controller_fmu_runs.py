@@ -144,25 +144,15 @@ def _slave(name: str, tmp_path, parameters) -> _Handle:
 
 def test_master_ignoring_the_feedthrough_delays_the_torque_one_step(python_runs):
     """What a master gets that reads the controller's output before setting its inputs
-    (feedthrough ignored): tau[k-1] over [t_k, t_k+1). With the paper's gains neither
-    controller tolerates that step of delay on the 1-DOF link: both diverge."""
-    from tdcim_cosim.experiment import runner
-
+    (feedthrough ignored, ``feedthrough: false``): tau[k-1] over [t_k, t_k+1). With the
+    paper's gains neither controller tolerates that step of delay on the 1-DOF link: both
+    diverge."""
     experiment, runs = python_runs["paper_1dof_coulomb"]
-    original = runner._add_controller_slave
-
-    def ignoring(description, *args):
-        original(description, *args)
-        description.slaves["ctrl"].feedthrough = False
-
     results = []
-    try:
-        runner._add_controller_slave = ignoring
-        for index in range(2):
-            results.append(run_controller(_with_fmu(experiment, index, 2,
-                                                    algorithm="jacobi"), 0))
-    finally:
-        runner._add_controller_slave = original
+    for index in range(2):
+        e = _with_fmu(experiment, index, 2, algorithm="jacobi")
+        spec = e.controllers[0].model_copy(update={"feedthrough": False})
+        results.append(run_controller(e.model_copy(update={"controllers": [spec]}), 0))
     for delayed, python in zip(results, runs, strict=True):
         assert python.status == "ok"
         assert delayed.status == "failed" and "diverged" in delayed.failure.cause
@@ -239,3 +229,20 @@ def test_user_controller_fmu_file_runs_with_its_parameters(python_runs, tmp_path
         "params": {"Mbar[1,1]": 0.5, "KD[1]": 20.0, "KP[1]": 100.0}})
     fmu = run_controller(experiment.model_copy(update={"controllers": [spec]}), 0)
     _assert_same_run(runs[1], fmu)
+
+
+def test_feedthrough_is_what_every_output_declares():
+    """A controller FMU (every output depends on the inputs) is feedthrough; a plant is
+    not, even with an output that depends on its input, nor an FMU declaring nothing."""
+    from types import SimpleNamespace
+
+    from tdcim_cosim.master.slave import _declares_feedthrough
+
+    assert FMUModel(builtin_fmu("TDCIM", 3), validate=False).feedthrough
+    assert not FMUModel(builtin_fmu("Link1DOF", 3), validate=False).feedthrough
+    u = SimpleNamespace(causality="input")
+    mixed = SimpleNamespace(outputs=[SimpleNamespace(dependencies=[]),
+                                     SimpleNamespace(dependencies=[u])])
+    undeclared = SimpleNamespace(outputs=[SimpleNamespace(dependencies=None)])
+    assert not _declares_feedthrough(mixed) and not _declares_feedthrough(undeclared)
+    assert _declares_feedthrough(SimpleNamespace(outputs=[SimpleNamespace(dependencies=[u])]))

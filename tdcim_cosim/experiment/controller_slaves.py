@@ -36,6 +36,8 @@ def check_controller_fmu(spec, plant, info: ValidationInfo | None, where: str) -
         for key in ("fmi_version", "ports"):
             if getattr(spec, key) is not None:
                 raise _fail(info, f"{where}.{key}", "only for a controller FMU ('fmu:')")
+        if not spec.feedthrough:
+            raise _fail(info, f"{where}.feedthrough", "only for a controller FMU ('fmu:')")
         return
     if spec.builtin_fmu:
         _check_builtin(spec, info, where)

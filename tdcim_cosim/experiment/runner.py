@@ -310,7 +310,8 @@ def _add_controller_slave(description: SystemDescription, experiment: Experiment
         parameters = _parameters(model, spec.params)
     units = {p: [v.unit for v in names] for p, names in (spec.ports or {}).items()}
     description.add_slave("ctrl", model, ports=ports, parameters=parameters, units=units,
-                          port_units={p: BLOCK_UNITS[p] for p in ports if p in BLOCK_UNITS})
+                          port_units={p: BLOCK_UNITS[p] for p in ports if p in BLOCK_UNITS},
+                          feedthrough=spec.feedthrough)
 
 
 def _default_connections(ports: dict[str, list[str]]) -> list[str]:

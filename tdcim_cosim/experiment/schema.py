@@ -409,6 +409,7 @@ class ControllerSpec(_Strict):
     fmi_version: Literal[2, 3] | None = None
     strict: bool = True
     ports: dict[str, list[PortVariable]] | None = None
+    feedthrough: bool = True  # a controller FMU: tau at t_k from the inputs at t_k
 
     @field_validator("fmu")
     @classmethod

@@ -221,11 +221,16 @@ def _choose_interface(md, interface: Interface, where: str) -> str:
 
 
 def _declares_feedthrough(md) -> bool:
-    """Whether an output declares (ModelStructure ``dependencies``) that it depends on an
-    input at the same instant. Outputs without a declaration count as not: a master that
-    took them for feedthrough would find an algebraic loop around every plant."""
-    return any(v.causality == "input" for unknown in md.outputs
-               for v in (unknown.dependencies or ()))
+    """Whether every output declares (ModelStructure ``dependencies``) that it depends on
+    an input at the same instant — a discrete controller, a static map. A plant whose
+    acceleration output depends on the torque while its angle does not is not taken for
+    one (its outputs are read at t_k before its inputs are set, as for any slave), nor is
+    an FMU that declares no dependencies: either would make an algebraic loop of every
+    closed loop."""
+    outputs = list(md.outputs)
+    return bool(outputs) and all(
+        any(v.causality == "input" for v in (unknown.dependencies or ()))
+        for unknown in outputs)
 
 
 def _a(word: str) -> str:

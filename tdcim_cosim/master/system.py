@@ -18,9 +18,9 @@ The algorithm (``build(algorithm=...)``) says how an FMU -> FMU connection is fe
 * ``jacobi``: every slave gets the other slaves' outputs at t_k, read before the step
   (one communication step of coupling delay); loops are allowed.
 
-A slave with direct feedthrough — an output declared (ModelStructure ``dependencies``) to
-depend on an input at the same instant, such as a discrete controller FMU, or one marked
-``feedthrough=True`` — is evaluated like a block under either algorithm: at t_k, in
+A slave with direct feedthrough — every output declared (ModelStructure
+``dependencies``) to depend on an input at the same instant, such as a discrete controller
+FMU, or one marked ``feedthrough=True`` — is evaluated like a block under either algorithm: at t_k, in
 dependency order with the blocks, its inputs are set from their sources' values at t_k and
 its outputs got, before any slave steps; its doStep then only commits the step. Its
 connections therefore take no part in the Gauss–Seidel order, and a controller FMU adds no
