@@ -9,7 +9,8 @@ from tdcim_cosim.errors import UserError
 from tdcim_cosim.experiment import fmubuild
 
 NAME = "build-fmus"
-HELP = "build the built-in plant FMUs from their C sources into DIR/<2.0|3.0>/<NAME>.fmu"
+HELP = ("build the built-in FMUs (plants, drive, controllers TDC, TDCIM, PD, PID) from "
+        "their C sources into DIR/<2.0|3.0>/<NAME>.fmu")
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:

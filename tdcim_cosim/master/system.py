@@ -20,11 +20,12 @@ The algorithm (``build(algorithm=...)``) says how an FMU -> FMU connection is fe
 
 A slave with direct feedthrough — every output declared (ModelStructure
 ``dependencies``) to depend on an input at the same instant, such as a discrete controller
-FMU, or one marked ``feedthrough=True`` — is evaluated like a block under either algorithm: at t_k, in
-dependency order with the blocks, its inputs are set from their sources' values at t_k and
-its outputs got, before any slave steps; its doStep then only commits the step. Its
-connections therefore take no part in the Gauss–Seidel order, and a controller FMU adds no
-step of delay. A loop through feedthrough slaves and blocks is an algebraic loop, refused.
+FMU, or one marked ``feedthrough=True`` — is evaluated like a block under either
+algorithm: at t_k, in dependency order with the blocks, its inputs are set from their
+sources' values at t_k and its outputs got, before any slave steps; its doStep then only
+commits the step. Its connections therefore take no part in the Gauss–Seidel order, and a
+controller FMU adds no step of delay. A loop through feedthrough slaves and blocks is an
+algebraic loop, refused.
 
 Block inputs are not copied: a block input shares its source's buffer (a read-only view,
 :meth:`~tdcim_cosim.master.blocks.Block.connect_input`), which holds the value at t_k when the
