@@ -21,7 +21,7 @@ from their FMUs' units.
 
 from __future__ import annotations
 
-from collections.abc import Callable, Iterator, Sequence
+from collections.abc import Callable, Iterator, Mapping, Sequence
 from contextlib import ExitStack, contextmanager
 from dataclasses import dataclass, field, replace
 from pathlib import Path
@@ -164,12 +164,16 @@ def plant_model(experiment: Experiment) -> Iterator[FMUModel]:
 
 
 @contextmanager
-def component_models(experiment: Experiment) -> Iterator[dict[str, FMUModel]]:
-    """The FMUs of the experiment's components (built-ins built first), by name."""
+def component_models(experiment: Experiment, paths: Mapping[str, Path] | None = None
+                     ) -> Iterator[dict[str, FMUModel]]:
+    """The FMUs of the experiment's components (built-ins built first), by name.
+
+    ``paths`` (component name -> FMU file) opens those files instead of the sections'
+    (a sweep worker's copies of the client's files)."""
     with ExitStack() as stack:
         models = {}
         for c in experiment.components:
-            models[c.name] = stack.enter_context(open_fmu(c))
+            models[c.name] = stack.enter_context(open_fmu(c, (paths or {}).get(c.name)))
             check_component_variables(c, models[c.name].variables, source=experiment.source)
         yield models
 
@@ -181,14 +185,21 @@ def fmu_source(section: Plant | Component) -> tuple[Path, dict[str, Any]]:
     if section.builtin is not None:
         from tdcim_cosim.fmubuild import builtin_fmu
 
-        return builtin_fmu(section.builtin, section.version), {"validate": False}
-    return Path(section.fmu), {"interface": section.interface, "strict": section.strict}
+        return builtin_fmu(section.builtin, section.version), fmu_options(section)
+    return Path(section.fmu), fmu_options(section)
 
 
-def open_fmu(section: Plant | Component) -> FMUModel:
-    """The FMU of a plant or component section, loaded as :func:`fmu_source` says."""
-    path, options = fmu_source(section)
-    return FMUModel(path, **options)
+def fmu_options(section: Plant | Component) -> dict[str, Any]:
+    """Keyword arguments of :class:`FMUModel` for the FMU of a plant or component."""
+    if section.builtin is not None:
+        return {"validate": False}
+    return {"interface": section.interface, "strict": section.strict}
+
+
+def open_fmu(section: Plant | Component, path: Path | None = None) -> FMUModel:
+    """The FMU of a plant or component section, loaded as :func:`fmu_source` says
+    (from ``path`` instead of the section's file when given)."""
+    return FMUModel(path or fmu_source(section)[0], **fmu_options(section))
 
 
 def run_controller(experiment: Experiment, index: int, *, model: FMUModel | None = None,

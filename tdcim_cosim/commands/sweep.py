@@ -18,6 +18,7 @@ from tdcim_cosim.sweep.spec import load_sweep
 from tdcim_cosim.sweep.store import claim_outdir
 
 NAME = "sweep"
+MAX_ERRORS = 20  # points in error listed on stderr
 HELP = ("run an experiment over the grid/zip/random points of its 'sweep' section (resumable) "
         "and write points.csv, plots and sweep.md")
 
@@ -43,19 +44,25 @@ def add_backend_arguments(parser: argparse.ArgumentParser) -> None:
                       help="run on an existing Dask cluster (tcp://host:8786)")
     dask.add_argument("--dask-local", type=int, metavar="N",
                       help="run on a local Dask cluster of N worker processes")
+    parser.add_argument("--ship-code", action="store_true",
+                        help="Dask: send the source of the controller modules named by "
+                             "import path to the workers (runs that code there)")
 
 
 def make_backend(args: argparse.Namespace) -> Backend:
     """The backend asked for on the command line."""
     if args.workers is not None and (args.scheduler or args.dask_local):
         raise UserError("--workers is for local processes; with Dask the cluster sets them")
+    if args.ship_code and not (args.scheduler or args.dask_local):
+        raise UserError("--ship-code is for Dask workers (--scheduler or --dask-local); "
+                        "local processes import the controllers as the client does")
     for option, value in (("--workers", args.workers), ("--dask-local", args.dask_local)):
         if value is not None and value < 1:
             raise UserError(f"{option}: expected at least 1, got {value}")
     if args.scheduler:
-        return DaskBackend(address=args.scheduler)
+        return DaskBackend(address=args.scheduler, ship_code=args.ship_code)
     if args.dask_local:
-        return DaskBackend(n_workers=args.dask_local)
+        return DaskBackend(n_workers=args.dask_local, ship_code=args.ship_code)
     return LocalBackend(args.workers or os.cpu_count() or 1)
 
 
@@ -72,10 +79,11 @@ def run(args: argparse.Namespace) -> int:
     with make_backend(args) as backend:
         results = evaluate(experiment, points, backend=backend, store=outdir,
                            progress=not args.quiet)
-        where = repr(backend)
+        seconds = time.perf_counter() - start
+        where = f"{backend.description}; {throughput(results, seconds)}"
     outputs = write_outputs(outdir, experiment, spec, results, backend=where)
     if not args.quiet:
-        _print_summary(results, time.perf_counter() - start, outdir)
+        _print_summary(results, seconds, outdir, where)
         for lim in outputs.limits:
             print(f"  {lim.label:>8} {lim.acceleration:<20} {_group(lim.group)}bounded up to "
                   f"{_num(lim.bounded)}, unbounded from {_num(lim.unbounded)} "
@@ -83,15 +91,27 @@ def run(args: argparse.Namespace) -> int:
     return 1 if any(r.status == "error" for r in results) else 0
 
 
-def _print_summary(results: list[PointResult], seconds: float, outdir: Path) -> None:
+def throughput(results: list[PointResult], seconds: float) -> str:
+    """``12.3 points/s (240 computed in 19.5 s)``: the points computed now per second."""
+    computed = sum(not r.reused and r.status != "error" for r in results)
+    return (f"{computed / seconds if seconds > 0 else 0.0:.2f} points/s ({computed} "
+            f"computed in {seconds:.1f} s)")
+
+
+def _print_summary(results: list[PointResult], seconds: float, outdir: Path,
+                   where: str) -> None:
     counts = {s: sum(r.status == s for r in results) for s in ("ok", "failed", "error")}
     reused = sum(r.reused for r in results)
     print(f"{len(results)} points ({reused} reused, {len(results) - reused} computed) in "
           f"{seconds:.1f} s: {counts['ok']} ok, {counts['failed']} with a failed run, "
           f"{counts['error']} in error")
-    for r in results:
-        if r.status == "error":
-            print(f"  error at {r.overrides}: {r.error}", file=sys.stderr)
+    print(f"backend: {where}")
+    errors = [r for r in results if r.status == "error"]
+    for r in errors[:MAX_ERRORS]:
+        print(f"  error at {r.overrides}: {r.error}", file=sys.stderr)
+    if len(errors) > MAX_ERRORS:
+        print(f"  ... and {len(errors) - MAX_ERRORS} more points in error (see sweep.md)",
+              file=sys.stderr)
     print(f"results: {outdir}")
 
 

@@ -1,24 +1,39 @@
 """Where the points of a sweep run: local worker processes or a Dask cluster.
 
-Both backends have the same interface: ``map(fn, items)`` submits ``fn(item)`` for every
+Both backends have the same interface: ``map(fn, items, bundle=...)`` puts the bundle's
+files on the workers (see :mod:`tdcim_cosim.sweep.files`), submits ``fn(item)`` for every
 item and yields a :class:`Done` as each call completes (in completion order). A call
 that raises, or whose worker dies, yields a :class:`Done` with ``error`` set instead of
 stopping the others. A backend starts its workers on first use and keeps them until
 :meth:`Backend.close` (or the end of a ``with`` block), so repeated ``map`` calls (a
 tuning loop) reuse them. ``fn`` must be a module-level function, items picklable.
+
+Local worker processes read the bundle from a temporary folder of the client's machine.
+Dask workers get it through a worker plugin (:mod:`tdcim_cosim.sweep.dask_files`), also
+those that join later; a point whose Dask worker dies is resubmitted by the scheduler to
+another worker, up to its ``distributed.scheduler.allowed-failures`` times (default 3),
+then reported with the cause. A lost scheduler ends the points not yet computed with an
+error saying so.
 """
 
 from __future__ import annotations
 
+import contextlib
 import logging
 import multiprocessing
 import os
+import shutil
+import tempfile
 from abc import ABC, abstractmethod
 from collections.abc import Callable, Iterable, Iterator
 from concurrent.futures import Future, ProcessPoolExecutor, as_completed
 from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Any
+
+from tdcim_cosim.errors import UserError
+from tdcim_cosim.sweep.files import FileBundle, install, missing_modules, pack_module, use_cache
 
 
 @dataclass(frozen=True)
@@ -49,8 +64,15 @@ class Backend(ABC):
         """Number of worker processes (that run one call at a time each)."""
 
     @abstractmethod
-    def map(self, fn: Callable[[Any], Any], items: Iterable[Any]) -> Iterator[Done]:
-        """Submit ``fn(item)`` for all items; yield a :class:`Done` per call as it ends."""
+    def map(self, fn: Callable[[Any], Any], items: Iterable[Any], *,
+            bundle: FileBundle | None = None) -> Iterator[Done]:
+        """Put ``bundle`` on the workers, submit ``fn(item)`` for all items; yield a
+        :class:`Done` per call as it ends."""
+
+    @property
+    def description(self) -> str:
+        """Where the points run, with the number of workers (for summaries)."""
+        return f"{self!r}"
 
     @abstractmethod
     def close(self) -> None:
@@ -82,6 +104,7 @@ class LocalBackend(Backend):
             raise ValueError(f"workers: expected >= 1, got {workers}")
         self._workers = workers
         self._pool: ProcessPoolExecutor | None = None
+        self._files: Path | None = None  # the workers' file cache, a temporary folder
 
     @property
     def workers(self) -> int:
@@ -91,12 +114,17 @@ class LocalBackend(Backend):
         if self._pool is None:
             method = "forkserver" if "forkserver" in multiprocessing.get_all_start_methods() \
                 else "spawn"
+            self._files = Path(tempfile.mkdtemp(prefix="tdcim-sweep-files-"))
             self._pool = ProcessPoolExecutor(max_workers=self._workers,
-                                             mp_context=multiprocessing.get_context(method))
+                                             mp_context=multiprocessing.get_context(method),
+                                             initializer=use_cache, initargs=(self._files,))
         return self._pool
 
-    def map(self, fn: Callable[[Any], Any], items: Iterable[Any]) -> Iterator[Done]:
+    def map(self, fn: Callable[[Any], Any], items: Iterable[Any], *,
+            bundle: FileBundle | None = None) -> Iterator[Done]:
         pool = self._executor()
+        if bundle is not None:
+            install(bundle.files, self._files)
         futures: dict[Future, int] = {pool.submit(fn, item): i for i, item in enumerate(items)}
         broken = False
         try:
@@ -117,6 +145,13 @@ class LocalBackend(Backend):
         if self._pool is not None:
             self._pool.shutdown(wait=True, cancel_futures=True)
             self._pool = None
+        if self._files is not None:
+            shutil.rmtree(self._files, ignore_errors=True)
+            self._files = None
+
+    @property
+    def description(self) -> str:
+        return f"local processes, {self._workers} worker{'s' * (self._workers > 1)}"
 
     def __repr__(self) -> str:
         return f"LocalBackend(workers={self._workers})"
@@ -126,23 +161,34 @@ class DaskBackend(Backend):
     """Dask distributed: an existing scheduler at ``address``, or a local cluster of
     ``n_workers`` processes with one thread each when ``address`` is None.
 
+    The workers need this package (same version) and its dependencies, nothing else: the
+    points' files travel with the points. Controller modules given by import path must
+    be installed on the workers too, unless ``ship_code`` sends their source.
+
     Parameters
     ----------
     address : str, optional
-        scheduler address (``tcp://host:8786``); the workers must have this package
+        scheduler address (``tcp://host:8786``)
     n_workers : int, optional
         local cluster size (default: the number of cores)
+    ship_code : bool
+        send the source of the controller modules named by import path (their top-level
+        module or package) to the workers, which import it from there
     """
 
-    def __init__(self, address: str | None = None, n_workers: int | None = None) -> None:
+    def __init__(self, address: str | None = None, n_workers: int | None = None, *,
+                 ship_code: bool = False) -> None:
         if address is not None and n_workers is not None:
             raise ValueError("give either a scheduler address or n_workers, not both")
         if n_workers is not None and n_workers < 1:
             raise ValueError(f"n_workers: expected >= 1, got {n_workers}")
         self.address = address
         self.n_workers = n_workers
+        self.ship_code = ship_code
         self._client = None
         self._cluster = None
+        self._plugins: set[str] = set()  # names of the file plugins registered
+        self._seen = 0  # most workers seen at once
 
     def _connect(self):
         if self._client is None:
@@ -154,37 +200,96 @@ class DaskBackend(Backend):
                     processes=True, dashboard_address=None, silence_logs=logging.WARNING)
                 self._client = Client(self._cluster)
             else:
-                self._client = Client(self.address)
+                try:
+                    self._client = Client(self.address)
+                except OSError as err:
+                    raise UserError(f"cannot connect to the Dask scheduler at "
+                                    f"{self.address}: {err}") from None
         return self._client
 
     @property
     def workers(self) -> int:
         if self._client is None:
             return self.n_workers or (os.cpu_count() or 1) if self.address is None else 0
-        return len(self._client.nthreads())
+        return self._count_workers()
 
-    def map(self, fn: Callable[[Any], Any], items: Iterable[Any]) -> Iterator[Done]:
+    def _count_workers(self) -> int:
+        try:
+            count = len(self._client.nthreads())
+        except OSError:  # the scheduler is gone
+            count = 0
+        self._seen = max(self._seen, count)
+        return count
+
+    @property
+    def description(self) -> str:
+        if self._client is not None:
+            self._count_workers()
+        where = f"Dask scheduler {self.address}" if self.address else "Dask local cluster"
+        workers = self._seen or self.workers
+        return f"{where}, {workers} worker{'s' * (workers != 1)}"
+
+    def map(self, fn: Callable[[Any], Any], items: Iterable[Any], *,
+            bundle: FileBundle | None = None) -> Iterator[Done]:
         from distributed import as_completed as dask_completed
 
         client = self._connect()
         items = list(items)
         if not items:
             return
+        if bundle is not None:
+            self._ship(client, bundle)
+        self._count_workers()
         futures = client.map(fn, items, pure=False)
         index = {f.key: i for i, f in enumerate(futures)}
         try:
             for future in dask_completed(futures):
-                i = index[future.key]
-                if future.status == "error":
-                    yield Done(i, None, _describe(future.exception()))
-                else:
-                    yield Done(i, future.result())
+                yield self._done(index[future.key], future)
                 future.release()
         finally:
-            client.cancel([f for f in futures if not f.done()])
+            if client.status == "running":
+                client.cancel([f for f in futures if not f.done()])
+                self._count_workers()
+
+    def _done(self, i: int, future) -> Done:
+        from distributed.scheduler import KilledWorker
+
+        if future.status == "finished":
+            try:
+                return Done(i, future.result())
+            except Exception as err:  # noqa: BLE001 -- lost on the way: say how
+                return Done(i, None, _describe(err))
+        if future.status == "error":
+            err = future.exception()
+            if isinstance(err, KilledWorker):
+                return Done(i, None, _killed(err))
+            return Done(i, None, _describe(err))
+        return Done(i, None, f"SchedulerLost: the point was not computed: the Dask "
+                    f"scheduler {self.address or '(local cluster)'} was lost (client "
+                    f"{self._client.status}); rerun to compute it")
+
+    def _ship(self, client, bundle: FileBundle) -> None:
+        """Register the bundle's plugin (once) and check the controller modules."""
+        from tdcim_cosim.sweep.dask_files import ShippedFiles
+
+        modules = sorted(bundle.modules)
+        code = dict(pack_module(m) for m in modules) if self.ship_code else {}
+        plugin = ShippedFiles(bundle.files, code)
+        if plugin.name not in self._plugins:
+            try:
+                client.register_plugin(plugin, name=plugin.name)
+            except RuntimeError as err:
+                raise UserError(str(err)) from None
+            self._plugins.add(plugin.name)
+        if modules and not self.ship_code:
+            _check_modules(client.run(missing_modules, modules))
 
     def close(self) -> None:
         if self._client is not None:
+            for name in self._plugins:  # the scheduler may be gone, or have dropped it
+                with contextlib.suppress(OSError, ValueError):
+                    self._client.unregister_worker_plugin(name)
+            self._plugins.clear()
             self._client.close()
             self._client = None
         if self._cluster is not None:
@@ -194,3 +299,23 @@ class DaskBackend(Backend):
     def __repr__(self) -> str:
         where = self.address or f"local cluster, {self.workers} workers"
         return f"DaskBackend({where})"
+
+
+def _killed(err: BaseException) -> str:
+    """The cause of a point whose workers died: how often, the last one, the bound."""
+    return (f"WorkerDied: {err.allowed_failures + 1} worker(s) died while running the point "
+            f"(the last {err.last_worker.address}); the scheduler resubmits a point up to "
+            f"distributed.scheduler.allowed-failures = {err.allowed_failures} times")
+
+
+def _check_modules(missing: dict[str, dict[str, str]]) -> None:
+    """Raise a UserError naming a controller module and the workers that lack it."""
+    lacking = {w: m for w, m in missing.items() if m}
+    if not lacking:
+        return
+    worker, modules = next(iter(lacking.items()))
+    module, why = next(iter(modules.items()))
+    others = f" (and {len(lacking) - 1} other worker(s))" if len(lacking) > 1 else ""
+    raise UserError(f"controller module {module!r} cannot be imported on worker {worker}"
+                    f"{others}: {why}; install it on the workers, or ship it with "
+                    "--ship-code (DaskBackend(ship_code=True))")

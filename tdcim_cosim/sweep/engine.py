@@ -1,10 +1,11 @@
 """Evaluating points of a sweep: the API that ``sweep`` (and ``tune``) build on.
 
 :func:`evaluate` prepares every point (overrides applied and validated, key derived),
-takes what the store already holds, runs the rest on a backend and stores each result
-as it arrives. Points that diverge or fail are results like any other; a point whose
-configuration is invalid, or whose worker crashed, gets status ``error`` and is not
-stored, so a rerun tries it again.
+takes what the store already holds, reads the files the rest open (:func:`plan`), runs
+them on a backend and stores each result as it arrives (:func:`execute`), so a sweep that
+is stopped, or loses its cluster, keeps what it computed. Points that diverge or fail are
+results like any other; a point whose configuration is invalid, or whose worker crashed,
+gets status ``error`` and is not stored, so a rerun tries it again.
 """
 
 from __future__ import annotations
@@ -21,6 +22,7 @@ from tqdm import tqdm
 from tdcim_cosim import __version__
 from tdcim_cosim.experiment import Experiment
 from tdcim_cosim.sweep.backends import Backend, Done, LocalBackend
+from tdcim_cosim.sweep.files import FileBundle, PointTask, pack
 from tdcim_cosim.sweep.points import PreparedPoint, prepare, result_data
 from tdcim_cosim.sweep.store import PointStore
 from tdcim_cosim.sweep.worker import run_point
@@ -59,6 +61,34 @@ class PointResult:
     reused: bool = False
 
 
+@dataclass(frozen=True)
+class Plan:
+    """The points of an :func:`evaluate` call, prepared: from here on no file of the
+    experiment is read again (the files the runs open are in ``bundle``).
+
+    Attributes
+    ----------
+    prepared : list of PreparedPoint
+        one per point, in order
+    found : dict of str to PointResult
+        by key: the points in error and those the store holds
+    todo : list of PreparedPoint
+        the distinct points to compute
+    tasks : list of PointTask
+        what the workers get for them
+    bundle : FileBundle
+        the content of their files
+    store : PointStore or None
+    """
+
+    prepared: list[PreparedPoint]
+    found: dict[str, PointResult]
+    todo: list[PreparedPoint]
+    tasks: list[PointTask]
+    bundle: FileBundle
+    store: PointStore | None
+
+
 def evaluate(base: Experiment, points: Sequence[Mapping[str, Any]], *,
              backend: Backend | None = None, store: Path | None = None,
              progress: bool = True) -> list[PointResult]:
@@ -83,17 +113,34 @@ def evaluate(base: Experiment, points: Sequence[Mapping[str, Any]], *,
     list of PointResult
         in the order of ``points``
     """
+    return execute(plan(base, points, store=store), backend=backend, progress=progress)
+
+
+def plan(base: Experiment, points: Sequence[Mapping[str, Any]], *,
+         store: Path | None = None) -> Plan:
+    """Prepare the points, take what the store holds and read the files of the rest
+    (the first half of :func:`evaluate`)."""
     prepared = [prepare(base, p) for p in points]
     point_store = PointStore(store) if store is not None else None
     found = _known_results(prepared, point_store)
     todo = list({p.key: p for p in prepared if p.key not in found}.values())
-    if progress and point_store is not None:
+    bundle = FileBundle()
+    tasks = [pack(p.experiment, bundle) for p in todo]
+    return Plan(prepared, found, todo, tasks, bundle, point_store)
+
+
+def execute(plan: Plan, *, backend: Backend | None = None,
+            progress: bool = True) -> list[PointResult]:
+    """Compute the points of ``plan`` still to do (the second half of :func:`evaluate`,
+    which says what the arguments are); each result is stored as it arrives."""
+    found = dict(plan.found)
+    if progress and plan.store is not None:
         reused = sum(r.reused for r in found.values())
-        print(f"sweep: {len(found) + len(todo)} distinct points: {reused} reused from "
-              f"{point_store.folder}, {len(todo)} to compute", file=sys.stderr)
-    if todo:
-        found.update(_compute(todo, backend, point_store, progress, done=len(found)))
-    return [replace(found[p.key], overrides=p.overrides) for p in prepared]
+        print(f"sweep: {len(found) + len(plan.todo)} distinct points: {reused} reused from "
+              f"{plan.store.folder}, {len(plan.todo)} to compute", file=sys.stderr)
+    if plan.todo:
+        found.update(_compute(plan, backend, progress, done=len(found)))
+    return [replace(found[p.key], overrides=p.overrides) for p in plan.prepared]
 
 
 def _known_results(prepared: list[PreparedPoint], store: PointStore | None
@@ -111,19 +158,19 @@ def _known_results(prepared: list[PreparedPoint], store: PointStore | None
     return found
 
 
-def _compute(todo: list[PreparedPoint], backend: Backend | None, store: PointStore | None,
-             progress: bool, *, done: int) -> dict[str, PointResult]:
+def _compute(plan: Plan, backend: Backend | None, progress: bool, *, done: int
+             ) -> dict[str, PointResult]:
     own = backend is None
     if backend is None:
-        backend = LocalBackend(min(os.cpu_count() or 1, len(todo)))
+        backend = LocalBackend(min(os.cpu_count() or 1, len(plan.todo)))
     results: dict[str, PointResult] = {}
     try:
-        with _Progress(done + len(todo), done, enabled=progress) as bar:
-            for outcome in backend.map(run_point, [p.experiment for p in todo]):
-                point = todo[outcome.index]
+        with _Progress(done + len(plan.todo), done, enabled=progress) as bar:
+            for outcome in backend.map(run_point, plan.tasks, bundle=plan.bundle):
+                point = plan.todo[outcome.index]
                 result = _result(point, outcome)
-                if store is not None and result.status != "error":
-                    store.save(point.key, _record(point, result))
+                if plan.store is not None and result.status != "error":
+                    plan.store.save(point.key, _record(point, result))
                 results[point.key] = result
                 bar.add(result)
     finally:

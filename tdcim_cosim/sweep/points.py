@@ -5,7 +5,7 @@ the base experiment (:func:`tdcim_cosim.sweep.overrides.apply_overrides`), check
 plant parameters against the FMU, and derives the point's key: the SHA-256 of the
 canonical JSON of the experiment that will run (without ``name``, ``description``,
 ``outputs`` and ``sweep``, which do not change results), the package version and the
-SHA-256 of the FMU file.
+SHA-256 of each file it opens (the FMUs, a table trajectory's CSV).
 """
 
 from __future__ import annotations
@@ -16,7 +16,6 @@ import json
 from collections.abc import Mapping
 from dataclasses import dataclass
 from functools import lru_cache
-from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -25,6 +24,7 @@ from tdcim_cosim import __version__
 from tdcim_cosim.errors import ExperimentError, UserError
 from tdcim_cosim.experiment import Experiment, check_plant_variables
 from tdcim_cosim.runner import fmu_source
+from tdcim_cosim.sweep.files import PLANT, experiment_files, file_hash
 from tdcim_cosim.sweep.overrides import SELECT, apply_overrides, experiment_data
 from tdcim_cosim.sweep.spec import SweepSpec, axis_values
 
@@ -151,34 +151,19 @@ def result_data(experiment: Experiment) -> dict[str, Any]:
 
 def point_key(experiment: Experiment) -> str:
     """The store key of an experiment: SHA-256 [hex] of its canonical JSON, the package
-    version and the SHA-256 of its FMU file."""
-    return _sha({"experiment": result_data(experiment), "version": __version__,
-                 "fmu": file_hash(fmu_path(experiment))})
+    version and the SHA-256 of every file it opens (the plant's FMU; the components' FMUs
+    and the trajectory's files where it has them)."""
+    hashes = {role: file_hash(path) for role, path in experiment_files(experiment).items()}
+    data = {"experiment": result_data(experiment), "version": __version__,
+            "fmu": hashes.pop(PLANT)}
+    if hashes:
+        data["files"] = hashes
+    return _sha(data)
 
 
 def _sha(data: Any) -> str:
     text = json.dumps(data, sort_keys=True, separators=(",", ":"), allow_nan=True)
     return hashlib.sha256(text.encode("utf-8")).hexdigest()
-
-
-def fmu_path(experiment: Experiment) -> Path:
-    """The plant's FMU file (a built-in is built first if needed)."""
-    return fmu_source(experiment.plant)[0]
-
-
-def file_hash(path: Path) -> str:
-    """SHA-256 [hex] of a file (cached while its size and modification time stay)."""
-    stat = path.stat()
-    return _file_hash(str(path), stat.st_size, stat.st_mtime_ns)
-
-
-@lru_cache(maxsize=64)
-def _file_hash(path: str, size: int, mtime_ns: int) -> str:
-    digest = hashlib.sha256()
-    with open(path, "rb") as f:
-        for block in iter(lambda: f.read(1 << 20), b""):
-            digest.update(block)
-    return digest.hexdigest()
 
 
 def fmu_variables(experiment: Experiment) -> dict[str, Any]:

@@ -1,7 +1,10 @@
 """What a worker process does for one point: run every controller of its experiment.
 
-The plant's FMU is loaded once per process and kept (one FMU instance per process, a
-fresh slave per run), so that a point costs its simulations and little else.
+A point arrives as a :class:`~tdcim_cosim.sweep.files.PointTask`; its files are opened
+from the worker's cache, where the backend installed them (see
+:mod:`tdcim_cosim.sweep.files`). The plant's FMU is loaded once per process and kept (one
+FMU instance per process, a fresh slave per run), so that a point costs its simulations
+and little else.
 """
 
 from __future__ import annotations
@@ -12,14 +15,21 @@ from typing import Any
 
 from tdcim_cosim.experiment import Experiment, check_plant_variables
 from tdcim_cosim.results import summary_dict
-from tdcim_cosim.runner import ExperimentResult, component_models, fmu_source, run_controller
+from tdcim_cosim.runner import (
+    ExperimentResult,
+    component_models,
+    fmu_options,
+    fmu_source,
+    run_controller,
+)
 from tdcim_cosim.slave import FMUModel
+from tdcim_cosim.sweep.files import PLANT, PointTask, import_controllers, localise
 
 _MODELS: dict[tuple[Path, tuple[tuple[str, Any], ...]], FMUModel] = {}
 
 
-def run_point(experiment: Experiment) -> list[dict[str, Any]]:
-    """Run the controllers of ``experiment``; their summary.json entries.
+def run_point(task: PointTask) -> list[dict[str, Any]]:
+    """Run the controllers of the task's experiment; their summary.json entries.
 
     Returns
     -------
@@ -28,23 +38,33 @@ def run_point(experiment: Experiment) -> list[dict[str, Any]]:
         max_abs_error_deg, rms_error_deg, max_abs_torque, t_max_error (lists, one per
         joint; None for non-finite), points (recorded samples) and failure (None or
         ``{time [s], cause}``)
+
+    Raises
+    ------
+    FileNotFoundError, ModuleNotFoundError, RuntimeError
+        naming the worker, when it lacks a file, a controller module or the client's
+        version of the package
     """
-    model = _model(experiment)
+    experiment, paths = localise(task)
+    import_controllers(experiment)
+    model = _model(experiment, paths[PLANT])
     check_plant_variables(experiment.plant, model.variables, source=experiment.source)
+    components = {c.name: paths[f"components.{c.name}"] for c in experiment.components}
     runs = []
-    with component_models(experiment) as components:  # once for all the point's runs
+    with component_models(experiment, components) as models:  # once for the point's runs
         for index in range(len(experiment.controllers)):
-            runs.append(run_controller(experiment, index, model=model,
-                                       components=components))
+            runs.append(run_controller(experiment, index, model=model, components=models))
             if runs[-1].status == "interrupted":
                 break
     entries = summary_dict(ExperimentResult(experiment, runs))["runs"]
     return [{"failure": None, **entry} for entry in entries]
 
 
-def _model(experiment: Experiment) -> FMUModel:
-    """The plant's FMU, loaded as a run loads it, kept per file and load options."""
-    path, options = fmu_source(experiment.plant)
+def _model(experiment: Experiment, path: Path | None = None) -> FMUModel:
+    """The plant's FMU (from ``path``, else the section's file), loaded as a run loads it,
+    kept per file and load options."""
+    path = path or fmu_source(experiment.plant)[0]
+    options = fmu_options(experiment.plant)
     key = (path, tuple(sorted(options.items())))
     if key not in _MODELS:
         _MODELS[key] = FMUModel(path, **options)

@@ -1,0 +1,173 @@
+"""Sweeps on a Dask cluster of separately started processes (tests/dask_cluster.py):
+the points' files travel by content, controller modules only when shipped, and points
+whose workers die are resubmitted, then reported.
+
+The scheduler allows one failure per point (``allowed-failures = 1``), so a point that
+kills its worker is reported after two deaths; runs of 1 s keep the file short.
+"""
+
+from __future__ import annotations
+
+import os
+import shutil
+import signal
+import threading
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+from dask_cluster import Cluster
+from foreign_fmus import shared_layer_fmu
+
+from tdcim_cosim.errors import UserError
+from tdcim_cosim.sweep.backends import DaskBackend, LocalBackend
+from tdcim_cosim.sweep.engine import evaluate, execute, plan
+from tdcim_cosim.sweep.points import expand
+from tdcim_cosim.sweep.spec import load_sweep
+from tdcim_cosim.sweep.store import PointStore
+
+MBAR = "controllers[*].params.Mbar"
+KILLER = '''
+import os, signal
+from controllers.tdc import TDC
+
+class Killer(TDC):
+    """TDC whose worker process kills itself at t >= die_at [s] (never when negative)."""
+
+    def __init__(self, *, die_at: float = -1.0, **kwargs):
+        super().__init__(**kwargs)
+        self.die_at = die_at
+
+    def step(self, sample):
+        if 0.0 <= self.die_at <= sample.t:
+            os.kill(os.getpid(), signal.SIGKILL)
+        return super().step(sample)
+'''
+
+
+@pytest.fixture(scope="module")
+def cluster(tmp_path_factory):
+    c = Cluster(tmp_path_factory.mktemp("cluster"), workers=2, allowed_failures=1)
+    try:
+        yield c
+    finally:
+        c.close()
+
+
+def _experiment(folder: Path, fmu: Path, grid: dict, controllers: list[dict]) -> Path:
+    """exp.yaml in ``folder`` with the ForeignLink FMU and a table reference, both copied
+    there (relative paths), and a sweep over ``grid``."""
+    folder.mkdir()
+    shutil.copyfile(fmu, folder / "plant.fmu")
+    t = np.linspace(0.0, 1.0, 101)
+    q = 0.5 + 0.4 * (1 - np.cos(np.pi * t)) / 2  # rad, at rest at both ends
+    np.savetxt(folder / "ref.csv", np.column_stack([t, q]), delimiter=",", header="t,q1",
+               comments="")
+    data = {"name": "cluster_test",
+            "plant": {"fmu": "plant.fmu",
+                      "parameters": {"inertia": 1.0, "coulomb": {"value": 5.0, "unit": "N.m"}},
+                      "ports": {"tau": ["joint.torque"], "q": ["joint.angle"],
+                                "qd": ["joint.speed"]},
+                      "start": {"q": ["angle0"], "qd": ["speed0"]}},
+            "controllers": controllers,
+            "trajectory": {"type": "table", "file": "ref.csv"},
+            "duration": 1.0,
+            "divergence": {"max_abs_error": 0.5, "max_abs_tau": 1000.0},
+            "sweep": {"grid": grid}}
+    path = folder / "exp.yaml"
+    path.write_text(yaml.safe_dump(data), encoding="utf-8")
+    return path
+
+
+TDC_TDCIM = [{"label": "TDC", "class": "tdc", "params": {"Mbar": 1.0}},
+             {"label": "TDCIM", "class": "tdcim", "params": {"Mbar": 1.0}}]
+
+
+@pytest.fixture(scope="module")
+def foreign(tmp_path_factory) -> Path:
+    return shared_layer_fmu("ForeignLink", 3, tmp_path_factory.mktemp("foreign"))
+
+
+def test_files_travel_by_content_and_give_the_local_metrics(cluster, foreign, tmp_path):
+    """Plant FMU and table CSV in a folder deleted once the client has read them: the
+    separate workers (own folders, no PYTHONPATH) and local processes agree exactly."""
+    folder = tmp_path / "exp"
+    base, spec = load_sweep(_experiment(folder, foreign, {MBAR: [0.6, 1.3, 1.4, 2.1]},
+                                        TDC_TDCIM))
+    prepared = plan(base, expand(spec))
+    assert {r.name for r in prepared.bundle.files} == {"plant.fmu", "ref.csv"}
+    shutil.rmtree(folder)
+    with DaskBackend(cluster.address) as dask:
+        on_cluster = execute(prepared, backend=dask, progress=False)
+        assert dask.description == f"Dask scheduler {cluster.address}, 2 workers"
+    with LocalBackend(2) as local:
+        on_local = execute(prepared, backend=local, progress=False)
+    assert [r.runs for r in on_cluster] == [r.runs for r in on_local]  # exact equality
+    assert [r.status for r in on_cluster] == ["ok", "ok", "failed", "failed"], \
+        [r.error for r in on_cluster]
+    for name in ("w1", "w2"):  # each worker wrote its own copies, under their hashes
+        copies = {p.name for p in (cluster.root / name / "local").rglob("tdcim-files/*/*")}
+        assert copies == {"plant.fmu", "ref.csv"}, name
+
+
+def _user_module(tmp_path: Path, monkeypatch) -> str:
+    """killer_ctrl.py, importable by the client only."""
+    code = tmp_path / "usercode"
+    code.mkdir()
+    (code / "killer_ctrl.py").write_text(KILLER, encoding="utf-8")
+    monkeypatch.syspath_prepend(str(code))
+    return "killer_ctrl:Killer"
+
+
+def test_controller_module_missing_on_the_workers_or_shipped(cluster, foreign, tmp_path,
+                                                             monkeypatch):
+    """Without --ship-code the sweep stops before any point, naming module and worker;
+    with it the module runs there, and a point that kills its worker every time is
+    resubmitted once (allowed-failures = 1), then reported with the cause."""
+    killer = _user_module(tmp_path, monkeypatch)
+    controllers = [{"label": "K", "class": killer, "params": {"Mbar": 1.0}}]
+    grid = {"controllers[0].params.die_at": [-1.0, 0.2, -1.0], MBAR: [0.5]}
+    base, spec = load_sweep(_experiment(tmp_path / "exp", foreign, grid, controllers))
+    points = [{**p, MBAR: 0.5 + 0.1 * i} for i, p in enumerate(expand(spec))]
+    with DaskBackend(cluster.address) as dask, \
+            pytest.raises(UserError, match=r"controller module 'killer_ctrl' cannot be "
+                          r"imported on worker tcp://127\.0\.0\.1:\d+ .*No module named "
+                          r"'killer_ctrl'.*--ship-code"):
+        evaluate(base, points, backend=dask, progress=False)
+    with DaskBackend(cluster.address, ship_code=True) as dask:
+        results = evaluate(base, points, backend=dask, progress=False)
+    assert [r.status for r in results] == ["ok", "error", "ok"], [r.error for r in results]
+    assert results[1].error.startswith("WorkerDied: 2 worker(s) died while running the point")
+    assert "allowed-failures = 1" in results[1].error
+    cluster.wait_for_workers(2)  # the nannies restarted them
+
+
+def test_worker_killed_mid_sweep(cluster, foreign, tmp_path):
+    """SIGKILL of one worker process while points run: its point goes to another worker
+    and every point ends computed, with the local processes' metrics."""
+    mbar = [round(0.3 + 0.1 * i, 3) for i in range(12)]
+    base, spec = load_sweep(_experiment(tmp_path / "exp", foreign, {MBAR: mbar}, TDC_TDCIM))
+    points = expand(spec)
+    victim = next(iter(cluster.worker_pids().values()))
+    store = PointStore(tmp_path / "out")
+    killed_at: list[int] = []
+
+    def kill_when_two_are_stored() -> None:
+        deadline = time.monotonic() + 60
+        while time.monotonic() < deadline and len(store.done_keys()) < 2:
+            time.sleep(0.01)
+        os.kill(victim, signal.SIGKILL)
+        killed_at.append(len(store.done_keys()))
+
+    killer = threading.Thread(target=kill_when_two_are_stored)
+    killer.start()
+    with DaskBackend(cluster.address) as dask:
+        results = evaluate(base, points, backend=dask, store=store.root, progress=False)
+    killer.join()
+    assert killed_at and killed_at[0] < len(points), "the worker was killed after the sweep"
+    assert all(r.status in ("ok", "failed") for r in results), [r.error for r in results]
+    with LocalBackend(2) as local:
+        on_local = evaluate(base, points, backend=local, progress=False)
+    assert [r.runs for r in results] == [r.runs for r in on_local]
