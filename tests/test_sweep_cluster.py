@@ -31,7 +31,7 @@ from tdcim_cosim.sweep.store import PointStore
 MBAR = "controllers[*].params.Mbar"
 KILLER = '''
 import os, signal
-from controllers.tdc import TDC
+from tdcim_cosim.controllers.tdc import TDC
 
 class Killer(TDC):
     """TDC whose worker process kills itself at t >= die_at [s] (never when negative)."""

@@ -33,15 +33,15 @@ from pathlib import Path
 
 from tdcim_cosim import __version__
 from tdcim_cosim.errors import UserError
-from tdcim_cosim.experiment import Experiment, TrajectorySpec
-from tdcim_cosim.runner import fmu_source
-from tdcim_cosim.trajectories import trajectory_class
+from tdcim_cosim.experiment.runner import fmu_source
+from tdcim_cosim.experiment.schema import Experiment, TrajectorySpec
+from tdcim_cosim.experiment.trajectories import trajectory_class
 
 PLANT = "plant"
 """Role of the plant's FMU; ``components.<name>`` and ``trajectory.<parameter>`` the others."""
 
-OWN_PACKAGES = ("tdcim_cosim", "controllers")
-"""Top-level packages installed with this one: their controllers never travel."""
+OWN_PACKAGE = "tdcim_cosim"
+"""The package installed on the workers: its controllers never travel."""
 
 _cache: Path | None = None  # this worker process's file cache (see use_cache)
 _code_paths: dict[str, str] = {}  # shipped top-level module -> its sys.path entry
@@ -261,7 +261,7 @@ def controller_modules(experiments: Iterable[Experiment]) -> list[str]:
     this package's own."""
     modules = {c.class_.partition(":")[0] for e in experiments for c in e.controllers
                if ":" in c.class_}
-    return sorted(m for m in modules if m.split(".")[0] not in OWN_PACKAGES)
+    return sorted(m for m in modules if m.split(".")[0] != OWN_PACKAGE)
 
 
 def missing_modules(modules: Iterable[str]) -> dict[str, str]:

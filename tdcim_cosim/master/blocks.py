@@ -15,15 +15,27 @@ from __future__ import annotations
 import traceback
 from abc import ABC, abstractmethod
 from pathlib import Path
+from typing import Protocol
 
 import numpy as np
 from numpy.typing import NDArray
 
-from controllers.base import DiscreteController, Sample
+from tdcim_cosim.controllers.base import DiscreteController, Sample
 from tdcim_cosim.errors import BlockError
-from tdcim_cosim.trajectories.base import Trajectory
 
 Vector = NDArray[np.float64]
+
+
+class Trajectory(Protocol):
+    """What the reference block needs of a trajectory (the experiment layer's
+    :class:`~tdcim_cosim.experiment.trajectories.base.Trajectory` is one)."""
+
+    n: int
+
+    def sample_times(self, t: Vector) -> tuple[Vector, Vector, Vector]:
+        """(q_d, qd_d, qdd_d) at the times ``t`` [s], each shape (len(t), n)."""
+        ...
+
 
 
 class Block(ABC):
@@ -70,10 +82,10 @@ class TrajectoryBlock(Block):
 
     The reference does not depend on the plant, so it is evaluated ahead, ``chunk``
     communication points at a time, with the trajectory's vectorised
-    :meth:`~tdcim_cosim.trajectories.base.Trajectory.sample_times` at t_k = t0 + k L (the
-    master's instants, bit for bit); a step then copies one row. A call at any other
-    time evaluates from that time on. A trajectory that raises for times ahead is then
-    evaluated one instant at a time: a run fails only at an instant it reaches.
+    :meth:`Trajectory.sample_times` at t_k = t0 + k L (the master's instants, bit for
+    bit); a step then copies one row. A call at any other time evaluates from that time on.
+    A trajectory that raises for times ahead is then evaluated one instant at a time: a run
+    fails only at an instant it reaches.
 
     Parameters
     ----------
@@ -138,7 +150,7 @@ class TrajectoryBlock(Block):
 
 
 class ControllerBlock(Block):
-    """A :class:`controllers.base.DiscreteController` as a block.
+    """A :class:`tdcim_cosim.controllers.base.DiscreteController` as a block.
 
     Inputs ``q_d``, ``qd_d``, ``qdd_d`` (reference) and ``q`` [rad], plus ``qd`` [rad/s]
     and ``qdd`` [rad/s2] when ``velocity`` / ``acceleration`` are measured; output
@@ -174,7 +186,7 @@ class ControllerBlock(Block):
     def _make_views(self) -> None:
         # What the controller sees: read-only views of the input buffers, made once (no
         # copy per step). The controller cannot write into the master's buffers, and a
-        # reference it keeps shows the next sample's values (controllers.base).
+        # reference it keeps shows the next sample's values (tdcim_cosim.controllers.base).
         views = {port: read_only(buf) for port, buf in self.inputs.items()}
         self._views = (views["q_d"], views["qd_d"], views["qdd_d"], views["q"],
                        views.get("qd"), views.get("qdd"))
