@@ -28,7 +28,8 @@ class Cluster:
     workers : int
         number of workers started
     allowed_failures : int
-        the scheduler's ``distributed.scheduler.allowed-failures``
+        the scheduler's ``distributed.scheduler.allowed-failures`` (its
+        ``worker-saturation`` is 1.0, as docs/sweeps.md advises)
     """
 
     def __init__(self, root: Path, workers: int = 2, *, allowed_failures: int = 3,
@@ -37,6 +38,8 @@ class Cluster:
         self.nanny = nanny
         self.env = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}
         self.env["DASK_DISTRIBUTED__SCHEDULER__ALLOWED_FAILURES"] = str(allowed_failures)
+        # one task per worker thread: a worker's death counts against its running point only
+        self.env["DASK_DISTRIBUTED__SCHEDULER__WORKER_SATURATION"] = "1.0"
         self.procs: dict[str, subprocess.Popen] = {}
         self.address = self._start_scheduler()
         for i in range(workers):

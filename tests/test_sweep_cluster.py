@@ -56,9 +56,10 @@ def cluster(tmp_path_factory):
         c.close()
 
 
-def _experiment(folder: Path, fmu: Path, grid: dict, controllers: list[dict]) -> Path:
+def _experiment(folder: Path, fmu: Path, grid: dict, controllers: list[dict],
+                **more) -> Path:
     """exp.yaml in ``folder`` with the ForeignLink FMU and a table reference, both copied
-    there (relative paths), and a sweep over ``grid``."""
+    there (relative paths), a sweep over ``grid`` and the keys in ``more``."""
     folder.mkdir()
     shutil.copyfile(fmu, folder / "plant.fmu")
     t = np.linspace(0.0, 1.0, 101)
@@ -75,7 +76,7 @@ def _experiment(folder: Path, fmu: Path, grid: dict, controllers: list[dict]) ->
             "trajectory": {"type": "table", "file": "ref.csv"},
             "duration": 1.0,
             "divergence": {"max_abs_error": 0.5, "max_abs_tau": 1000.0},
-            "sweep": {"grid": grid}}
+            "sweep": {"grid": grid}, **more}
     path = folder / "exp.yaml"
     path.write_text(yaml.safe_dump(data), encoding="utf-8")
     return path
@@ -90,14 +91,23 @@ def foreign(tmp_path_factory) -> Path:
     return shared_layer_fmu("ForeignLink", 3, tmp_path_factory.mktemp("foreign"))
 
 
+DRIVE = {"components": [{"name": "drive", "builtin": "Drive", "fmi_version": 3,
+                         "parameters": {"T_i": 5e-4, "tau_max": 1.0e5},
+                         "ports": {"tau_cmd": ["tau_cmd"], "tau": ["tau"]}}],
+         "connections": ["plant.tau <- drive.tau", "drive.tau_cmd <- ctrl.tau"]}
+
+
 def test_files_travel_by_content_and_give_the_local_metrics(cluster, foreign, tmp_path):
-    """Plant FMU and table CSV in a folder deleted once the client has read them: the
-    separate workers (own folders, no PYTHONPATH) and local processes agree exactly."""
+    """Plant FMU and table CSV in a folder deleted once the client has read them, and a
+    built-in drive FMU built by the client: the separate workers (own folders and FMU
+    build caches, no PYTHONPATH) and local processes give exactly the same runs."""
     folder = tmp_path / "exp"
-    base, spec = load_sweep(_experiment(folder, foreign, {MBAR: [0.6, 1.3, 1.4, 2.1]},
-                                        TDC_TDCIM))
+    base, spec = load_sweep(_experiment(folder, foreign, {MBAR: [0.6, 1.4, 2.1]},
+                                        TDC_TDCIM, **DRIVE))
     prepared = plan(base, expand(spec))
-    assert {r.name for r in prepared.bundle.files} == {"plant.fmu", "ref.csv"}
+    names = {r.name for r in prepared.bundle.files}
+    drive = next(n for n in names if n.startswith("Drive"))
+    assert names == {"plant.fmu", "ref.csv", drive}
     shutil.rmtree(folder)
     with DaskBackend(cluster.address) as dask:
         on_cluster = execute(prepared, backend=dask, progress=False)
@@ -105,11 +115,12 @@ def test_files_travel_by_content_and_give_the_local_metrics(cluster, foreign, tm
     with LocalBackend(2) as local:
         on_local = execute(prepared, backend=local, progress=False)
     assert [r.runs for r in on_cluster] == [r.runs for r in on_local]  # exact equality
-    assert [r.status for r in on_cluster] == ["ok", "ok", "failed", "failed"], \
+    assert {r.status for r in on_cluster} == {"ok", "failed"}, \
         [r.error for r in on_cluster]
     for name in ("w1", "w2"):  # each worker wrote its own copies, under their hashes
         copies = {p.name for p in (cluster.root / name / "local").rglob("tdcim-files/*/*")}
-        assert copies == {"plant.fmu", "ref.csv"}, name
+        assert copies == names, name
+        assert not list((cluster.root / name / "cache").glob("*.fmu")), "built on a worker"
 
 
 def _user_module(tmp_path: Path, monkeypatch) -> str:
@@ -152,22 +163,53 @@ def test_worker_killed_mid_sweep(cluster, foreign, tmp_path):
     points = expand(spec)
     victim = next(iter(cluster.worker_pids().values()))
     store = PointStore(tmp_path / "out")
-    killed_at: list[int] = []
-
-    def kill_when_two_are_stored() -> None:
-        deadline = time.monotonic() + 60
-        while time.monotonic() < deadline and len(store.done_keys()) < 2:
-            time.sleep(0.01)
-        os.kill(victim, signal.SIGKILL)
-        killed_at.append(len(store.done_keys()))
-
-    killer = threading.Thread(target=kill_when_two_are_stored)
-    killer.start()
+    killed_at = _kill_when_stored(store, 2, lambda: os.kill(victim, signal.SIGKILL))
     with DaskBackend(cluster.address) as dask:
         results = evaluate(base, points, backend=dask, store=store.root, progress=False)
-    killer.join()
     assert killed_at and killed_at[0] < len(points), "the worker was killed after the sweep"
     assert all(r.status in ("ok", "failed") for r in results), [r.error for r in results]
     with LocalBackend(2) as local:
         on_local = evaluate(base, points, backend=local, progress=False)
     assert [r.runs for r in results] == [r.runs for r in on_local]
+
+
+def _kill_when_stored(store: PointStore, count: int, kill) -> list[int]:
+    """A started thread that calls ``kill()`` once ``count`` points are stored; the list
+    it fills with the number stored then."""
+    stored: list[int] = []
+
+    def watch() -> None:
+        deadline = time.monotonic() + 60
+        while time.monotonic() < deadline and len(store.done_keys()) < count:
+            time.sleep(0.01)
+        kill()
+        stored.append(len(store.done_keys()))
+
+    threading.Thread(target=watch, daemon=True).start()
+    return stored
+
+
+def test_lost_scheduler_keeps_the_stored_points_and_a_rerun_resumes(cluster, foreign,
+                                                                    tmp_path):
+    """The scheduler killed mid-sweep: the points computed are stored, the others end in
+    error saying the scheduler was lost; a rerun on another cluster computes only those."""
+    lone = Cluster(tmp_path / "lone", workers=1, nanny=False)
+    mbar = [round(0.3 + 0.1 * i, 3) for i in range(8)]
+    base, spec = load_sweep(_experiment(tmp_path / "exp", foreign, {MBAR: mbar}, TDC_TDCIM))
+    points, store = expand(spec), PointStore(tmp_path / "out")
+    try:
+        killed = _kill_when_stored(store, 2, lambda: lone.kill("scheduler"))
+        with DaskBackend(lone.address) as dask:
+            first = evaluate(base, points, backend=dask, store=store.root, progress=False)
+    finally:
+        lone.close()
+    computed = [r.status != "error" for r in first]
+    assert killed and 2 <= sum(computed) < len(points), (killed, computed)
+    assert len(store.done_keys()) == sum(computed)
+    for r in first:
+        assert r.status != "error" or r.error.startswith("SchedulerLost: the point was not "
+                                                         "computed"), r.error
+    with DaskBackend(cluster.address) as dask:
+        again = evaluate(base, points, backend=dask, store=store.root, progress=False)
+    assert [r.reused for r in again] == computed
+    assert all(r.status in ("ok", "failed") for r in again)

@@ -12,8 +12,10 @@ Local worker processes read the bundle from a temporary folder of the client's m
 Dask workers get it through a worker plugin (:mod:`tdcim_cosim.sweep.dask_files`), also
 those that join later; a point whose Dask worker dies is resubmitted by the scheduler to
 another worker, up to its ``distributed.scheduler.allowed-failures`` times (default 3),
-then reported with the cause. A lost scheduler ends the points not yet computed with an
-error saying so.
+then reported with the cause. The scheduler counts a death against every task assigned to
+that worker, also those only queued there; with ``worker-saturation`` 1.0 (one task per
+thread, as the local cluster is started) only the point it was running pays for it. A
+lost scheduler ends the points not yet computed with an error saying so.
 """
 
 from __future__ import annotations
@@ -34,6 +36,8 @@ from typing import Any
 
 from tdcim_cosim.errors import UserError
 from tdcim_cosim.sweep.files import FileBundle, install, missing_modules, pack_module, use_cache
+
+SATURATION = "distributed.scheduler.worker-saturation"
 
 
 @dataclass(frozen=True)
@@ -195,9 +199,12 @@ class DaskBackend(Backend):
             from distributed import Client, LocalCluster
 
             if self.address is None:
-                self._cluster = LocalCluster(
-                    n_workers=self.n_workers or os.cpu_count() or 1, threads_per_worker=1,
-                    processes=True, dashboard_address=None, silence_logs=logging.WARNING)
+                import dask
+
+                with dask.config.set({SATURATION: 1.0}):  # see the module docstring
+                    self._cluster = LocalCluster(
+                        n_workers=self.n_workers or os.cpu_count() or 1, threads_per_worker=1,
+                        processes=True, dashboard_address=None, silence_logs=logging.WARNING)
                 self._client = Client(self._cluster)
             else:
                 try:
@@ -286,8 +293,8 @@ class DaskBackend(Backend):
 
     def close(self) -> None:
         if self._client is not None:
-            for name in self._plugins:  # the scheduler may be gone, or have dropped it
-                with contextlib.suppress(OSError, ValueError):
+            for name in self._plugins if self._client.status == "running" else ():
+                with contextlib.suppress(OSError, ValueError):  # dropped by the scheduler
                     self._client.unregister_worker_plugin(name)
             self._plugins.clear()
             self._client.close()
