@@ -9,6 +9,7 @@ kills its worker is reported after two deaths; runs of 1 s keep the file short.
 from __future__ import annotations
 
 import os
+import re
 import shutil
 import signal
 import threading
@@ -21,6 +22,7 @@ import yaml
 from dask_cluster import Cluster
 from foreign_fmus import shared_layer_fmu
 
+from tdcim_cosim import cli
 from tdcim_cosim.errors import UserError
 from tdcim_cosim.sweep.backends import DaskBackend, LocalBackend
 from tdcim_cosim.sweep.engine import evaluate, execute, plan
@@ -213,3 +215,18 @@ def test_lost_scheduler_keeps_the_stored_points_and_a_rerun_resumes(cluster, for
         again = evaluate(base, points, backend=dask, store=store.root, progress=False)
     assert [r.reused for r in again] == computed
     assert all(r.status in ("ok", "failed") for r in again)
+
+
+def test_cli_summary_names_backend_workers_and_throughput(cluster, foreign, tmp_path, capsys):
+    exp = _experiment(tmp_path / "exp", foreign, {MBAR: [0.5, 0.7]}, TDC_TDCIM)
+    args = ["sweep", str(exp), "-o", str(tmp_path / "out"), "--scheduler", cluster.address]
+    assert cli.main(args) == 0
+    printed = capsys.readouterr().out
+    backend = (rf"backend: Dask scheduler {cluster.address}, 2 workers; (\d+\.\d\d) points/s "
+               r"\(2 computed in (\d+\.\d) s\)")
+    line = re.search(backend, printed)
+    assert line and float(line[1]) > 0, printed
+    assert re.search(f"- {backend}", (tmp_path / "out" / "sweep.md").read_text())
+    assert cli.main(args) == 0  # all reused: the cluster has nothing to do
+    assert (f"backend: Dask scheduler {cluster.address} (not contacted: nothing to compute); "
+            "0.00 points/s (0 computed in") in capsys.readouterr().out

@@ -230,9 +230,11 @@ class DaskBackend(Backend):
 
     @property
     def description(self) -> str:
+        where = f"Dask scheduler {self.address}" if self.address else "Dask local cluster"
+        if self._client is None and self.address is not None:
+            return f"{where} (not contacted: nothing to compute)"
         if self._client is not None:
             self._count_workers()
-        where = f"Dask scheduler {self.address}" if self.address else "Dask local cluster"
         workers = self._seen or self.workers
         return f"{where}, {workers} worker{'s' * (workers != 1)}"
 
