@@ -1,7 +1,9 @@
 """Sweep throughput on a cluster: points per second on the stability map for a local
 process pool, a local Dask cluster and a scheduler with separately started workers
-(``dask scheduler`` / ``dask worker`` processes, as tests/dask_cluster.py starts them),
-each with 1 and 2 workers, in one run; then the cost of sending an FMU to the workers.
+(``dask scheduler`` / ``dask worker`` processes, as tests/dask_cluster.py starts them;
+with the advised ``worker-saturation`` 1.0 and with Dask's default 1.1, which keeps one
+more task queued per worker), each with 1 and 2 workers, in one run; then the cost of
+sending an FMU to the workers.
 
 The points are an even selection of ``experiments/stability_map_1dof.yaml`` (TDC and
 TDCIM, 3 s at L = 1 ms; the unstable ones stop early, as in the real sweep), prepared
@@ -67,12 +69,15 @@ def _throughputs(base, todo: Plan, root: Path) -> dict[tuple[str, int], float]:
             rates["local pool", workers] = _rate(backend, base, todo, workers)
         with DaskBackend(n_workers=workers) as backend:
             rates["Dask local cluster", workers] = _rate(backend, base, todo, workers)
-        cluster = Cluster(root / f"cluster{workers}", workers)
-        try:
-            with DaskBackend(cluster.address) as backend:
-                rates["separate workers", workers] = _rate(backend, base, todo, workers)
-        finally:
-            cluster.close()
+        for saturation in (1.0, 1.1):  # 1.1: Dask's default, a task queued per worker
+            name = "separate workers" + ("" if saturation == 1.0 else f" (sat. {saturation})")
+            cluster = Cluster(root / f"cluster{workers}-{saturation}", workers,
+                              worker_saturation=saturation)
+            try:
+                with DaskBackend(cluster.address) as backend:
+                    rates[name, workers] = _rate(backend, base, todo, workers)
+            finally:
+                cluster.close()
     return rates
 
 
@@ -127,9 +132,9 @@ def main() -> None:
     with tempfile.TemporaryDirectory(prefix="bench-sweep-cluster-") as tmp:
         rates = _throughputs(base, todo, Path(tmp))
         reference = rates["local pool", 1]
-        print(f"{'backend':<20} {'workers':>7} {'points/s':>9} {'vs local 1':>10}")
+        print(f"{'backend':<32} {'workers':>7} {'points/s':>9} {'vs local 1':>10}")
         for (name, workers), rate in rates.items():
-            print(f"{name:<20} {workers:>7} {rate:>9.2f} {rate / reference:>9.2f}x")
+            print(f"{name:<32} {workers:>7} {rate:>9.2f} {rate / reference:>9.2f}x")
         for name in ("local pool", "Dask local cluster", "separate workers"):
             print(f"scaling 2 / 1 workers, {name}: {rates[name, 2] / rates[name, 1]:.2f}x")
         _shipping(fmu_source(base.plant)[0], Path(tmp), args.repeat)

@@ -28,18 +28,20 @@ class Cluster:
     workers : int
         number of workers started
     allowed_failures : int
-        the scheduler's ``distributed.scheduler.allowed-failures`` (its
-        ``worker-saturation`` is 1.0, as docs/sweeps.md advises)
+        the scheduler's ``distributed.scheduler.allowed-failures``
+    worker_saturation : float
+        its ``worker-saturation``: 1.0 (one task per worker thread, as docs/sweeps.md
+        advises) makes a worker's death count against its running point only
     """
 
     def __init__(self, root: Path, workers: int = 2, *, allowed_failures: int = 3,
-                 nanny: bool = True) -> None:
+                 nanny: bool = True, worker_saturation: float = 1.0) -> None:
         self.root = root
         self.nanny = nanny
         self.env = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}
         self.env["DASK_DISTRIBUTED__SCHEDULER__ALLOWED_FAILURES"] = str(allowed_failures)
-        # one task per worker thread: a worker's death counts against its running point only
-        self.env["DASK_DISTRIBUTED__SCHEDULER__WORKER_SATURATION"] = "1.0"
+        saturation = str(worker_saturation)
+        self.env["DASK_DISTRIBUTED__SCHEDULER__WORKER_SATURATION"] = saturation
         self.procs: dict[str, subprocess.Popen] = {}
         self.address = self._start_scheduler()
         for i in range(workers):

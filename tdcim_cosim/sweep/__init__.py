@@ -4,7 +4,9 @@ Modules, one job each: :mod:`~tdcim_cosim.sweep.spec` (the ``sweep`` section),
 :mod:`~tdcim_cosim.sweep.overrides` (changing an experiment by key path),
 :mod:`~tdcim_cosim.sweep.points` (expansion, validation, keys),
 :mod:`~tdcim_cosim.sweep.engine` (:func:`evaluate`), :mod:`~tdcim_cosim.sweep.backends`
-(local processes, Dask), :mod:`~tdcim_cosim.sweep.worker` (one point in a worker),
+(local processes, Dask), :mod:`~tdcim_cosim.sweep.files` (the points' files, sent to the
+workers by content), :mod:`~tdcim_cosim.sweep.dask_files` (the Dask worker plugin that
+installs them), :mod:`~tdcim_cosim.sweep.worker` (one point in a worker),
 :mod:`~tdcim_cosim.sweep.store` (resumable results), :mod:`~tdcim_cosim.sweep.table`,
 :mod:`~tdcim_cosim.sweep.plots`, :mod:`~tdcim_cosim.sweep.report`,
 :mod:`~tdcim_cosim.sweep.outputs` (the sweep folder) and

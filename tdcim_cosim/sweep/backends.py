@@ -34,6 +34,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from tdcim_cosim import __version__
 from tdcim_cosim.errors import UserError
 from tdcim_cosim.sweep.files import FileBundle, install, missing_modules, pack_module, use_cache
 
@@ -287,8 +288,12 @@ class DaskBackend(Backend):
         if plugin.name not in self._plugins:
             try:
                 client.register_plugin(plugin, name=plugin.name)
-            except RuntimeError as err:
+            except RuntimeError as err:  # from ShippedFiles.setup: names the worker
                 raise UserError(str(err)) from None
+            except Exception as err:  # noqa: BLE001 -- e.g. a worker cannot unpickle it
+                raise UserError(f"the workers cannot install the sweep's files "
+                                f"({type(err).__name__}: {err}); is tdcim-cosim "
+                                f"{__version__} installed on every worker?") from None
             self._plugins.add(plugin.name)
         if modules and not self.ship_code:
             _check_modules(client.run(missing_modules, modules))

@@ -117,17 +117,6 @@ class FileBundle:
             self._refs[path], self.files[ref] = ref, data
         return ref
 
-    @property
-    def nbytes(self) -> int:
-        """Total size of the files [bytes]."""
-        return sum(len(data) for data in self.files.values())
-
-    @property
-    def digest(self) -> str:
-        """SHA-256 [hex] of the set of files (their names and hashes)."""
-        text = ",".join(sorted(f"{r.sha256}:{r.name}" for r in self.files))
-        return hashlib.sha256(text.encode()).hexdigest()
-
 
 def experiment_files(experiment: Experiment) -> dict[str, Path]:
     """Role -> file of the client, for every file a run of ``experiment`` opens (a
