@@ -35,8 +35,7 @@ from tdcim_cosim.sweep.backends import Backend, DaskBackend, LocalBackend
 from tdcim_cosim.sweep.dask_files import ShippedFiles
 from tdcim_cosim.sweep.engine import Plan, execute, plan
 from tdcim_cosim.sweep.files import FileRef
-from tdcim_cosim.sweep.points import expand
-from tdcim_cosim.sweep.spec import load_sweep
+from tdcim_cosim.sweep.points import expand, load_sweep
 
 sys.path.insert(0, str(PROJECT_ROOT / "tests"))
 from dask_cluster import Cluster  # noqa: E402 -- the test suite's cluster of processes

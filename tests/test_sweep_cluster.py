@@ -26,8 +26,7 @@ from tdcim_cosim import cli
 from tdcim_cosim.errors import UserError
 from tdcim_cosim.sweep.backends import DaskBackend, LocalBackend
 from tdcim_cosim.sweep.engine import evaluate, execute, plan
-from tdcim_cosim.sweep.points import expand
-from tdcim_cosim.sweep.spec import load_sweep
+from tdcim_cosim.sweep.points import expand, load_sweep
 from tdcim_cosim.sweep.store import PointStore
 
 MBAR = "controllers[*].params.Mbar"

@@ -16,8 +16,8 @@ installs them), :mod:`~tdcim_cosim.sweep.worker` (one point in a worker),
 from tdcim_cosim.sweep.backends import Backend, DaskBackend, LocalBackend
 from tdcim_cosim.sweep.engine import PointResult, evaluate
 from tdcim_cosim.sweep.overrides import apply_overrides
-from tdcim_cosim.sweep.points import expand
-from tdcim_cosim.sweep.spec import SweepSpec, load_sweep, parse_sweep
+from tdcim_cosim.sweep.points import expand, load_sweep
+from tdcim_cosim.sweep.spec import SweepSpec, parse_sweep
 from tdcim_cosim.sweep.stability_map import StabilityLimit, bisect_limits, stability_limits
 
 __all__ = ["Backend", "DaskBackend", "LocalBackend", "PointResult", "StabilityLimit",
