@@ -229,3 +229,10 @@ def test_cli_summary_names_backend_workers_and_throughput(cluster, foreign, tmp_
     assert cli.main(args) == 0  # all reused: the cluster has nothing to do
     assert (f"backend: Dask scheduler {cluster.address} (not contacted: nothing to compute); "
             "0.00 points/s (0 computed in") in capsys.readouterr().out
+
+
+def test_ship_code_is_for_dask_workers(foreign, tmp_path, capsys):
+    exp = _experiment(tmp_path / "exp", foreign, {MBAR: [0.5]}, TDC_TDCIM)
+    assert cli.main(["sweep", str(exp), "-o", str(tmp_path / "out"), "--ship-code"]) == 2
+    assert "--ship-code is for Dask workers" in capsys.readouterr().err
+    assert not (tmp_path / "out").exists()

@@ -66,6 +66,7 @@ def make_backend(args: argparse.Namespace) -> Backend:
 
 
 def run(args: argparse.Namespace) -> int:
+    backend = make_backend(args)  # checks the options before anything is written
     experiment, spec = load_sweep(args.experiment)
     points = expand(spec)
     outdir = args.outdir or Path("results") / f"{experiment.name}-sweep"
@@ -75,7 +76,7 @@ def run(args: argparse.Namespace) -> int:
     if resumed and not args.quiet:
         print(f"sweep: resuming {outdir}", file=sys.stderr)
     start = time.perf_counter()
-    with make_backend(args) as backend:
+    with backend:
         results = evaluate(experiment, points, backend=backend, store=outdir,
                            progress=not args.quiet)
         seconds = time.perf_counter() - start
