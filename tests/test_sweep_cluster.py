@@ -113,6 +113,13 @@ def test_files_travel_by_content_and_give_the_local_metrics(cluster, foreign, tm
     with DaskBackend(cluster.address) as dask:
         on_cluster = execute(prepared, backend=dask, progress=False)
         assert dask.description == f"Dask scheduler {cluster.address}, 2 workers"
+        cluster.start_worker("w3")  # joins later: the scheduler gives it the files too
+        try:
+            cluster.wait_for_workers(3)
+            late = {p.name for p in (cluster.root / "w3" / "local").rglob("tdcim-files/*/*")}
+        finally:
+            cluster.kill("w3")
+    assert late == names
     with LocalBackend(2) as local:
         on_local = execute(prepared, backend=local, progress=False)
     assert [r.runs for r in on_cluster] == [r.runs for r in on_local]  # exact equality
