@@ -3,18 +3,20 @@
 from __future__ import annotations
 
 import argparse
+import logging
 import os
-import sys
 import time
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from tdcim_cosim import __version__
 from tdcim_cosim.errors import UserError
-from tdcim_cosim.sweep.backends import Backend, DaskBackend, LocalBackend
-from tdcim_cosim.sweep.engine import PointResult, evaluate
-from tdcim_cosim.sweep.outputs import write_outputs
-from tdcim_cosim.sweep.points import expand, load_sweep, sweep_id
-from tdcim_cosim.sweep.store import claim_outdir
+
+if TYPE_CHECKING:
+    from tdcim_cosim.sweep.backends import Backend
+    from tdcim_cosim.sweep.engine import PointResult
+
+log = logging.getLogger(__name__)
 
 NAME = "sweep"
 MAX_ERRORS = 20  # points in error listed on stderr
@@ -50,6 +52,8 @@ def add_backend_arguments(parser: argparse.ArgumentParser) -> None:
 
 def make_backend(args: argparse.Namespace) -> Backend:
     """The backend asked for on the command line."""
+    from tdcim_cosim.sweep.backends import DaskBackend, LocalBackend
+
     if args.workers is not None and (args.scheduler or args.dask_local):
         raise UserError("--workers is for local processes; with Dask the cluster sets them")
     if args.ship_code and not (args.scheduler or args.dask_local):
@@ -66,7 +70,13 @@ def make_backend(args: argparse.Namespace) -> Backend:
 
 
 def run(args: argparse.Namespace) -> int:
-    backend = make_backend(args)  # checks the options before anything is written
+    from tdcim_cosim.analysis.linear_check import linear_edge
+    from tdcim_cosim.sweep.engine import evaluate
+    from tdcim_cosim.sweep.outputs import write_outputs
+    from tdcim_cosim.sweep.points import expand, load_sweep, sweep_id
+    from tdcim_cosim.sweep.store import claim_outdir
+
+    backend = make_backend(args)  # options checked, a missing Dask said, before any work
     experiment, spec = load_sweep(args.experiment)
     points = expand(spec)
     outdir = args.outdir or Path("results") / f"{experiment.name}-sweep"
@@ -74,14 +84,15 @@ def run(args: argparse.Namespace) -> int:
                 "source": str(args.experiment), "points": len(points), "version": __version__}
     resumed = claim_outdir(outdir, identity, force=args.force)
     if resumed and not args.quiet:
-        print(f"sweep: resuming {outdir}", file=sys.stderr)
+        log.info("sweep: resuming %s", outdir)
     start = time.perf_counter()
     with backend:
         results = evaluate(experiment, points, backend=backend, store=outdir,
                            progress=not args.quiet)
         seconds = time.perf_counter() - start
         where = f"{backend.description}; {throughput(results, seconds)}"
-    outputs = write_outputs(outdir, experiment, spec, results, backend=where)
+    outputs = write_outputs(outdir, experiment, spec, results, backend=where,
+                            predict=linear_edge)
     if not args.quiet:
         _print_summary(results, seconds, outdir, where)
         for lim in outputs.limits:
@@ -108,10 +119,9 @@ def _print_summary(results: list[PointResult], seconds: float, outdir: Path,
     print(f"backend: {where}")
     errors = [r for r in results if r.status == "error"]
     for r in errors[:MAX_ERRORS]:
-        print(f"  error at {r.overrides}: {r.error}", file=sys.stderr)
+        log.error("  error at %s: %s", r.overrides, r.error)
     if len(errors) > MAX_ERRORS:
-        print(f"  ... and {len(errors) - MAX_ERRORS} more points in error (see sweep.md)",
-              file=sys.stderr)
+        log.error("  ... and %d more points in error (see sweep.md)", len(errors) - MAX_ERRORS)
     print(f"results: {outdir}")
 
 

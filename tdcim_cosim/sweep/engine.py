@@ -10,6 +10,7 @@ gets status ``error`` and is not stored, so a rerun tries it again.
 
 from __future__ import annotations
 
+import logging
 import os
 import sys
 from collections.abc import Mapping, Sequence
@@ -26,6 +27,8 @@ from tdcim_cosim.sweep.files import FileBundle, PointTask, pack
 from tdcim_cosim.sweep.points import PreparedPoint, prepare, result_data
 from tdcim_cosim.sweep.store import PointStore
 from tdcim_cosim.sweep.worker import run_point
+
+log = logging.getLogger(__name__)
 
 PointStatus = Literal["ok", "failed", "error"]
 
@@ -136,8 +139,8 @@ def execute(plan: Plan, *, backend: Backend | None = None,
     found = dict(plan.found)
     if progress and plan.store is not None:
         reused = sum(r.reused for r in found.values())
-        print(f"sweep: {len(found) + len(plan.todo)} distinct points: {reused} reused from "
-              f"{plan.store.folder}, {len(plan.todo)} to compute", file=sys.stderr)
+        log.info("sweep: %d distinct points: %d reused from %s, %d to compute",
+                 len(found) + len(plan.todo), reused, plan.store.folder, len(plan.todo))
     if plan.todo:
         found.update(_compute(plan, backend, progress, done=len(found)))
     return [replace(found[p.key], overrides=p.overrides) for p in plan.prepared]
