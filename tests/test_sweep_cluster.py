@@ -113,6 +113,13 @@ def test_files_travel_by_content_and_give_the_local_metrics(cluster, foreign, tm
     with DaskBackend(cluster.address) as dask:
         on_cluster = execute(prepared, backend=dask, progress=False)
         assert dask.description == f"Dask scheduler {cluster.address}, 2 workers"
+        cluster.start_worker("w3")  # joins later: the scheduler gives it the files too
+        try:
+            cluster.wait_for_workers(3)
+            late = {p.name for p in (cluster.root / "w3" / "local").rglob("tdcim-files/*/*")}
+        finally:
+            cluster.kill("w3")
+    assert late == names
     with LocalBackend(2) as local:
         on_local = execute(prepared, backend=local, progress=False)
     assert [r.runs for r in on_cluster] == [r.runs for r in on_local]  # exact equality
@@ -229,3 +236,10 @@ def test_cli_summary_names_backend_workers_and_throughput(cluster, foreign, tmp_
     assert cli.main(args) == 0  # all reused: the cluster has nothing to do
     assert (f"backend: Dask scheduler {cluster.address} (not contacted: nothing to compute); "
             "0.00 points/s (0 computed in") in capsys.readouterr().out
+
+
+def test_ship_code_is_for_dask_workers(foreign, tmp_path, capsys):
+    exp = _experiment(tmp_path / "exp", foreign, {MBAR: [0.5]}, TDC_TDCIM)
+    assert cli.main(["sweep", str(exp), "-o", str(tmp_path / "out"), "--ship-code"]) == 2
+    assert "--ship-code is for Dask workers" in capsys.readouterr().err
+    assert not (tmp_path / "out").exists()

@@ -76,7 +76,7 @@ def run(args: argparse.Namespace) -> int:
     from tdcim_cosim.sweep.points import expand, load_sweep, sweep_id
     from tdcim_cosim.sweep.store import claim_outdir
 
-    backend = make_backend(args)  # a missing Dask is said before any work
+    backend = make_backend(args)  # options checked, a missing Dask said, before any work
     experiment, spec = load_sweep(args.experiment)
     points = expand(spec)
     outdir = args.outdir or Path("results") / f"{experiment.name}-sweep"
