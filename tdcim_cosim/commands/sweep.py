@@ -19,6 +19,7 @@ if TYPE_CHECKING:
 log = logging.getLogger(__name__)
 
 NAME = "sweep"
+MAX_ERRORS = 20  # points in error listed on stderr
 HELP = ("run an experiment over the grid/zip/random points of its 'sweep' section (resumable) "
         "and write points.csv, plots and sweep.md")
 
@@ -44,6 +45,9 @@ def add_backend_arguments(parser: argparse.ArgumentParser) -> None:
                       help="run on an existing Dask cluster (tcp://host:8786)")
     dask.add_argument("--dask-local", type=int, metavar="N",
                       help="run on a local Dask cluster of N worker processes")
+    parser.add_argument("--ship-code", action="store_true",
+                        help="Dask: send the source of the controller modules named by "
+                             "import path to the workers (runs that code there)")
 
 
 def make_backend(args: argparse.Namespace) -> Backend:
@@ -52,13 +56,16 @@ def make_backend(args: argparse.Namespace) -> Backend:
 
     if args.workers is not None and (args.scheduler or args.dask_local):
         raise UserError("--workers is for local processes; with Dask the cluster sets them")
+    if args.ship_code and not (args.scheduler or args.dask_local):
+        raise UserError("--ship-code is for Dask workers (--scheduler or --dask-local); "
+                        "local processes import the controllers as the client does")
     for option, value in (("--workers", args.workers), ("--dask-local", args.dask_local)):
         if value is not None and value < 1:
             raise UserError(f"{option}: expected at least 1, got {value}")
     if args.scheduler:
-        return DaskBackend(address=args.scheduler)
+        return DaskBackend(address=args.scheduler, ship_code=args.ship_code)
     if args.dask_local:
-        return DaskBackend(n_workers=args.dask_local)
+        return DaskBackend(n_workers=args.dask_local, ship_code=args.ship_code)
     return LocalBackend(args.workers or os.cpu_count() or 1)
 
 
@@ -69,7 +76,7 @@ def run(args: argparse.Namespace) -> int:
     from tdcim_cosim.sweep.points import expand, load_sweep, sweep_id
     from tdcim_cosim.sweep.store import claim_outdir
 
-    backend = make_backend(args)  # a missing Dask is said before any work
+    backend = make_backend(args)  # options checked, a missing Dask said, before any work
     experiment, spec = load_sweep(args.experiment)
     points = expand(spec)
     outdir = args.outdir or Path("results") / f"{experiment.name}-sweep"
@@ -82,11 +89,12 @@ def run(args: argparse.Namespace) -> int:
     with backend:
         results = evaluate(experiment, points, backend=backend, store=outdir,
                            progress=not args.quiet)
-        where = repr(backend)
+        seconds = time.perf_counter() - start
+        where = f"{backend.description}; {throughput(results, seconds)}"
     outputs = write_outputs(outdir, experiment, spec, results, backend=where,
                             predict=linear_edge)
     if not args.quiet:
-        _print_summary(results, time.perf_counter() - start, outdir)
+        _print_summary(results, seconds, outdir, where)
         for lim in outputs.limits:
             print(f"  {lim.label:>8} {lim.acceleration:<20} {_group(lim.group)}bounded up to "
                   f"{_num(lim.bounded)}, unbounded from {_num(lim.unbounded)} "
@@ -94,15 +102,26 @@ def run(args: argparse.Namespace) -> int:
     return 1 if any(r.status == "error" for r in results) else 0
 
 
-def _print_summary(results: list[PointResult], seconds: float, outdir: Path) -> None:
+def throughput(results: list[PointResult], seconds: float) -> str:
+    """``12.3 points/s (240 computed in 19.5 s)``: the points computed now per second."""
+    computed = sum(not r.reused and r.status != "error" for r in results)
+    return (f"{computed / seconds if seconds > 0 else 0.0:.2f} points/s ({computed} "
+            f"computed in {seconds:.1f} s)")
+
+
+def _print_summary(results: list[PointResult], seconds: float, outdir: Path,
+                   where: str) -> None:
     counts = {s: sum(r.status == s for r in results) for s in ("ok", "failed", "error")}
     reused = sum(r.reused for r in results)
     print(f"{len(results)} points ({reused} reused, {len(results) - reused} computed) in "
           f"{seconds:.1f} s: {counts['ok']} ok, {counts['failed']} with a failed run, "
           f"{counts['error']} in error")
-    for r in results:
-        if r.status == "error":
-            log.error("  error at %s: %s", r.overrides, r.error)
+    print(f"backend: {where}")
+    errors = [r for r in results if r.status == "error"]
+    for r in errors[:MAX_ERRORS]:
+        log.error("  error at %s: %s", r.overrides, r.error)
+    if len(errors) > MAX_ERRORS:
+        log.error("  ... and %d more points in error (see sweep.md)", len(errors) - MAX_ERRORS)
     print(f"results: {outdir}")
 
 
