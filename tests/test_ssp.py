@@ -223,3 +223,20 @@ def test_export_errors_name_the_label_and_the_file(drive, tmp_path):
                tmp_path / "y.ssp")
     assert done.returncode == 2
     assert done.stderr.count("\n") == 1 and "no such controller" in done.stderr
+
+
+def test_ssp_path_relative_to_the_experiment_file(drive, tmp_path):
+    import shutil
+
+    shutil.copy(drive[0], tmp_path / "system.ssp")
+    (tmp_path / "exp.yaml").write_text(
+        "name: rel\nplant: {ssp: system.ssp}\n"
+        "controllers: [{label: TDCIM, class: tdcim, params: {Mbar: 0.5}, fmu: builtin}]\n"
+        "trajectory: {type: paper_ramp, acceleration: 1.0, t_cross: 1.0}\nduration: 0.1\n")
+    experiment = load_experiment(tmp_path / "exp.yaml")
+    assert experiment.plant.ssp == tmp_path / "system.ssp"
+    run = run_controller(experiment, 0)
+    assert run.status == "ok"
+    # (the last point of a run holds the drive's torque of the step before: compare to it)
+    assert_array_equal(run.recording.signals["tau"][:100],
+                       drive[2].recording.signals["tau"][:100])

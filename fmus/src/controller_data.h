@@ -1,6 +1,6 @@
 /*
  * controller_data.h -- the ModelData of the controller FMUs (TDC, TDCIM, PD, PID): the FMU's
- * parameters and ports, each port with CONTROL_LAW_MAX_JOINTS values of which n are used,
+ * parameters and ports, each port with CONTROLLER_JOINTS values of which n are used,
  * and the control law (control_law.h). Included by the generated config.h of each.
  */
 #ifndef CONTROLLER_DATA_H
@@ -10,7 +10,11 @@
 
 #include "control_law.h"
 
-#define NJ CONTROL_LAW_MAX_JOINTS
+/* Joints of the FMU's ports (generated config.h), at most the control law's maximum;
+ * tdcim_cosim/experiment/controller_fmus.py makes it the arm maximum. */
+#define NJ CONTROLLER_JOINTS
+
+typedef char controller_joints_fit_the_law[CONTROLLER_JOINTS <= CONTROL_LAW_MAX_JOINTS ? 1 : -1];
 
 typedef struct {
     int32_t n;                   /* joints in use, 1..NJ */
