@@ -1,4 +1,9 @@
-"""Tracking metrics of a run: error e = q_d - q and torque, per joint."""
+"""Tracking metrics of a run: error e = q_d - q and torque, per joint.
+
+:data:`METRICS` is the one registry of the metrics (name, unit, meaning, how the report
+shows it); summary.json, the sweep's points.csv and its ``metric`` choices, the plots'
+axis labels and report.md are derived from it. Every metric is per joint.
+"""
 
 from __future__ import annotations
 
@@ -11,6 +16,53 @@ Array = NDArray[np.float64]
 
 CHATTER_WINDOW = 0.02
 """Moving-average window [s] of the chattering index: oscillations faster than 50 Hz."""
+
+
+@dataclass(frozen=True)
+class MetricSpec:
+    """One metric of a run, given per joint.
+
+    Attributes
+    ----------
+    name : str
+        key in summary.json and :class:`TrackingMetrics`; ``<name>_<joint>`` in points.csv
+    unit : str
+        its unit (``1`` for a ratio)
+    description : str
+        what it is, one line
+    label : str
+        column heading in report.md (Markdown)
+    fmt : str
+        format of its values in report.md
+    """
+
+    name: str
+    unit: str
+    description: str
+    label: str
+    fmt: str = ".4g"
+
+
+METRICS: dict[str, MetricSpec] = {m.name: m for m in (
+    MetricSpec("max_abs_error_deg", "deg", "largest tracking error max_t |q_d - q|",
+               r"max \|e\|"),
+    MetricSpec("rms_error_deg", "deg", "root mean square tracking error", "rms e"),
+    MetricSpec("max_abs_torque", "N.m", "largest torque max_t |tau|", r"max \|tau\|"),
+    MetricSpec("t_max_error", "s", "time of the largest tracking error", "at t", ".3f"),
+    MetricSpec("torque_variation", "N.m", "total variation of the torque sum_k |tau[k] - "
+               "tau[k-1]|", "TV(tau)"),
+    MetricSpec("torque_chattering", "1", "torque_variation over that of its 20 ms moving "
+               "average (about 1: no chattering)", "chattering", ".3g"),
+)}
+"""The metrics of a run, in the order of summary.json and the report."""
+
+
+def metric_unit(name: str) -> str:
+    """The unit of metric ``name`` (KeyError naming the known ones otherwise)."""
+    try:
+        return METRICS[name].unit
+    except KeyError:
+        raise KeyError(f"unknown metric {name!r}; known: {list(METRICS)}") from None
 
 
 @dataclass(frozen=True)
@@ -44,8 +96,8 @@ class TrackingMetrics:
 
     def as_dict(self) -> dict[str, list[float | None]]:
         """JSON-ready: non-finite values become None."""
-        return {k: [float(x) if np.isfinite(x) else None for x in v]
-                for k, v in asdict(self).items()}
+        values = asdict(self)
+        return {k: [float(x) if np.isfinite(x) else None for x in values[k]] for k in METRICS}
 
 
 def tracking_metrics(time: Array, q_d: Array, q: Array, tau: Array) -> TrackingMetrics:

@@ -5,6 +5,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 from pathlib import Path
 
+from tdcim_cosim.experiment.metrics import METRICS
 from tdcim_cosim.experiment.runner import ExperimentResult, RunResult
 from tdcim_cosim.experiment.schema import parameters_text
 
@@ -73,8 +74,8 @@ def _metrics_table(result: ExperimentResult) -> list[str]:
     n = result.experiment.plant.n
     joints = [""] if n == 1 else [f" j{j + 1}" for j in range(n)]
     header = ["run", "controller", "status"]
-    for name in (r"max \|e\| [deg]", "at t [s]", "rms e [deg]", r"max \|tau\| [N.m]"):
-        header += [f"{name}{j}" for j in joints]
+    for m in METRICS.values():
+        header += [f"{m.label} [{m.unit}]{j}" for j in joints]
     lines = ["## Results", "", "| " + " | ".join(header) + " |",
              "|" + "---|" * len(header)]
     for run in result.runs:
@@ -85,9 +86,8 @@ def _metrics_table(result: ExperimentResult) -> list[str]:
 def _row(run: RunResult) -> list[str]:
     m = run.metrics
     cells = [run.label, f"`{run.controller}`", run.status]
-    for values, fmt in ((m.max_abs_error_deg, ".4g"), (m.t_max_error, ".3f"),
-                        (m.rms_error_deg, ".4g"), (m.max_abs_torque, ".4g")):
-        cells += [format(v, fmt) for v in values]
+    for name, metric in METRICS.items():
+        cells += [format(v, metric.fmt) for v in getattr(m, name)]
     return cells
 
 

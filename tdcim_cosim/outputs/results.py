@@ -20,6 +20,7 @@ import numpy as np
 
 from tdcim_cosim.errors import UserError
 from tdcim_cosim.experiment import run_table
+from tdcim_cosim.experiment.metrics import METRICS
 from tdcim_cosim.experiment.runner import ExperimentResult, RunResult
 
 
@@ -158,5 +159,6 @@ def summary_dict(result: ExperimentResult, csv_names: list[str] | None = None) -
         "start_time": e.start_time,
         "duration": e.duration,
         "events": [{"time": t, "joint": j + 1} for t, j in result.events],
+        "metric_units": {name: m.unit for name, m in METRICS.items()},
         "runs": runs,
     }

@@ -46,7 +46,7 @@ class PointResult:
         is invalid or the worker crashed
     runs : list of dict
         per run, the summary.json entry: label, controller, params, status,
-        max_abs_error_deg, rms_error_deg, max_abs_torque, t_max_error (per joint),
+        the metrics of :data:`tdcim_cosim.experiment.metrics.METRICS` (per joint),
         points, failure (None or {time [s], cause})
     error : str or None
         the cause of an 'error'

@@ -51,9 +51,10 @@ from pydantic import (
 )
 
 from tdcim_cosim.errors import ExperimentError
+from tdcim_cosim.experiment.metrics import METRICS as METRIC_REGISTRY
 
-Metric = Literal["max_abs_error_deg", "rms_error_deg", "max_abs_torque", "t_max_error"]
-METRICS: tuple[str, ...] = Metric.__args__
+Metric = Literal[tuple(METRIC_REGISTRY)]  # type: ignore[valid-type]  # from the registry
+METRICS: tuple[str, ...] = tuple(METRIC_REGISTRY)
 SECTIONS = ("grid", "zip", "random")
 
 

@@ -10,11 +10,11 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
+from tdcim_cosim.experiment.metrics import METRICS
 from tdcim_cosim.sweep.engine import PointResult
 from tdcim_cosim.sweep.store import write_atomic
 
-METRIC_UNITS = {"max_abs_error_deg": "deg", "rms_error_deg": "deg", "max_abs_torque": "N.m",
-                "t_max_error": "s"}
+METRIC_UNITS: dict[str, str] = {name: m.unit for name, m in METRICS.items()}
 """Per-joint metrics of a run and their units."""
 
 RUN_COLUMNS = ("key", "label", "controller", "status", "failure_time", "failure_cause")

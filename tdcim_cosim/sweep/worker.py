@@ -31,7 +31,7 @@ def run_point(experiment: Experiment) -> list[dict[str, Any]]:
     -------
     list of dict
         per run: label, controller, params, status ('ok', 'failed', 'interrupted'),
-        max_abs_error_deg, rms_error_deg, max_abs_torque, t_max_error (lists, one per
+        the metrics of :data:`tdcim_cosim.experiment.metrics.METRICS` (lists, one per
         joint; None for non-finite), points (recorded samples) and failure (None or
         ``{time [s], cause}``)
     """
