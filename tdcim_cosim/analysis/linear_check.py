@@ -8,7 +8,9 @@ upper edge is then the most demanding).
 
 from __future__ import annotations
 
+import json
 from dataclasses import dataclass, replace
+from functools import lru_cache
 from typing import Any
 
 from tdcim_cosim.analysis import linear
@@ -66,8 +68,13 @@ def linear_edge(class_spec: str, params: dict[str, Any], step: float, M: float
     """The largest stable Mbar / M [1] of a TDC/TDCIM controller given by class and
     parameters (its own Mbar is irrelevant) on inertia M [kg.m2] with the master step
     ``step`` [s]; None for another controller. Tolerance 1e-6."""
+    return _linear_edge(class_spec, json.dumps(params, sort_keys=True), step, M)
+
+
+@lru_cache(maxsize=256)
+def _linear_edge(class_spec: str, params_json: str, step: float, M: float) -> float | None:
     spec = ControllerSpec.model_validate({"label": "linear", "class": class_spec,
-                                          "params": params})
+                                          "params": json.loads(params_json)})
     loop = _loop_of(spec, step, M)
     return None if loop is None else linear.edge(loop, tol=1e-6)
 

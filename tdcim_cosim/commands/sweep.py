@@ -90,7 +90,7 @@ def run(args: argparse.Namespace) -> int:
         for lim in outputs.limits:
             print(f"  {lim.label:>8} {lim.acceleration:<20} {_group(lim.group)}bounded up to "
                   f"{_num(lim.bounded)}, unbounded from {_num(lim.unbounded)} "
-                  f"(theory {_num(lim.theory)})")
+                  f"(theory {_num(lim.theory)}, linear {_num(lim.linear)})")
     return 1 if any(r.status == "error" for r in results) else 0
 
 

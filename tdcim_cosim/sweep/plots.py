@@ -230,6 +230,6 @@ def plot_stability_map(limits: Sequence[StabilityLimit], path: Path, *,
     ax.set_xlabel("largest bounded Mbar / M [1]  (> : bounded over the whole range)")
     ax.set_title(f"{experiment.name}: stability limits")
     ax.grid(True, axis="x", alpha=0.3)
-    ax.legend(fontsize="small", loc="lower right")
+    fig.legend(fontsize="small", loc="outside lower center", ncols=3)
     fig.savefig(path, dpi=DPI)
     return path
