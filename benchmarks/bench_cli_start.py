@@ -1,8 +1,9 @@
 """Start-up time of the command line: ``tdcim-cosim --help``, ``list`` and ``schema``.
 
 Each command runs as a fresh process (``python -m tdcim_cosim.cli ...``) several times and
-the median wall time is printed, with the ratio to the baseline of the same run: a bare
-interpreter (``python -c pass``). For scale, two more rows: importing numpy alone, and
+the median wall time and CPU time (user + system of the child, less sensitive to a loaded
+machine) are printed, with the ratio to the baseline of the same run: a bare interpreter
+(``python -c pass``). For scale, two more rows: importing numpy alone, and
 importing the modules the run path needs (runner, results, plots, sweep outputs), which
 is what ``--help`` paid before the commands imported them lazily.
 
@@ -12,6 +13,7 @@ Usage: python benchmarks/bench_cli_start.py [--repeat N]
 from __future__ import annotations
 
 import argparse
+import resource
 import statistics
 import subprocess
 import sys
@@ -29,15 +31,20 @@ CASES = [
 ]
 
 
-def median_seconds(args: list[str], repeat: int) -> float:
-    """Median wall time [s] of ``python ARGS`` over ``repeat`` runs (after one warm-up)."""
-    times = []
+def median_seconds(args: list[str], repeat: int) -> tuple[float, float]:
+    """Median (wall, CPU) time [s] of ``python ARGS`` over ``repeat`` runs (after one
+    warm-up)."""
+    wall, cpu = [], []
     for k in range(repeat + 1):
+        before = resource.getrusage(resource.RUSAGE_CHILDREN)
         start = time.perf_counter()
         subprocess.run([sys.executable, *args], check=True, stdout=subprocess.DEVNULL)
+        elapsed = time.perf_counter() - start
+        after = resource.getrusage(resource.RUSAGE_CHILDREN)
         if k:
-            times.append(time.perf_counter() - start)
-    return statistics.median(times)
+            wall.append(elapsed)
+            cpu.append(after.ru_utime - before.ru_utime + after.ru_stime - before.ru_stime)
+    return statistics.median(wall), statistics.median(cpu)
 
 
 def main() -> None:
@@ -45,10 +52,11 @@ def main() -> None:
     parser.add_argument("--repeat", type=int, default=7)
     args = parser.parse_args()
     rows = [(name, median_seconds(argv, args.repeat)) for name, argv in CASES]
-    base = rows[0][1]
-    print(f"{'command':<38} {'median [s]':>10} {'x baseline':>10}")
-    for name, seconds in rows:
-        print(f"{name:<38} {seconds:>10.3f} {seconds / base:>10.1f}")
+    base_wall, base_cpu = rows[0][1]
+    print(f"{'command':<38} {'wall [s]':>9} {'x base':>7} {'CPU [s]':>8} {'x base':>7}")
+    for name, (wall, cpu) in rows:
+        print(f"{name:<38} {wall:>9.3f} {wall / base_wall:>7.1f} {cpu:>8.3f} "
+              f"{cpu / base_cpu:>7.1f}")
 
 
 if __name__ == "__main__":

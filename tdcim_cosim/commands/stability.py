@@ -84,6 +84,10 @@ def _run_linear(args: argparse.Namespace, experiment: Experiment) -> int:
         return 0
     for check in checks:
         print(_describe_linear(check))
+    if experiment.components:
+        names = ", ".join(c.name for c in experiment.components)
+        print(f"(the linear loop is the controller on the plant alone: the components "
+              f"({names}) are not in it)")
     if args.sensitivity is not None:
         from tdcim_cosim.analysis.linear_plots import plot_sensitivity
 
