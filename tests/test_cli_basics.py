@@ -108,3 +108,17 @@ def test_fmu_log_unknown_category_is_a_one_line_error(short, tmp_path):
     assert r.returncode == 2
     assert 'unknown log category "logNonsense"' in r.stderr
     assert "Traceback" not in r.stderr
+
+
+def test_dask_options_without_dask_say_how_to_install_it(tmp_path):
+    """An environment without Dask (its import made to fail, as when it is not installed)."""
+    code = ("import sys; sys.modules['distributed'] = None\n"
+            "from tdcim_cosim import cli\n"
+            f"sys.exit(cli.main(['sweep', 'stability_map_1dof', '--dask-local', '1', '-o', "
+            f"{str(tmp_path / 'out')!r}]))")
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                       cwd=tmp_path, timeout=120)
+    assert r.returncode == 2, r.stderr
+    assert "Dask is not installed" in r.stderr and "pip install 'tdcim-cosim[dask]'" in r.stderr
+    assert "Traceback" not in r.stderr
+    assert not (tmp_path / "out").exists()  # said before any work
