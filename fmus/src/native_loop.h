@@ -1,0 +1,148 @@
+/*
+ * native_loop.h -- the fixed-step master loop in compiled code (tdcim_cosim.master.native).
+ *
+ * The same algorithm, FMI calls and arithmetic as the Python loop of
+ * tdcim_cosim/execution.py, on the same memory: the plan holds pointers to the buffers
+ * the Python system already owns (the ctypes value arrays of the slaves' ports, the port
+ * buffers, the recorder's table), so that a step is a sequence of FMI calls through the
+ * function pointers of the loaded FMU binaries and copies between those buffers.
+ *
+ * At each communication point k (t_k = t0 + k L, one double multiply and add):
+ *   1. reads: get every slave output, convert (value = scale * raw + offset);
+ *   2. blocks in order: the reference (row k of the samples taken ahead), controllers;
+ *   3. copies into the slave inputs;
+ *   4. unless k is the last point, Gauss-Seidel upstream slaves: writes, doStep, reads,
+ *      forwards;
+ *   5. record the row at t_k, then check the divergence bounds on it;
+ *   6. unless k is the last point: the other slaves' writes and doSteps.
+ *
+ * Python turns an outcome other than NATIVE_DONE into the exception the Python loop
+ * raises (same message, same time).
+ */
+#ifndef NATIVE_LOOP_H
+#define NATIVE_LOOP_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#include "control_law.h"
+
+enum { NATIVE_DONE = 0, NATIVE_DIVERGED = 1, NATIVE_CALL_FAILED = 2 };
+enum { NATIVE_REAL = 0, NATIVE_INT32 = 1 };
+enum { NATIVE_GET = 0, NATIVE_SET = 1, NATIVE_DO_STEP = 2 };
+enum { NATIVE_TERMINATED = 100 }; /* as slave.TERMINATED: an FMI 3 doStep asked to stop */
+
+/* One get or set of a port: raw are the FMU-side values (doubles or int32), values the
+ * master-side doubles (the same memory when there is no conversion and the type is real).
+ * Get: values = raw * scale + offset; set: raw = (values - offset) * scale (scale is the
+ * inverse scale then). scale == NULL: no conversion. */
+typedef struct {
+    void *function;          /* fmi2GetReal, fmi3SetFloat64, ... of the FMU binary */
+    void *component;
+    const uint32_t *vr;
+    size_t n;
+    void *raw;
+    double *values;
+    const double *scale;
+    const double *offset;
+    int32_t kind;            /* NATIVE_REAL or NATIVE_INT32 */
+    int32_t slave;           /* index into NativePlan.slaves */
+} NativePort;
+
+typedef struct {
+    int32_t fmi_version;     /* 2 or 3 */
+    int32_t pad;
+    void *do_step;           /* fmi2DoStep / fmi3DoStep */
+    void *component;
+    double time;             /* [s]: end of the last successful doStep (slave.time) */
+} NativeSlave;
+
+typedef struct {
+    double *dst;
+    const double *src;
+    size_t n;
+} NativeCopy;
+
+/* A Gauss-Seidel upstream slave: [w0, w1) of writes, doStep, [r0, r1) of reads, then
+ * [f0, f1) of copies (into the downstream inputs). */
+typedef struct {
+    int32_t slave, w0, w1, r0, r1, f0, f1, pad;
+} NativeUpstream;
+
+/* The reference block: rows of 3 n doubles (q_d, qd_d, qdd_d) for points k0 ...
+ * k0 + n_rows - 1, copied into buffer. */
+typedef struct {
+    double *buffer;
+    size_t width;
+    const double *rows;
+    int64_t k0;
+    int64_t n_rows;
+} NativeReference;
+
+/* A built-in controller block: the law of control_law.h, sampled every 'every' steps,
+ * its torque held in between. qd and qdd may be NULL (not measured). */
+typedef struct {
+    ControlLaw *law;
+    const double *q_d, *qd_d, *qdd_d, *q, *qd, *qdd;
+    double *tau;
+    int64_t every;
+    int64_t k;               /* the block's own step count (ControllerBlock._k) */
+} NativeController;
+
+typedef struct {
+    int32_t type;            /* NATIVE_BLOCK_REFERENCE or NATIVE_BLOCK_CONTROLLER */
+    int32_t pad;
+    void *block;
+} NativeBlock;
+
+enum { NATIVE_BLOCK_REFERENCE = 0, NATIVE_BLOCK_CONTROLLER = 1 };
+
+typedef struct {
+    const double *src;
+    size_t n;
+} NativeSource;
+
+/* max |row[i]| < limit (single) or max |row[i] - row[j]| < limit (pair: j >= 0). */
+typedef struct {
+    int32_t i, j;
+    double limit;
+} NativeBound;
+
+typedef struct {
+    NativeSlave *slaves;
+    NativePort *reads;        int32_t n_reads;
+    NativeBlock *blocks;      int32_t n_blocks;
+    NativeCopy *copies;       int32_t n_copies;
+    NativeUpstream *upstream; int32_t n_upstream;
+    NativePort *up_writes;
+    NativePort *up_reads;
+    NativeCopy *forwards;
+    NativePort *writes;       int32_t n_writes;
+    int32_t *steps;           int32_t n_steps_slaves;
+    /* recording: time[k] = t; row k of table = the sources one after the other */
+    double *time;
+    double *table;
+    size_t width;
+    NativeSource *sources;    int32_t n_sources;
+    NativeBound *bounds;      int32_t n_bounds;
+    double t0, step;          /* [s] */
+} NativePlan;
+
+typedef struct {
+    int32_t code;     /* NATIVE_DONE, NATIVE_DIVERGED, NATIVE_CALL_FAILED */
+    int32_t which;    /* the bound broken, or the slave that failed */
+    int32_t call;     /* NATIVE_GET, NATIVE_SET, NATIVE_DO_STEP */
+    int32_t status;   /* the FMI status (or NATIVE_TERMINATED) */
+    int64_t points;   /* communication points seen by every observer */
+    int64_t recorded; /* rows recorded */
+    int32_t list;     /* the failed port's list: 0 reads, 1 up_writes, 2 up_reads, 3 writes */
+    int32_t port;     /* its index in that list */
+    double value;     /* the value that broke the bound */
+    double time;      /* t_k of the stop [s] */
+} NativeOutcome;
+
+/* Runs points k_begin ... k_end - 1 of a run of n_steps steps. */
+void native_run(NativePlan *plan, int64_t k_begin, int64_t k_end, int64_t n_steps,
+                NativeOutcome *out);
+
+#endif
