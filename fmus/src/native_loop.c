@@ -147,7 +147,8 @@ static void controller_step(NativeController *c)
     int64_t k = c->k++;
     if (k % c->every)
         return;
-    control_law_step(c->law, c->q_d, c->qd_d, c->qdd_d, c->q, c->qd, c->qdd, c->tau);
+    control_law_torque(c->law, c->q_d, c->qd_d, c->qdd_d, c->q, c->qd, c->qdd, c->tau);
+    control_law_commit(c->law);
 }
 
 /* Recorder.observe then DivergenceGuard.observe; 0 when a bound is broken */
@@ -156,7 +157,8 @@ static int observe(const NativePlan *p, int64_t k, double t, NativeOutcome *out)
     double *row = p->table + (size_t)k * p->width;
     int32_t i;
 
-    p->time[k] = t;
+    if (p->time)
+        p->time[k] = t;
     for (i = 0; i < p->n_sources; i++) {
         memcpy(row, p->sources[i].src, p->sources[i].n * sizeof(double));
         row += p->sources[i].n;

@@ -32,12 +32,15 @@ enum { NATIVE_REAL = 0, NATIVE_INT32 = 1 };
 enum { NATIVE_GET = 0, NATIVE_SET = 1, NATIVE_DO_STEP = 2 };
 enum { NATIVE_TERMINATED = 100 }; /* as slave.TERMINATED: an FMI 3 doStep asked to stop */
 
+/* Any function pointer: the FMI function, cast to its type at the call. */
+typedef void (*NativeFunction)(void);
+
 /* One get or set of a port: raw are the FMU-side values (doubles or int32), values the
  * master-side doubles (the same memory when there is no conversion and the type is real).
  * Get: values = raw * scale + offset; set: raw = (values - offset) * scale (scale is the
  * inverse scale then). scale == NULL: no conversion. */
 typedef struct {
-    void *function;          /* fmi2GetReal, fmi3SetFloat64, ... of the FMU binary */
+    NativeFunction function; /* fmi2GetReal, fmi3SetFloat64, ... of the FMU binary */
     void *component;
     const uint32_t *vr;
     size_t n;
@@ -52,7 +55,7 @@ typedef struct {
 typedef struct {
     int32_t fmi_version;     /* 2 or 3 */
     int32_t pad;
-    void *do_step;           /* fmi2DoStep / fmi3DoStep */
+    NativeFunction do_step;  /* fmi2DoStep / fmi3DoStep */
     void *component;
     double time;             /* [s]: end of the last successful doStep (slave.time) */
 } NativeSlave;

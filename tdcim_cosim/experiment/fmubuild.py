@@ -246,24 +246,70 @@ def build_description(sources: FmuSources) -> bytes:
 
 def _compile(sources: FmuSources, source_dir: Path, library: Path) -> None:
     """Compiles the shipped copy of the sources, so that what ships is what was built."""
+    _run_compiler([f"-I{source_dir}", *(str(source_dir / c) for c in sources.compiled)],
+                  library, f"{sources.name} (FMI {sources.fmi_version})")
+
+
+def _run_compiler(arguments: Sequence[str], library: Path, what: str) -> None:
+    """The C compiler with the FMUs' flags on ``arguments`` (include folders, C files),
+    linking the shared library ``library``; BuildError naming ``what`` if it fails."""
     cc = _compiler()
     if shutil.which(cc[0]) is None:
-        raise BuildError(
-            f"cannot build {sources.name}: C compiler {cc[0]!r} not found; {INSTALL_HINT}"
-        )
-    command = [
-        *cc, *CFLAGS, f"-I{source_dir}", f"-I{FMI_HEADERS_DIR}",
-        *(str(source_dir / c) for c in sources.compiled), "-o", str(library), *LIBS,
-    ]
+        raise BuildError(f"cannot build {what}: C compiler {cc[0]!r} not found; {INSTALL_HINT}")
+    command = [*cc, *CFLAGS, *arguments[:1], f"-I{FMI_HEADERS_DIR}", *arguments[1:],
+               "-o", str(library), *LIBS]
     try:
         result = subprocess.run(command, capture_output=True, text=True, check=False)
     except OSError as err:
         raise BuildError(f"cannot run C compiler {cc[0]!r}: {err}; {INSTALL_HINT}") from err
     if result.returncode != 0:
-        raise BuildError(
-            f"compiling {sources.name} (FMI {sources.fmi_version}) failed:\n"
-            f"{shlex.join(command)}\n{result.stderr.strip()}"
-        )
+        raise BuildError(f"compiling {what} failed:\n{shlex.join(command)}\n"
+                         f"{result.stderr.strip()}")
+
+
+def build_library(name: str, c_files: Sequence[str]) -> Path:
+    """The shared library ``name`` of C files of ``fmus/src`` (the native master loop),
+    built on first use with the FMUs' compiler and flags and kept in the cache.
+
+    Parameters
+    ----------
+    name : str
+        library name (``native_loop``)
+    c_files : sequence of str
+        C files in ``fmus/src``; the headers they include are found as for an FMU
+
+    Returns
+    -------
+    Path
+        ``<cache>/<name>-<hash>.so``, the hash of the sources, the headers, fmpy's FMI
+        headers, the compiler command and this build script
+
+    Raises
+    ------
+    BuildError
+        as :func:`builtin_fmu`
+    """
+    folders = (FMU_SOURCES / "src",)
+    files = _with_headers([_find(c, folders, name) for c in c_files], folders)
+    digest = hashlib.sha256()
+    parts = [("command", shlex.join([*_compiler(), *CFLAGS, *LIBS, *c_files]).encode()),
+             ("builder", Path(__file__).read_bytes()),
+             *((f"source:{f.name}", f.read_bytes()) for f in sorted(files)),
+             *((f"fmi-header:{h.name}", h.read_bytes())
+               for h in sorted(FMI_HEADERS_DIR.glob("fmi*.h")))]
+    for label, data in parts:
+        digest.update(f"{label}\0{len(data)}\0".encode())
+        digest.update(data)
+    cache = cache_dir()
+    target = cache / f"{name}-{digest.hexdigest()[:20]}.so"
+    if target.is_file():
+        return target
+    with tempfile.TemporaryDirectory(prefix=f".build-{name}-", dir=cache) as work:
+        library = Path(work) / f"{name}.so"
+        _run_compiler([f"-I{folders[0]}", *(str(folders[0] / c) for c in c_files)], library,
+                      name)
+        os.replace(library, target)
+    return target
 
 
 def _write_fmu(sources: FmuSources, work_dir: Path) -> Path:

@@ -73,6 +73,10 @@ class RunResult:
     units : dict of str to str
         unit of each extra recorded plant output (the FMU's unit; values as the FMU
         gives them), where the FMU declares one
+    executor : {'native', 'python'}
+        the loop that ran (see :class:`~tdcim_cosim.master.execution.Execution`)
+    executor_reason : str
+        why that one, e.g. ``auto: controller MyController is Python code``
     """
 
     label: str
@@ -82,6 +86,8 @@ class RunResult:
     recording: Recording
     metrics: TrackingMetrics
     units: dict[str, str] = field(default_factory=dict)
+    executor: str = "python"
+    executor_reason: str = ""
 
 
 @dataclass(frozen=True)
@@ -233,10 +239,11 @@ def run_controller(experiment: Experiment, index: int, *, model: FMUModel | None
         recorder = Recorder(system, signals)
         execution = Execution(system, step=experiment.step, start_time=experiment.start_time,
                               observers=[recorder, _guard(experiment, system, recorder)],
-                              progress=progress)
+                              progress=progress, mode=experiment.execution)
         outcome = execution.run(experiment.n_steps)
-    return _result(spec, outcome.status, outcome.failure, recorder.recording(),
-                   _extra_units(experiment, model))
+    return replace(_result(spec, outcome.status, outcome.failure, recorder.recording(),
+                           _extra_units(experiment, model)),
+                   executor=outcome.executor, executor_reason=outcome.reason)
 
 
 def _extra_units(experiment: Experiment, model: FMUModel) -> dict[str, str]:

@@ -45,6 +45,10 @@ Example (all keys; defaults where marked)::
     algorithm: gauss_seidel             # default; FMU -> FMU connections: the plant gets
                                         # the drive's output at t_k+1 (drive stepped
                                         # first); jacobi: at t_k (one step of delay)
+    execution: auto                     # default: the loop in compiled code when every
+                                        # part can run compiled (FMU co-simulation slaves,
+                                        # built-in controllers), else Python; or native
+                                        # (an error if it cannot) / python; same results
     controllers:
       - {label: TDC, class: tdc, params: {Mbar: 1.0, KD: 20, KP: 100}}
       - {label: TDCIM, class: tdcim, params: {Mbar: 0.5}}
@@ -447,6 +451,7 @@ class Experiment(_Strict):
     components: list[Component] = Field(default_factory=list)
     connections: list[str] = Field(default_factory=list)
     algorithm: Literal["gauss_seidel", "jacobi"] = "gauss_seidel"
+    execution: Literal["auto", "native", "python"] = "auto"
     _source: Path | None = PrivateAttr(default=None)
 
     @property

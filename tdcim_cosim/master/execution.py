@@ -31,13 +31,17 @@ from __future__ import annotations
 
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
-from typing import Literal, Protocol
+from functools import partial
+from typing import Literal, Protocol, get_args
 
-from tdcim_cosim.errors import SimulationError
+from tdcim_cosim.errors import BuildError, SimulationError
 from tdcim_cosim.master.observers import Observer
 from tdcim_cosim.master.system import System
 
 Status = Literal["ok", "failed", "interrupted"]
+Mode = Literal["auto", "native", "python"]
+"""Which loop runs: compiled (:mod:`tdcim_cosim.master.native`), Python, or the compiled
+one where every part of the system can run compiled (auto)."""
 
 
 class Manipulator(Protocol):
@@ -74,11 +78,17 @@ class ExecutionResult:
         communication points seen by every observer, at most n_steps + 1
     failure : Failure or None
         set unless status is 'ok'
+    executor : {'native', 'python'}
+        the loop that ran
+    reason : str
+        why that one (for ``auto``: why not native, or that everything ran compiled)
     """
 
     status: Status
     points: int
     failure: Failure | None = None
+    executor: Literal["native", "python"] = "python"
+    reason: str = ""
 
 
 class Execution:
@@ -100,14 +110,20 @@ class Execution:
         called as ``progress(n)`` every ``progress_every`` steps with the steps just done
     progress_every : int
         steps between progress calls
+    mode : {'auto', 'native', 'python'}
+        the compiled loop (native: an error when the system cannot run compiled), the
+        Python loop, or the compiled one where possible (auto); same results either way
     """
 
     def __init__(self, system: System, *, step: float = 1e-3, start_time: float = 0.0,
                  observers: Sequence[Observer] = (), manipulators: Sequence[Manipulator] = (),
                  progress: Callable[[int], object] | None = None,
-                 progress_every: int = 500) -> None:
+                 progress_every: int = 500, mode: Mode = "auto") -> None:
         if not step > 0:
             raise ValueError(f"step: expected a positive communication step [s], got {step}")
+        if mode not in get_args(Mode):
+            raise ValueError(f"mode: expected one of {list(get_args(Mode))}, got {mode!r}")
+        self.mode = mode
         self.system = system
         self.step = step
         self.start_time = start_time
@@ -116,6 +132,7 @@ class Execution:
         self.progress = progress
         self.progress_every = progress_every
         self._points = 0  # communication points seen by every observer in the current run
+        self._executor, self._reason = "python", ""
 
     def time(self, k: int) -> float:
         """t_k = t0 + k L [s]."""
@@ -128,17 +145,36 @@ class Execution:
         for obs in self.observers:
             obs.start(n_steps + 1)
         self._points = 0
+        loop, self._executor, self._reason = self._choose(n_steps)
         try:
-            self._loop(n_steps)
+            loop()
         except SimulationError as err:
             return self._stopped("failed", err.time, err.cause)
         except KeyboardInterrupt:
             return self._stopped("interrupted", None, "interrupted by the user")
-        return ExecutionResult("ok", self._points)
+        return ExecutionResult("ok", self._points, None, self._executor, self._reason)
+
+    def _choose(self, n_steps: int) -> tuple[Callable[[], None], str, str]:
+        """(the loop to run, 'native' or 'python', why) for ``mode``."""
+        if self.mode == "python":
+            return partial(self._loop, n_steps), "python", "execution: python"
+        from tdcim_cosim.master import native
+
+        try:
+            loop = native.NativeLoop(self, n_steps)
+        except (native.NotNativeError, BuildError) as err:
+            if self.mode == "native":
+                raise native.NativeUnavailableError(f"execution: native: {err}; use 'auto' or "
+                                               "'python'") from None
+            return partial(self._loop, n_steps), "python", f"auto: {err}"
+        why = "execution: native" if self.mode == "native" else \
+            "auto: every part of the system runs compiled"
+        return loop.run, "native", why
 
     def _stopped(self, status: Status, time: float | None, cause: str) -> ExecutionResult:
         t = time if time is not None else self.time(max(self._points - 1, 0))
-        return ExecutionResult(status, self._points, Failure(float(t), cause))
+        return ExecutionResult(status, self._points, Failure(float(t), cause),
+                               self._executor, self._reason)
 
     def _loop(self, n_steps: int) -> None:
         # One flat loop over prebound calls and buffer pairs: at 1 kHz the cost of Python

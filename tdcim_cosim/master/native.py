@@ -1,0 +1,459 @@
+"""Native execution: the whole fixed-step loop of an :class:`~tdcim_cosim.master.execution.
+Execution` in compiled code (``fmus/src/native_loop.c``).
+
+When every part of a system can run compiled — co-simulation FMU slaves (FMI 2 and 3),
+the built-in reference block (sampled ahead at the exact step times t0 + k L, as the
+Python block samples it), the built-in controllers TDC, TDCIM, PD and PID (their C laws,
+``fmus/src/control_law.c``), one :class:`~tdcim_cosim.master.observers.Recorder` and its
+:class:`~tdcim_cosim.master.observers.DivergenceGuard` — the loop runs in C on the same
+memory the Python loop uses: the slaves' ctypes value arrays, the port buffers and the
+recorder's table, through the function pointers of the FMU binaries that fmpy loaded
+(the instances are the ones the system instantiated and initialised). The FMI calls
+are the Python loop's, in the same order, and so is every floating-point operation:
+results are bit-identical (tests/test_native.py).
+
+:func:`native_plan` says why a system cannot run natively (Python blocks, user
+controllers, manipulators, model-exchange slaves, other observers); :class:`NativeLoop`
+runs it in chunks of steps, between which Python calls ``progress`` and sees
+KeyboardInterrupt. A divergence or an FMU error ends the run with the exception the
+Python loop raises (same cause, same time).
+
+The library is compiled on first use with the compiler checks and cache of
+:mod:`tdcim_cosim.experiment.fmubuild`.
+"""
+
+from __future__ import annotations
+
+import ctypes
+from ctypes import POINTER, Structure, c_double, c_int32, c_int64, c_size_t, c_void_p
+from functools import lru_cache
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from tdcim_cosim.errors import UserError
+from tdcim_cosim.master.blocks import ControllerBlock, TrajectoryBlock
+from tdcim_cosim.master.observers import DivergenceGuard, Recorder
+from tdcim_cosim.master.slave import _FMI2, _FMI3, InputPort, OutputPort, Slave
+
+if TYPE_CHECKING:
+    from tdcim_cosim.master.execution import Execution
+
+SOURCES = ("native_loop.c", "control_law.c")
+"""The C files of the native loop (in ``fmus/src``)."""
+
+REAL, INT32 = 0, 1
+DONE, DIVERGED, CALL_FAILED = 0, 1, 2
+GET, SET, DO_STEP = 0, 1, 2
+BLOCK_REFERENCE, BLOCK_CONTROLLER = 0, 1
+
+
+class NotNativeError(Exception):
+    """Why a system cannot run natively (one line)."""
+
+
+class NativeUnavailableError(UserError):
+    """``execution: native`` asked for a system that cannot run compiled."""
+
+
+# -- the plan's C structures (fmus/src/native_loop.h) --------------------------------------
+
+class _Port(Structure):
+    _fields_ = [("function", c_void_p), ("component", c_void_p), ("vr", c_void_p),
+                ("n", c_size_t), ("raw", c_void_p), ("values", c_void_p),
+                ("scale", c_void_p), ("offset", c_void_p), ("kind", c_int32),
+                ("slave", c_int32)]
+
+
+class _Slave(Structure):
+    _fields_ = [("fmi_version", c_int32), ("pad", c_int32), ("do_step", c_void_p),
+                ("component", c_void_p), ("time", c_double)]
+
+
+class _Copy(Structure):
+    _fields_ = [("dst", c_void_p), ("src", c_void_p), ("n", c_size_t)]
+
+
+class _Upstream(Structure):
+    _fields_ = [(name, c_int32) for name in ("slave", "w0", "w1", "r0", "r1", "f0", "f1",
+                                             "pad")]
+
+
+class _Reference(Structure):
+    _fields_ = [("buffer", c_void_p), ("width", c_size_t), ("rows", c_void_p),
+                ("k0", c_int64), ("n_rows", c_int64)]
+
+
+class _Controller(Structure):
+    _fields_ = [("law", c_void_p), *((name, c_void_p) for name in
+                                     ("q_d", "qd_d", "qdd_d", "q", "qd", "qdd", "tau")),
+                ("every", c_int64), ("k", c_int64)]
+
+
+class _Block(Structure):
+    _fields_ = [("type", c_int32), ("pad", c_int32), ("block", c_void_p)]
+
+
+class _Source(Structure):
+    _fields_ = [("src", c_void_p), ("n", c_size_t)]
+
+
+class _Bound(Structure):
+    _fields_ = [("i", c_int32), ("j", c_int32), ("limit", c_double)]
+
+
+class _Plan(Structure):
+    _fields_ = [
+        ("slaves", POINTER(_Slave)),
+        ("reads", POINTER(_Port)), ("n_reads", c_int32),
+        ("blocks", POINTER(_Block)), ("n_blocks", c_int32),
+        ("copies", POINTER(_Copy)), ("n_copies", c_int32),
+        ("upstream", POINTER(_Upstream)), ("n_upstream", c_int32),
+        ("up_writes", POINTER(_Port)), ("up_reads", POINTER(_Port)),
+        ("forwards", POINTER(_Copy)),
+        ("writes", POINTER(_Port)), ("n_writes", c_int32),
+        ("steps", POINTER(c_int32)), ("n_steps_slaves", c_int32),
+        ("time", c_void_p), ("table", c_void_p), ("width", c_size_t),
+        ("sources", POINTER(_Source)), ("n_sources", c_int32),
+        ("bounds", POINTER(_Bound)), ("n_bounds", c_int32),
+        ("t0", c_double), ("step", c_double),
+    ]
+
+
+class _Outcome(Structure):
+    _fields_ = [("code", c_int32), ("which", c_int32), ("call", c_int32),
+                ("status", c_int32), ("points", c_int64), ("recorded", c_int64),
+                ("list", c_int32), ("port", c_int32), ("value", c_double),
+                ("time", c_double)]
+
+
+def _array(struct: type, items: list) -> ctypes.Array:
+    return (struct * max(len(items), 1))(*items)
+
+
+@lru_cache(maxsize=1)
+def library() -> ctypes.CDLL:
+    """The compiled native loop (built on first use, then taken from the cache)."""
+    from tdcim_cosim.experiment.fmubuild import build_library
+
+    lib = ctypes.CDLL(str(build_library("native_loop", SOURCES)))
+    lib.native_run.argtypes = [POINTER(_Plan), c_int64, c_int64, c_int64, POINTER(_Outcome)]
+    lib.native_run.restype = None
+    lib.control_law_max_joints.restype = ctypes.c_int
+    lib.control_law_size.restype = c_size_t
+    lib.control_law_configure.argtypes = [c_void_p, c_void_p, ctypes.c_char_p, c_size_t]
+    lib.control_law_configure.restype = ctypes.c_int
+    return lib
+
+
+# -- the built-in controllers' C laws (fmus/src/control_law.h) ------------------------------
+
+_ESTIMATORS = {"velocity_difference": 0, "position_difference": 1, "plant": 2}
+_TDC, _TDCIM, _TDCIM_COMPACT, _PD, _PID = range(5)
+
+
+@lru_cache(maxsize=1)
+def _parameters_type() -> type[Structure]:
+    """ControlLawParameters for the library's joint maximum."""
+    m = library().control_law_max_joints()
+
+    class ControlLawParameters(Structure):
+        _fields_ = [*((name, ctypes.c_int) for name in (
+                        "kind", "n", "Mbar_full", "estimator", "measured_velocity",
+                        "measured_acceleration")),
+                    ("Mbar", c_double * (m * m)),
+                    *((name, c_double * m) for name in ("KD", "KP", "KI")),
+                    ("filter_time_constant", c_double), ("L", c_double)]
+
+    return ControlLawParameters
+
+
+def _kind(controller) -> int:
+    from tdcim_cosim.controllers.pid import PD, PID
+    from tdcim_cosim.controllers.tdc import TDC
+    from tdcim_cosim.controllers.tdcim import TDCIM
+
+    if type(controller) is TDCIM:
+        return _TDCIM_COMPACT if controller.form == "compact" else _TDCIM
+    kinds = {TDC: _TDC, PD: _PD, PID: _PID}
+    if type(controller) not in kinds:
+        raise NotNativeError(f"controller {type(controller).__name__} is Python code")
+    return kinds[type(controller)]
+
+
+class ControlLaw:
+    """A ControlLaw of the library configured as the built-in ``controller`` (bound to
+    its period), for a block measuring ``velocity`` / ``acceleration``.
+
+    Attributes
+    ----------
+    address : int
+        of the C struct
+    """
+
+    def __init__(self, controller, *, velocity: bool, acceleration: bool) -> None:
+        kind = _kind(controller)
+        lib, n = library(), controller.n
+        if n > lib.control_law_max_joints():
+            raise NotNativeError(f"{n} joints: the C controllers take at most "
+                            f"{lib.control_law_max_joints()}")
+        p = _parameters_type()()
+        p.kind, p.n, p.estimator = kind, n, _ESTIMATORS[controller.acceleration]
+        p.measured_velocity, p.measured_acceleration = int(velocity), int(acceleration)
+        p.Mbar[:n], p.KD[:n], p.KP[:n] = (controller.Mbar.tolist(), controller.KD.tolist(),
+                                          controller.KP.tolist())
+        if kind == _PID:
+            p.KI[:n] = controller.KI.tolist()
+        p.filter_time_constant, p.L = controller.filter_time_constant, controller._L
+        self._c = ctypes.create_string_buffer(lib.control_law_size())
+        message = ctypes.create_string_buffer(256)
+        if lib.control_law_configure(self._c, ctypes.byref(p), message, len(message)):
+            raise NotNativeError(f"controller {type(controller).__name__}: "
+                            f"{message.value.decode()}")
+        self.address = ctypes.addressof(self._c)
+
+
+# -- what can run natively -----------------------------------------------------------------
+
+def _owner(bound, cls: type, what: str):
+    """The object a bound method belongs to, checked to be of exactly ``cls``."""
+    owner = getattr(bound, "__self__", None)
+    if type(owner) is not cls:
+        raise NotNativeError(f"{what} is not a {cls.__name__}")
+    return owner
+
+
+def _address(array: np.ndarray, what: str) -> int:
+    if array.dtype != np.float64 or not array.flags.c_contiguous:
+        raise NotNativeError(f"{what} is not a contiguous float64 buffer")
+    return array.ctypes.data
+
+
+def _slave_index(slaves: list[Slave], slave: Slave) -> int:
+    for i, s in enumerate(slaves):
+        if s is slave:
+            return i
+    raise NotNativeError(f"slave {slave.name!r} is not part of the system")
+
+
+def _port(port: OutputPort | InputPort, slaves: list[Slave]) -> _Port:
+    """The C description of a port: the call's function, component, value references and
+    buffers are the arguments of its prepared call (:meth:`slave._Adapter.bind`)."""
+    call = port._call
+    function, component, vr, n, raw = call.func, *call.args[:4]
+    conversion = port._conversion
+    scale = offset = None
+    if conversion is not None:
+        scale, offset = (np.ascontiguousarray(c, dtype=float) for c in conversion)
+        port._native_conversion = (scale, offset)  # kept alive with the port
+    kind = REAL if port._raw.dtype == np.float64 else INT32
+    if kind == INT32 and port._raw.dtype != np.int32:
+        raise NotNativeError(f"port {port.names} has values of type {port._raw.dtype}")
+    return _Port(ctypes.cast(function, c_void_p).value, component.value,
+                 ctypes.addressof(vr), n.value, ctypes.addressof(raw),
+                 _address(port.values, f"port {port.names}"),
+                 None if scale is None else scale.ctypes.data,
+                 None if offset is None else offset.ctypes.data, kind,
+                 _slave_index(slaves, port.slave))
+
+
+def _c_slave(slave: Slave) -> _Slave:
+    fmi = slave._fmi
+    if type(fmi) not in (_FMI2, _FMI3):
+        raise NotNativeError(f"slave {slave.name!r} is not a co-simulation FMU "
+                        f"({slave.model.interface})")
+    return _Slave(slave.model.fmi_version, 0, ctypes.cast(fmi._f_do_step, c_void_p).value,
+                  fmi._component.value, slave.time)
+
+
+def _copies(pairs, what: str) -> list[_Copy]:
+    return [_Copy(_address(dst, what), _address(src, what), dst.size) for dst, src in pairs]
+
+
+def _reference_rows(block: TrajectoryBlock, n_points: int, t0: float, L: float) -> np.ndarray:
+    """The rows (q_d, qd_d, qdd_d) at t_k = t0 + k L, k = 0 ... n_points - 1, evaluated as
+    :class:`TrajectoryBlock` evaluates them: in chunks of ``block.chunk`` points from k = 0
+    (the same arrays of times, hence the same values)."""
+    n, m = block.trajectory.n, block.chunk
+    rows = np.empty((-(-n_points // m) * m, 3 * n))
+    for k0 in range(0, n_points, m):
+        times = t0 + (k0 + np.arange(m)) * L
+        try:
+            values = block.trajectory.sample_times(times)
+        except Exception as err:  # noqa: BLE001 -- user code: the Python block handles it
+            raise NotNativeError(f"trajectory {type(block.trajectory).__name__} raises for times "
+                            f"ahead ({type(err).__name__})") from None
+        shapes = [np.shape(v) for v in values] if isinstance(values, tuple) else None
+        if shapes != [(m, n)] * 3:
+            raise NotNativeError(f"trajectory {type(block.trajectory).__name__}: sample_times "
+                            "gives no 3 arrays of the expected shape")
+        rows[k0:k0 + m] = np.concatenate(values, axis=1)
+    return rows
+
+
+class NativeLoop:
+    """The plan of one run of an execution, ready for the C loop.
+
+    Made after the execution has bound its blocks and started its observers (it points
+    into their buffers). Raises :class:`NotNativeError` with the reason when some part of
+    the system cannot run compiled.
+
+    Parameters
+    ----------
+    execution : Execution
+    n_steps : int
+        steps of the run
+    """
+
+    def __init__(self, execution: Execution, n_steps: int) -> None:
+        if execution.manipulators:
+            raise NotNativeError("manipulators are Python code")
+        self.execution = execution
+        self.n_steps = n_steps
+        self._keep: list = []  # everything the C plan points to
+        system = execution.system
+        self.slaves = list(system.slaves.values())
+        c_slaves = [_c_slave(s) for s in self.slaves]
+        self._read_ports = [_owner(r, OutputPort, "an output read") for r in
+                            system.output_reads()]
+        self._plan = _Plan()
+        p = self._plan
+        p.slaves = self._keep_array(_Slave, c_slaves)
+        p.reads, p.n_reads = self._ports(self._read_ports), len(self._read_ports)
+        blocks = [self._block(b, n_steps) for b in system.blocks]
+        p.blocks, p.n_blocks = self._keep_array(_Block, blocks), len(blocks)
+        copies = _copies(system.slave_inputs(), "a slave input")
+        p.copies, p.n_copies = self._keep_array(_Copy, copies), len(copies)
+        self._steps(system.slave_steps())
+        self._observers(execution.observers)
+        p.t0, p.step = execution.start_time, execution.step
+        self._c_slaves = p.slaves
+
+    def _keep_array(self, struct: type, items: list):
+        array = _array(struct, items)
+        self._keep.append(array)
+        return ctypes.cast(array, POINTER(struct))
+
+    def _ports(self, ports: list) -> ctypes._Pointer:
+        return self._keep_array(_Port, [_port(port, self.slaves) for port in ports])
+
+    def _block(self, block, n_steps: int) -> _Block:
+        if type(block) is TrajectoryBlock:
+            e = self.execution
+            rows = _reference_rows(block, n_steps + 1, e.start_time, e.step)
+            self._keep.append(rows)
+            ref = _Reference(_address(block._buffer, "the reference buffer"), rows.shape[1],
+                             rows.ctypes.data, 0, rows.shape[0])
+            self._keep.append(ref)
+            return _Block(BLOCK_REFERENCE, 0, ctypes.addressof(ref))
+        if type(block) is ControllerBlock:
+            law = ControlLaw(block.controller, velocity="qd" in block.inputs,
+                             acceleration="qdd" in block.inputs)
+            self._keep.append(law)
+            views = block._views
+            c = _Controller(law.address, *(None if v is None else _address(v, "an input")
+                                           for v in views),
+                            _address(block._tau, "the torque"), block._every, block._k)
+            self._keep.append(c)
+            return _Block(BLOCK_CONTROLLER, 0, ctypes.addressof(c))
+        raise NotNativeError(f"block {block.name!r} ({type(block).__name__}) is Python code")
+
+    def _steps(self, plan) -> None:
+        """Gauss–Seidel upstream slaves (write, doStep, read, forward) and the others."""
+        p, up, up_writes, up_reads, forwards = self._plan, [], [], [], []
+        writes, steps = [], []
+        for s in plan:
+            slave = _owner(s.do_step, Slave, f"slave {s.name!r}'s doStep")
+            index = _slave_index(self.slaves, slave)
+            ports = [_owner(w, InputPort, f"an input write of {s.name!r}") for w in s.writes]
+            if not s.forwards:
+                writes += ports
+                steps.append(index)
+                continue
+            group = getattr(s.read, "__self__", None)
+            reads = [_owner(r, OutputPort, "an output read") for r in group._reads]
+            up.append(_Upstream(index, len(up_writes), len(up_writes) + len(ports),
+                                len(up_reads), len(up_reads) + len(reads), len(forwards),
+                                len(forwards) + len(s.forwards), 0))
+            up_writes += ports
+            up_reads += reads
+            forwards += s.forwards
+        self._write_lists = (up_writes, up_reads, writes)
+        p.upstream, p.n_upstream = self._keep_array(_Upstream, up), len(up)
+        p.up_writes, p.up_reads = self._ports(up_writes), self._ports(up_reads)
+        p.forwards = self._keep_array(_Copy, _copies(forwards, "a forwarded output"))
+        p.writes, p.n_writes = self._ports(writes), len(writes)
+        p.steps = self._keep_array(c_int32, steps)
+        p.n_steps_slaves = len(steps)
+
+    def _observers(self, observers) -> None:
+        p = self._plan
+        recorders = [o for o in observers if type(o) is Recorder]
+        guards = [o for o in observers if type(o) is DivergenceGuard]
+        if len(recorders) + len(guards) != len(observers) or len(recorders) > 1 \
+                or len(guards) > 1:
+            raise NotNativeError("observers other than one Recorder and its DivergenceGuard")
+        if guards and (not recorders or guards[0]._recorder is not recorders[0]
+                       or observers.index(guards[0]) < observers.index(recorders[0])):
+            raise NotNativeError("a DivergenceGuard that does not check its Recorder's rows")
+        self.recorder = recorders[0] if recorders else None
+        self.guard = guards[0] if guards else None
+        if self.recorder is None:
+            time = np.zeros(self.n_steps + 1)
+            self._keep.append(time)
+            p.time, p.table, p.width = time.ctypes.data, None, 0
+        else:
+            r = self.recorder
+            p.time = _address(r._time, "the recorder's time")
+            p.table = _address(r._table, "the recorder's table")
+            p.width = r._table.shape[1]
+            sources = [_Source(_address(s, "a recorded buffer"), s.size) for s in r._sources]
+            p.sources, p.n_sources = self._keep_array(_Source, sources), len(sources)
+        self._bounds = []
+        if self.guard is not None:
+            self._bounds = ([(b, _Bound(i, -1, limit)) for i, limit, b in self.guard._single]
+                            + [(b, _Bound(i, j, limit))
+                               for i, j, limit, b in self.guard._pairs])
+        p.bounds = self._keep_array(_Bound, [c for _, c in self._bounds])
+        p.n_bounds = len(self._bounds)
+
+    # -- running -------------------------------------------------------------------------
+
+    def run(self, chunk: int = 4096) -> None:
+        """Run all the steps, in chunks of ``chunk`` steps (``progress_every`` when the
+        execution reports progress); raises as the Python loop does."""
+        e, n = self.execution, self.n_steps
+        progress, every = e.progress, e.progress_every
+        if progress is not None:
+            chunk = every
+        run, outcome = library().native_run, _Outcome()
+        plan = ctypes.byref(self._plan)
+        for k_begin in range(0, n + 1, chunk):
+            k_end = min(k_begin + chunk, n + 1)
+            run(plan, k_begin, k_end, n, ctypes.byref(outcome))
+            self._sync(outcome)
+            if outcome.code != DONE:
+                self._raise(outcome)
+            if progress is not None and k_end <= n:
+                progress(every)
+        if progress is not None:
+            progress(n % every)
+
+    def _sync(self, outcome: _Outcome) -> None:
+        """Make the Python objects show where the C loop is: points seen, rows recorded,
+        slave times."""
+        self.execution._points = outcome.points
+        if self.recorder is not None:
+            self.recorder._n = outcome.recorded
+        for i, slave in enumerate(self.slaves):
+            slave.time = self._c_slaves[i].time
+
+    def _raise(self, outcome: _Outcome) -> None:
+        if outcome.code == DIVERGED:
+            bound = self._bounds[outcome.which][0]
+            DivergenceGuard._stop(outcome.time, bound, outcome.value)
+        slave = self.slaves[outcome.which]
+        if outcome.call == DO_STEP:
+            slave._fail(slave._fmi.do_step_name, outcome.status)
+        lists = (self._read_ports, *self._write_lists)  # the C loop's list numbers
+        slave._fail(lists[outcome.list][outcome.port]._function, outcome.status)
