@@ -1,0 +1,142 @@
+"""The native executor (tdcim_cosim.master.native) against the Python loop: the same bits
+on every shipped experiment (FMI 2 and 3, the Drive component under Gauss-Seidel and
+Jacobi), on a diverging run (same stop, cause and recording), for every built-in law and
+estimator; what cannot run compiled runs in Python under ``auto`` and is refused under
+``native``, with the reason."""
+
+from __future__ import annotations
+
+import pytest
+from tdcim_cosim.controllers.base import DiscreteController
+
+from tdcim_cosim.experiment.runner import RunResult, run_controller
+from tdcim_cosim.experiment.schema import Experiment, load_experiment
+from tdcim_cosim.master.native import NativeUnavailableError
+from tdcim_cosim.paths import EXPERIMENTS
+
+SHIPPED = sorted(p.name for p in EXPERIMENTS.glob("*.yaml"))
+DURATION = 0.6  # [s] of each run: enough for stick/slip and the drive's lag to show
+
+
+def _short(e: Experiment, fmi_version: int, **changes) -> Experiment:
+    """``e`` shortened, on FMI ``fmi_version`` (plant and components)."""
+    plant = e.plant.model_copy(update={"fmi_version": fmi_version})
+    components = [c.model_copy(update={"fmi_version": fmi_version}) for c in e.components]
+    return e.model_copy(update={"plant": plant, "components": components,
+                                "duration": DURATION, **changes})
+
+
+def _both(e: Experiment, index: int) -> tuple[RunResult, RunResult]:
+    """(Python run, native run) of controller ``index``."""
+    return tuple(run_controller(e.model_copy(update={"execution": mode}), index)
+                 for mode in ("python", "native"))
+
+
+def assert_same_bits(python: RunResult, native: RunResult) -> None:
+    assert native.executor == "native" and python.executor == "python"
+    assert (native.status, native.failure) == (python.status, python.failure)
+    a, b = python.recording, native.recording
+    assert a.time.tobytes() == b.time.tobytes()
+    assert a.signals.keys() == b.signals.keys()
+    for name in a.signals:
+        assert a.signals[name].tobytes() == b.signals[name].tobytes(), name
+
+
+@pytest.mark.parametrize("fmi_version", [2, 3], ids=["FMI2", "FMI3"])
+@pytest.mark.parametrize("name", SHIPPED)
+def test_shipped_experiments_give_the_same_bits(name, fmi_version):
+    e = _short(load_experiment(EXPERIMENTS / name), fmi_version)
+    for index in range(len(e.controllers)):
+        assert_same_bits(*_both(e, index))
+
+
+@pytest.mark.parametrize("fmi_version", [2, 3], ids=["FMI2", "FMI3"])
+def test_a_diverging_jacobi_run_stops_at_the_same_point_with_the_same_cause(fmi_version):
+    e = _short(load_experiment(EXPERIMENTS / "drive_link1dof.yaml"), fmi_version,
+               algorithm="jacobi", duration=1.0)
+    python, native = _both(e, 1)  # TDCIM diverges near 0.81 s under Jacobi
+    assert python.status == "failed" and "diverged" in python.failure.cause
+    assert 0.7 < python.failure.time < 1.0
+    assert_same_bits(python, native)
+
+
+LAWS = [
+    ("tdc", {"Mbar": 1.0, "acceleration": "position_difference"}),
+    ("tdc", {"Mbar": 1.0, "filter_time_constant": 0.004}),
+    ("tdcim", {"Mbar": 0.5, "form": "compact"}),
+    ("tdcim", {"Mbar": 0.5, "acceleration": "plant"}),
+    ("tdcim", {"Mbar": 0.5, "period": 0.002}),
+    ("pd", {"Mbar": 1.0}),
+    ("pid", {"Mbar": 1.0, "KI": 50.0}),
+]
+
+
+@pytest.mark.parametrize(("class_", "params"), LAWS,
+                         ids=[f"{c}-{'-'.join(p)}" for c, p in LAWS])
+def test_every_builtin_law_gives_the_same_bits(class_, params):
+    e = _short(_with_controller(class_, params), 2)
+    python, native = _both(e, 0)
+    assert python.status == "ok"
+    assert_same_bits(python, native)
+
+
+def _with_controller(class_: str, params: dict) -> Experiment:
+    """The 1-DOF paper experiment with one controller ``class_``."""
+    data = load_experiment(EXPERIMENTS / "paper_1dof_coulomb.yaml").model_dump(by_alias=True)
+    data["controllers"] = [{"label": "C", "class": class_, "params": params}]
+    return Experiment.model_validate(data)
+
+
+def test_velocity_from_the_angles_when_the_plant_gives_none():
+    base = load_experiment(EXPERIMENTS / "paper_1dof_coulomb.yaml")
+    data = base.model_dump(by_alias=True)
+    data["plant"]["ports"] = {"tau": ["tau"], "q": ["q"]}
+    e = _short(Experiment.model_validate(data), 3)
+    assert "qd" not in e.plant.port_map.mapping()
+    assert_same_bits(*_both(e, 0))
+
+
+class Scaled(DiscreteController):
+    """A user controller (Python code): tau = -q."""
+
+    def reset(self) -> None:
+        pass
+
+    def step(self, sample):
+        return -sample.q
+
+
+def _user_controller_experiment() -> Experiment:
+    return _short(_with_controller(f"{__name__}:Scaled", {}), 2, duration=0.05)
+
+
+def test_auto_runs_python_code_in_python_and_says_why():
+    run = run_controller(_user_controller_experiment(), 0)
+    assert run.status == "ok"
+    assert run.executor == "python"
+    assert run.executor_reason == "auto: controller Scaled is Python code"
+
+
+def test_auto_runs_the_builtin_controllers_natively():
+    e = _short(load_experiment(EXPERIMENTS / "paper_1dof_coulomb.yaml"), 2, duration=0.05)
+    run = run_controller(e, 0)
+    assert (run.executor, run.executor_reason) == (
+        "native", "auto: every part of the system runs compiled")
+
+
+def test_native_refuses_python_code_with_the_reason():
+    e = _user_controller_experiment().model_copy(update={"execution": "native"})
+    with pytest.raises(NativeUnavailableError,
+                       match=r"^execution: native: controller Scaled is Python code; use "
+                             r"'auto' or 'python'$"):
+        run_controller(e, 0)
+
+
+def test_native_reports_progress_as_the_python_loop_does():
+    e = _short(load_experiment(EXPERIMENTS / "paper_1dof_coulomb.yaml"), 2)
+    calls = {}
+    for mode in ("python", "native"):
+        calls[mode] = []
+        run_controller(e.model_copy(update={"execution": mode}), 0,
+                       progress=calls[mode].append)
+    assert calls["python"] == calls["native"] == [500, 100]
