@@ -66,7 +66,16 @@ def _setup(result: ExperimentResult) -> list[str]:
     for c in e.controllers:
         p = ", ".join(f"{k} = {v}" for k, v in c.params.items()) or "defaults"
         lines.append(f"  - {c.label}: `{c.class_}` ({p})")
-    return lines
+    return lines + _execution(result)
+
+
+def _execution(result: ExperimentResult) -> list[str]:
+    """Which loop ran each run (native or Python) and why, runs of the same grouped."""
+    groups: dict[tuple[str, str], list[str]] = {}
+    for run in result.runs:
+        groups.setdefault((run.executor, run.executor_reason), []).append(run.label)
+    return [f"- execution: {executor} loop for {', '.join(labels)} ({reason})"
+            for (executor, reason), labels in groups.items()]
 
 
 def _metrics_table(result: ExperimentResult) -> list[str]:

@@ -137,7 +137,8 @@ def summary_dict(result: ExperimentResult, csv_names: list[str] | None = None) -
     for i, run in enumerate(result.runs):
         entry: dict[str, Any] = {"label": run.label, "controller": run.controller,
                                  "params": e.controllers[i].params, "status": run.status,
-                                 **run.metrics.as_dict(), "points": len(run.recording)}
+                                 **run.metrics.as_dict(), "points": len(run.recording),
+                                 "executor": run.executor}
         if run.failure is not None:
             entry["failure"] = {"time": run.failure.time, "cause": run.failure.cause}
         if csv_names is not None:
