@@ -267,7 +267,8 @@ def _run_compiler(arguments: Sequence[str], library: Path, what: str) -> None:
                          f"{result.stderr.strip()}")
 
 
-def build_library(name: str, c_files: Sequence[str]) -> Path:
+def build_library(name: str, c_files: Sequence[str], *,
+                  folders: Sequence[Path] = ()) -> Path:
     """The shared library ``name`` of C files of ``fmus/src`` (the native master loop),
     built on first use with the FMUs' compiler and flags and kept in the cache.
 
@@ -276,7 +277,10 @@ def build_library(name: str, c_files: Sequence[str]) -> Path:
     name : str
         library name (``native_loop``)
     c_files : sequence of str
-        C files in ``fmus/src``; the headers they include are found as for an FMU
+        C files in ``folders`` or ``fmus/src``; the headers they include are found as for
+        an FMU
+    folders : sequence of Path
+        folders searched before ``fmus/src`` (a benchmark's own C file)
 
     Returns
     -------
@@ -289,8 +293,9 @@ def build_library(name: str, c_files: Sequence[str]) -> Path:
     BuildError
         as :func:`builtin_fmu`
     """
-    folders = (FMU_SOURCES / "src",)
-    files = _with_headers([_find(c, folders, name) for c in c_files], folders)
+    folders = (*folders, FMU_SOURCES / "src")
+    c_paths = [_find(c, folders, name) for c in c_files]
+    files = _with_headers(c_paths, folders)
     digest = hashlib.sha256()
     parts = [("command", shlex.join([*_compiler(), *CFLAGS, *LIBS, *c_files]).encode()),
              ("builder", Path(__file__).read_bytes()),
@@ -306,8 +311,7 @@ def build_library(name: str, c_files: Sequence[str]) -> Path:
         return target
     with tempfile.TemporaryDirectory(prefix=f".build-{name}-", dir=cache) as work:
         library = Path(work) / f"{name}.so"
-        _run_compiler([f"-I{folders[0]}", *(str(folders[0] / c) for c in c_files)], library,
-                      name)
+        _run_compiler([f"-I{folders[-1]}", *map(str, c_paths)], library, name)
         os.replace(library, target)
     return target
 
