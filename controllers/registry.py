@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import importlib
 import inspect
+from functools import cache
 from typing import Any
 
 from tdcim_cosim.controllers.base import DiscreteController
@@ -62,7 +63,7 @@ def make_controller(spec: str, params: dict[str, Any], *, n: int) -> DiscreteCon
     kwargs = {"n": n, **params}
     accepted = _accepted_parameters(cls)
     try:
-        inspect.signature(cls).bind(**kwargs)
+        _signature(cls).bind(**kwargs)
     except TypeError as err:
         raise ValueError(f"controller {spec!r}: {err}; accepted parameters: {accepted}") \
             from None
@@ -79,11 +80,18 @@ def make_controller(spec: str, params: dict[str, Any], *, n: int) -> DiscreteCon
             from None
 
 
+@cache
+def _signature(cls: type) -> inspect.Signature:
+    return inspect.signature(cls)
+
+
+@cache
 def _takes_var_keyword(cls: type) -> bool:
-    params = inspect.signature(cls).parameters.values()
+    params = _signature(cls).parameters.values()
     return any(p.kind is p.VAR_KEYWORD for p in params)
 
 
+@cache
 def _accepted_parameters(cls: type) -> list[str]:
     names: list[str] = []
     for klass in cls.__mro__:

@@ -361,14 +361,38 @@ def builtin_fmu(name: str, fmi_version: int = 2, *, source_root: Path | None = N
         No C compiler, a failed compilation (with the compiler's messages), or sources
         that are missing or inconsistent.
     """
+    key = (name, fmi_version, str(source_root), os.environ.get("CC"), str(cache_dir()))
+    known = _BUILT.get(key)
+    if known is not None and known[0].is_file() and _stats(known[1]) == known[2]:
+        return known[0]  # nothing it was built from has changed: no hashing again
     sources = collect_sources(name, fmi_version, source_root)
     cache = cache_dir()
     target = cache / f"{name}-fmi{fmi_version}-{source_hash(sources)[:20]}.fmu"
-    if target.is_file():
-        return target
-    with tempfile.TemporaryDirectory(prefix=f".build-{name}-", dir=cache) as work:
-        os.replace(_write_fmu(sources, Path(work)), target)
+    if not target.is_file():
+        with tempfile.TemporaryDirectory(prefix=f".build-{name}-", dir=cache) as work:
+            os.replace(_write_fmu(sources, Path(work)), target)
+    inputs = (*sources.files, sources.model_description, sources.model_description.parent
+              / "sources.txt", Path(__file__))
+    _BUILT[key] = (target, inputs, _stats(inputs))
     return target
+
+
+_BUILT: dict[tuple, tuple[Path, tuple[Path, ...], tuple]] = {}
+"""builtin_fmu's answers in this process: (FMU, the files it was built from, their size
+and modification time), so that a sweep point costs a few stat calls, not a hash."""
+
+
+def _stats(paths: Sequence[Path]) -> tuple:
+    """(size, modification time [ns]) of each file; None for a missing one."""
+    stats = []
+    for path in paths:
+        try:
+            st = path.stat()
+        except OSError:
+            stats.append(None)
+        else:
+            stats.append((st.st_size, st.st_mtime_ns))
+    return tuple(stats)
 
 
 def distribution_path(out_dir: Path, name: str, fmi_version: int) -> Path:

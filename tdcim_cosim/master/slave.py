@@ -159,6 +159,10 @@ class FMUModel:
         self.variables = {v.name: _variable(v) for v in self.description.modelVariables}
         self.units = UnitCatalog(self.description.unitDefinitions)
         self._unzip_dir: Path | None = None
+        # fmpy objects (library loaded, functions bound) whose instance was freed: the
+        # next slave of the same class takes one instead of loading the library again
+        # (1-3 ms per instance, most of a short run's setup)
+        self._idle: dict[type, list] = {}
 
     def _interface_description(self):
         md = self.description
@@ -183,7 +187,12 @@ class FMUModel:
         return Slave(self, instance_name, adapter_cls, logging_on=logging_on)
 
     def close(self) -> None:
-        """Delete the unpacked folder (after all slaves are freed)."""
+        """Unload the FMU's library and delete the unpacked folder (after all slaves are
+        freed)."""
+        for objects in self._idle.values():
+            for fmu in objects:
+                fmu.freeLibrary()
+        self._idle.clear()
         if self._unzip_dir is not None:
             shutil.rmtree(self._unzip_dir, ignore_errors=True)
             self._unzip_dir = None
@@ -569,8 +578,17 @@ class _Adapter:
     fmu: FMU2Slave | FMU3Slave
     _fmu_class: type  # fmpy's class of the FMU object (FMU2Model etc. for model exchange)
 
+    _free_name: str
+
     def _make(self, model: FMUModel, name: str):
-        """The fmpy object of the FMU."""
+        """The fmpy object of the FMU: one of the model's idle ones (its library loaded,
+        its instance freed) or a new one."""
+        self._model = model
+        idle = model._idle.get(self._fmu_class)
+        if idle:
+            fmu = idle.pop()
+            fmu.instanceName = name
+            return fmu
         return self._fmu_class(guid=model.description.guid, unzipDirectory=str(model.unzip_dir),
                                modelIdentifier=model.model_identifier, instanceName=name)
 
@@ -609,18 +627,22 @@ class _Adapter:
         raise NotImplementedError
 
     def close(self, *, terminate: bool) -> None:
+        """Terminate and free the instance; the fmpy object (library still loaded) goes
+        back to the model for its next slave (:meth:`FMUModel.close` unloads it)."""
         try:
             if terminate:
                 self.fmu._functions[self._terminate_name](self.fmu.component)
-            self.fmu.freeInstance()
+            self.fmu._functions[self._free_name](self.fmu.component)
         except Exception:  # noqa: BLE001 -- freeing after a failure must not hide the cause
-            pass
+            return
+        self._model._idle.setdefault(self._fmu_class, []).append(self.fmu)
 
 
 class _FMI2(_Adapter):
     _fmu_class = FMU2Slave
     do_step_name = "fmi2DoStep"
     _terminate_name = "fmi2Terminate"
+    _free_name = "fmi2FreeInstance"
     _functions_by_kind = {
         ("get", "real"): "fmi2GetReal", ("set", "real"): "fmi2SetReal",
         ("get", "integer"): "fmi2GetInteger", ("set", "integer"): "fmi2SetInteger",
@@ -664,6 +686,7 @@ class _FMI3(_Adapter):
     _fmu_class = FMU3Slave
     do_step_name = "fmi3DoStep"
     _terminate_name = "fmi3Terminate"
+    _free_name = "fmi3FreeInstance"
     _functions_by_kind = {
         ("get", "real"): "fmi3GetFloat64", ("set", "real"): "fmi3SetFloat64",
         ("get", "integer"): "fmi3GetInt32", ("set", "integer"): "fmi3SetInt32",
