@@ -49,7 +49,7 @@ from fmpy import extract
 from fmpy.fmi2 import FMU2Slave
 from fmpy.fmi3 import FMU3Slave
 
-from tdcim_cosim.experiment.fmubuild import build_library
+from tdcim_cosim.compiler import build_library
 from tdcim_cosim.experiment.plants import joint_names
 from tdcim_cosim.experiment.runner import (
     _guard,

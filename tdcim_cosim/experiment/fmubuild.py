@@ -18,7 +18,6 @@ import platform
 import re
 import shlex
 import shutil
-import subprocess
 import sys
 import tempfile
 import xml.etree.ElementTree as ET
@@ -27,21 +26,22 @@ from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
-import fmpy
-
+from tdcim_cosim import compiler
+from tdcim_cosim.compiler import (  # noqa: F401 -- the FMUs' build flags, re-exported
+    CFLAGS,
+    FMI_HEADERS_DIR,
+    INSTALL_HINT,
+    LIBS,
+    build_library,
+)
+from tdcim_cosim.compiler import command as _compiler
+from tdcim_cosim.compiler import find as _find
+from tdcim_cosim.compiler import run as _run_compiler
+from tdcim_cosim.compiler import with_headers as _with_headers
 from tdcim_cosim.errors import BuildError
 from tdcim_cosim.paths import FMU_SOURCES, cache_dir
 
-CFLAGS: tuple[str, ...] = (
-    "-std=c99", "-pedantic", "-O2", "-ffp-contract=off", "-fPIC", "-shared", "-Wall", "-Wextra",
-    "-Werror",
-)
-LIBS: tuple[str, ...] = ("-lm",)
 FMI_VERSIONS: tuple[int, ...] = (2, 3)
-FMI_HEADERS_DIR = Path(fmpy.__file__).parent / "c-code"
-INSTALL_HINT = "install a C compiler (Debian/Ubuntu: apt-get install gcc) or set CC"
-
-_INCLUDE = re.compile(r'^\s*#\s*include\s+"([^"]+)"', re.MULTILINE)
 
 
 def _model_names(root: Path) -> tuple[str, ...]:
@@ -82,35 +82,9 @@ def _check_version(fmi_version: int) -> None:
         raise BuildError(f"FMI version must be 2 or 3, not {fmi_version!r}")
 
 
-def _find(name: str, folders: Sequence[Path], needed_by: str) -> Path:
-    for folder in folders:
-        if (folder / name).is_file():
-            return folder / name
-    where = ", ".join(str(f) for f in folders)
-    raise BuildError(f"{name} (needed by {needed_by}) not found in {where}")
-
-
 def _listed_sources(model_dir: Path) -> list[str]:
     lines = (model_dir / "sources.txt").read_text(encoding="utf-8").splitlines()
     return [s for s in (line.split("#", 1)[0].strip() for line in lines) if s]
-
-
-def _with_headers(c_files: list[Path], folders: Sequence[Path]) -> list[Path]:
-    """The C files and every header they include with quotes, except fmpy's FMI headers."""
-    found = list(c_files)
-    pending = list(c_files)
-    while pending:
-        current = pending.pop()
-        for header in _INCLUDE.findall(current.read_text(encoding="utf-8")):
-            if (FMI_HEADERS_DIR / header).is_file() and not any(
-                (f / header).is_file() for f in folders
-            ):
-                continue
-            path = _find(header, folders, current.name)
-            if path not in found:
-                found.append(path)
-                pending.append(path)
-    return found
 
 
 def collect_sources(name: str, fmi_version: int = 2, source_root: Path | None = None) -> FmuSources:
@@ -153,10 +127,6 @@ def collect_sources(name: str, fmi_version: int = 2, source_root: Path | None = 
     )
 
 
-def _compiler() -> list[str]:
-    return shlex.split(os.environ.get("CC", "gcc")) or ["gcc"]
-
-
 def platform_dir(fmi_version: int) -> str:
     """Folder under ``binaries/`` for this machine, e.g. ``linux64`` (FMI 2) or
     ``x86_64-linux`` / ``aarch64-linux`` (FMI 3)."""
@@ -182,6 +152,7 @@ def source_hash(sources: FmuSources) -> str:
     add("platform", platform_dir(sources.fmi_version).encode())
     add("command", shlex.join([*_compiler(), *CFLAGS, *LIBS, *sources.compiled]).encode())
     add("builder", Path(__file__).read_bytes())
+    add("compiler", Path(compiler.__file__).read_bytes())
     add("modelDescription", sources.model_description.read_bytes())
     for path in sorted(sources.files, key=lambda p: p.name):
         add(f"source:{path.name}", path.read_bytes())
@@ -246,74 +217,8 @@ def build_description(sources: FmuSources) -> bytes:
 
 def _compile(sources: FmuSources, source_dir: Path, library: Path) -> None:
     """Compiles the shipped copy of the sources, so that what ships is what was built."""
-    _run_compiler([f"-I{source_dir}", *(str(source_dir / c) for c in sources.compiled)],
-                  library, f"{sources.name} (FMI {sources.fmi_version})")
-
-
-def _run_compiler(arguments: Sequence[str], library: Path, what: str) -> None:
-    """The C compiler with the FMUs' flags on ``arguments`` (include folders, C files),
-    linking the shared library ``library``; BuildError naming ``what`` if it fails."""
-    cc = _compiler()
-    if shutil.which(cc[0]) is None:
-        raise BuildError(f"cannot build {what}: C compiler {cc[0]!r} not found; {INSTALL_HINT}")
-    command = [*cc, *CFLAGS, *arguments[:1], f"-I{FMI_HEADERS_DIR}", *arguments[1:],
-               "-o", str(library), *LIBS]
-    try:
-        result = subprocess.run(command, capture_output=True, text=True, check=False)
-    except OSError as err:
-        raise BuildError(f"cannot run C compiler {cc[0]!r}: {err}; {INSTALL_HINT}") from err
-    if result.returncode != 0:
-        raise BuildError(f"compiling {what} failed:\n{shlex.join(command)}\n"
-                         f"{result.stderr.strip()}")
-
-
-def build_library(name: str, c_files: Sequence[str], *,
-                  folders: Sequence[Path] = ()) -> Path:
-    """The shared library ``name`` of C files of ``fmus/src`` (the native master loop),
-    built on first use with the FMUs' compiler and flags and kept in the cache.
-
-    Parameters
-    ----------
-    name : str
-        library name (``native_loop``)
-    c_files : sequence of str
-        C files in ``folders`` or ``fmus/src``; the headers they include are found as for
-        an FMU
-    folders : sequence of Path
-        folders searched before ``fmus/src`` (a benchmark's own C file)
-
-    Returns
-    -------
-    Path
-        ``<cache>/<name>-<hash>.so``, the hash of the sources, the headers, fmpy's FMI
-        headers, the compiler command and this build script
-
-    Raises
-    ------
-    BuildError
-        as :func:`builtin_fmu`
-    """
-    folders = (*folders, FMU_SOURCES / "src")
-    c_paths = [_find(c, folders, name) for c in c_files]
-    files = _with_headers(c_paths, folders)
-    digest = hashlib.sha256()
-    parts = [("command", shlex.join([*_compiler(), *CFLAGS, *LIBS, *c_files]).encode()),
-             ("builder", Path(__file__).read_bytes()),
-             *((f"source:{f.name}", f.read_bytes()) for f in sorted(files)),
-             *((f"fmi-header:{h.name}", h.read_bytes())
-               for h in sorted(FMI_HEADERS_DIR.glob("fmi*.h")))]
-    for label, data in parts:
-        digest.update(f"{label}\0{len(data)}\0".encode())
-        digest.update(data)
-    cache = cache_dir()
-    target = cache / f"{name}-{digest.hexdigest()[:20]}.so"
-    if target.is_file():
-        return target
-    with tempfile.TemporaryDirectory(prefix=f".build-{name}-", dir=cache) as work:
-        library = Path(work) / f"{name}.so"
-        _run_compiler([f"-I{folders[-1]}", *map(str, c_paths)], library, name)
-        os.replace(library, target)
-    return target
+    _run_compiler(source_dir, [source_dir / c for c in sources.compiled], library,
+                  f"{sources.name} (FMI {sources.fmi_version})")
 
 
 def _write_fmu(sources: FmuSources, work_dir: Path) -> Path:

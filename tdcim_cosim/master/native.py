@@ -19,7 +19,7 @@ KeyboardInterrupt. A divergence or an FMU error ends the run with the exception 
 Python loop raises (same cause, same time).
 
 The library is compiled on first use with the compiler checks and cache of
-:mod:`tdcim_cosim.experiment.fmubuild`.
+:mod:`tdcim_cosim.compiler` (those of the FMUs).
 """
 
 from __future__ import annotations
@@ -32,9 +32,10 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from tdcim_cosim.errors import UserError
+from tdcim_cosim.master.adapters import FMI2Adapter, FMI3Adapter
 from tdcim_cosim.master.blocks import ControllerBlock, TrajectoryBlock
 from tdcim_cosim.master.observers import DivergenceGuard, Recorder
-from tdcim_cosim.master.slave import _FMI2, _FMI3, InputPort, OutputPort, Slave
+from tdcim_cosim.master.slave import InputPort, OutputPort, Slave
 
 if TYPE_CHECKING:
     from tdcim_cosim.master.execution import Execution
@@ -134,7 +135,7 @@ def _array(struct: type, items: list) -> ctypes.Array:
 @lru_cache(maxsize=1)
 def library() -> ctypes.CDLL:
     """The compiled native loop (built on first use, then taken from the cache)."""
-    from tdcim_cosim.experiment.fmubuild import build_library
+    from tdcim_cosim.compiler import build_library
 
     lib = ctypes.CDLL(str(build_library("native_loop", SOURCES)))
     lib.native_run.argtypes = [POINTER(_Plan), c_int64, c_int64, c_int64, POINTER(_Outcome)]
@@ -259,7 +260,7 @@ def _port(port: OutputPort | InputPort, slaves: list[Slave]) -> _Port:
 
 def _c_slave(slave: Slave) -> _Slave:
     fmi = slave._fmi
-    if type(fmi) not in (_FMI2, _FMI3):
+    if type(fmi) not in (FMI2Adapter, FMI3Adapter):
         raise NotNativeError(f"slave {slave.name!r} is not a co-simulation FMU "
                         f"({slave.model.interface})")
     return _Slave(slave.model.fmi_version, 0, ctypes.cast(fmi._f_do_step, c_void_p).value,
