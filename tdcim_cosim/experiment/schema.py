@@ -236,6 +236,12 @@ def _load_fmu(path: Path, interface: str, strict: bool, info: ValidationInfo, wh
         raise _fail(info, f"{where}.fmu", str(err)) from None
 
 
+@cache
+def _builtin_ports(builtin: str) -> Ports:
+    """The default ports of a built-in plant (made once: a run asks for them often)."""
+    return Ports(**BUILTIN_PLANTS[builtin].ports())
+
+
 class Plant(_Strict):
     """The plant FMU: a built-in one or an FMU file."""
 
@@ -316,7 +322,7 @@ class Plant(_Strict):
         """The ports in use (the built-in defaults unless ``ports`` is given)."""
         if self.ports is not None:
             return self.ports
-        return Ports(**BUILTIN_PLANTS[self.builtin].ports())
+        return _builtin_ports(self.builtin)
 
     @property
     def n(self) -> int:
