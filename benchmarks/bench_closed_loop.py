@@ -36,6 +36,7 @@ from __future__ import annotations
 import argparse
 import ctypes
 import os
+import shutil
 import statistics
 import time
 from ctypes import POINTER, Structure, c_char_p, c_double, c_int, c_long, c_uint, c_void_p
@@ -116,13 +117,16 @@ class Case:
         return self.e.plant.n
 
 
-def make_case(e: Experiment, index: int) -> Case:
+def make_case(e: Experiment, index: int, *, like: Case | None = None) -> Case:
+    """The case of controller ``index`` of ``e``; ``like``: a case of the same FMU whose
+    unpacked folder is used again."""
     with plant_model(e) as model:
         parameters = _plant_parameters(e, model, e.trajectory.build())
         token = (model.description.guid if model.fmi_version == 2
                  else model.description.instantiationToken)
         vr = {name: v.valueReference for name, v in model.variables.items()}
-        unzip = Path(extract(str(model.path)))  # a folder of its own, kept to the end
+        # a folder of its own, kept to the end
+        unzip = Path(like.unzip) if like else Path(extract(str(model.path)))
         lib = next((unzip / "binaries").rglob(f"{model.model_identifier}.so"))
     block = TrajectoryBlock("ref", e.trajectory.build())
     reference = _reference_rows(block, e.n_steps + 1, e.start_time, e.step)[:e.n_steps + 1]
@@ -138,7 +142,8 @@ class _LimitRun(Structure):
                 ("parameter_vr", POINTER(c_uint)), ("parameter_values", POINTER(c_double)),
                 ("tau_vr", POINTER(c_uint)), ("out_vr", POINTER(c_uint)), ("n_mode", c_int),
                 ("mode_vr", POINTER(c_uint)), ("reference", c_void_p), ("n_steps", c_long),
-                ("step", c_double), ("law", c_void_p), ("record", c_void_p)]
+                ("step", c_double), ("law", c_void_p), ("record", c_void_p),
+                ("max_error", c_double), ("max_tau", c_double), ("steps", c_long)]
 
 
 @lru_cache(maxsize=1)
@@ -155,8 +160,10 @@ def _uints(values) -> ctypes.Array:
     return (c_uint * max(len(values), 1))(*values)
 
 
-def c_loop_limit(case: Case) -> tuple[float, np.ndarray]:
-    """(seconds per step, recorded q) of the closed loop in C."""
+def c_loop_limit(case: Case, *, diverging: bool = False) -> tuple[float, np.ndarray]:
+    """(seconds per step, recorded q) of the closed loop in C, bounded as the experiment's
+    divergence guard bounds a run (``diverging``: a run may stop there; the seconds are
+    then per step done)."""
     e, n = case.e, case.n
     controller = e.controllers[case.index].make(n)
     controller.bind(e.step)
@@ -173,11 +180,13 @@ def c_loop_limit(case: Case) -> tuple[float, np.ndarray]:
                     _uints(case.vr[k] for k in joint_names("tau", n)),
                     _uints(case.vr[k] for p in OUTPUTS for k in joint_names(p, n)),
                     len(modes), _uints(modes), case.reference.ctypes.data, e.n_steps,
-                    e.step, law.address, record.ctypes.data)
+                    e.step, law.address, record.ctypes.data,
+                    e.divergence.max_abs_error or np.inf, e.divergence.max_abs_tau or np.inf)
     seconds = limit_library().c_loop_limit(ctypes.byref(run))
-    if seconds < 0:
-        raise RuntimeError(f"C-loop limit failed ({seconds}) on {case.label}")
-    return seconds / e.n_steps, record[:, 1 + 3 * n:1 + 4 * n]
+    if seconds < 0 or (run.steps < e.n_steps and not diverging):
+        raise RuntimeError(f"C-loop limit failed ({seconds}, {run.steps} steps) on "
+                           f"{case.label}")
+    return seconds / max(run.steps, 1), record[:run.steps + 1, 1 + 3 * n:1 + 4 * n]
 
 
 # -- the executors and bare fmpy ----------------------------------------------------------
@@ -303,6 +312,8 @@ def main() -> None:
               + " ".join(f"{cell:>24}" for cell in cells) + f"  {same_bits[c]}")
     print("worst ratio to the C-loop limit: " + ", ".join(
         f"{v} {worst[v]:.2f}x" for v in VARIANTS[1:]) + " (target for native: <= 1.3x)")
+    for case in cases:
+        shutil.rmtree(case.unzip, ignore_errors=True)
     print(f"machine: load average {load_before:.2f} before, {os.getloadavg()[0]:.2f} after, "
           f"{os.cpu_count()} CPUs; numpy {np.__version__}")
 

@@ -4,8 +4,10 @@
  *
  * dlopen the FMU binary, instantiate and initialise it (FMI 2 or 3 co-simulation), then
  * per step: get q, qd, qdd, tau_f (and mode), the reference row, the control law of
- * fmus/src/control_law.h, record the row, check |q_d - q| < 1 rad, set tau, doStep.
- * Returns the process CPU time of the loop alone [s], or a negative number on failure.
+ * fmus/src/control_law.h, record the row, check the bounds |q_d - q| < max_error and
+ * |tau| < max_tau as a run's divergence guard does (a run that breaks them stops there),
+ * set tau, doStep. Returns the process CPU time of the loop alone [s] (steps done in
+ * LimitRun.steps), or a negative number when an FMI call fails.
  */
 #define _POSIX_C_SOURCE 200112L
 
@@ -36,6 +38,9 @@ typedef struct {
     double step;               /* L [s] */
     ControlLaw *law;           /* configured (by tdcim_cosim.master.native.ControlLaw) */
     double *record;            /* (n_steps + 1) rows of 1 + 8 n + n_mode */
+    double max_error;          /* [rad] */
+    double max_tau;            /* [N.m] */
+    long steps;                /* out: steps done (fewer than n_steps when a bound broke) */
 } LimitRun;
 
 static void *symbol(void *library, const char *name)
@@ -64,8 +69,8 @@ static double cpu_now(void)
     return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 
-/* One row: t, reference, q qd qdd tau_f, tau, mode; 0 when |q_d - q| >= 1 rad */
-static int record(const LimitRun *r, long k, double t, const double *ref, const double *out,
+/* One row: t, reference, q qd qdd tau_f, tau, mode; 0 when a bound is broken */
+static int record(LimitRun *r, long k, double t, const double *ref, const double *out,
                   const double *tau, const double *mode)
 {
     int n = r->n, width = 1 + 8 * n + r->n_mode, j;
@@ -77,13 +82,13 @@ static int record(const LimitRun *r, long k, double t, const double *ref, const 
     memcpy(row + 1 + 8 * n, mode, (size_t)r->n_mode * sizeof(double));
     for (j = 0; j < n; j++) {
         double e = ref[j] - out[j];
-        if (!(-1.0 < e && e < 1.0))
+        if (!(-r->max_error < e && e < r->max_error) || !(-r->max_tau < tau[j] && tau[j] < r->max_tau))
             return 0;
     }
     return 1;
 }
 
-static double run2(const LimitRun *r, void *lib)
+static double run2(LimitRun *r, void *lib)
 {
     BIND(fmi2InstantiateTYPE, instantiate, "fmi2Instantiate");
     BIND(fmi2SetupExperimentTYPE, setup, "fmi2SetupExperiment");
@@ -118,8 +123,8 @@ static double run2(const LimitRun *r, void *lib)
         }
         control_law_torque(r->law, ref, ref + n, ref + 2 * n, out, out + n, out + 2 * n, tau);
         control_law_commit(r->law);
-        if (!record(r, k, t, ref, out, tau, mode)) return -6.0;
-        if (k == r->n_steps) break;
+        r->steps = k;
+        if (!record(r, k, t, ref, out, tau, mode) || k == r->n_steps) break;
         if (set_real(c, r->tau_vr, (size_t)n, tau) > 1) return -5.0;
         if (do_step(c, t, r->step, fmi2True) > 1) return -5.0;
     }
@@ -129,7 +134,7 @@ static double run2(const LimitRun *r, void *lib)
     return seconds;
 }
 
-static double run3(const LimitRun *r, void *lib)
+static double run3(LimitRun *r, void *lib)
 {
     BIND(fmi3InstantiateCoSimulationTYPE, instantiate, "fmi3InstantiateCoSimulation");
     BIND(fmi3EnterInitializationModeTYPE, enter, "fmi3EnterInitializationMode");
@@ -164,8 +169,8 @@ static double run3(const LimitRun *r, void *lib)
         }
         control_law_torque(r->law, ref, ref + n, ref + 2 * n, out, out + n, out + 2 * n, tau);
         control_law_commit(r->law);
-        if (!record(r, k, t, ref, out, tau, mode)) return -6.0;
-        if (k == r->n_steps) break;
+        r->steps = k;
+        if (!record(r, k, t, ref, out, tau, mode) || k == r->n_steps) break;
         if (set_real(c, r->tau_vr, (size_t)n, tau, (size_t)n) > 1) return -5.0;
         if (do_step(c, t, r->step, fmi3True, &event, &stop, &early, &last) > 1) return -5.0;
     }
@@ -175,7 +180,7 @@ static double run3(const LimitRun *r, void *lib)
     return seconds;
 }
 
-double c_loop_limit(const LimitRun *r)
+double c_loop_limit(LimitRun *r)
 {
     double seconds;
     void *lib = dlopen(r->library, RTLD_NOW | RTLD_LOCAL);

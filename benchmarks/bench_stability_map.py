@@ -1,0 +1,122 @@
+"""The shipped stability-map sweep (``experiments/stability_map_1dof.yaml``, 300 points, 600
+runs) against its ideal: CPU and wall time per point with 1 and 2 local workers (and a
+local Dask cluster with ``--dask``), issue 15.
+
+The ideal is the C-loop limit (``benchmarks/c_loop_limit.c``: the closed loop in C on the
+same FMU, with the point's controller, estimator, friction and divergence bounds) of every
+run of the sweep, summed (diverged runs stop where the guard stops them; a diverging
+plant makes doStep dearer), divided by the workers for the wall time.
+Each sweep is timed whole, as ``tdcim-cosim sweep`` runs it without a store: the parent
+preparing the points, the workers starting (a fresh pool per sweep), running and
+returning them. CPU time is the parent's plus that of the worker processes (read from
+``/proc`` before the pool closes, their start-up included).
+
+Usage: ``python benchmarks/bench_stability_map.py [--points N] [--dask]``
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import resource
+import shutil
+import time
+
+from bench_closed_loop import c_loop_limit, make_case
+
+from tdcim_cosim.paths import EXPERIMENTS
+from tdcim_cosim.sweep import load_sweep
+from tdcim_cosim.sweep.backends import Backend, DaskBackend, LocalBackend
+from tdcim_cosim.sweep.engine import evaluate
+from tdcim_cosim.sweep.points import expand, prepare
+
+
+def ideal_cpu(base, points) -> tuple[float, int]:
+    """(CPU s, steps) of every run of the sweep as a closed loop in C."""
+    seconds, steps, first = 0.0, 0, None
+    for p in points:
+        e = prepare(base, p).experiment
+        for i in range(len(e.controllers)):
+            case = make_case(e, i, like=first)
+            first = first or case
+            per_step, q = c_loop_limit(case, diverging=True)
+            seconds += per_step * (len(q) - 1)
+            steps += len(q) - 1
+    shutil.rmtree(first.unzip, ignore_errors=True)
+    return seconds, steps
+
+
+def _cpu() -> float:
+    """CPU seconds of this process."""
+    own = resource.getrusage(resource.RUSAGE_SELF)
+    return own.ru_utime + own.ru_stime
+
+
+def _process_cpu(pid: int) -> float:
+    """CPU seconds (user + system) of process ``pid`` so far."""
+    with open(f"/proc/{pid}/stat") as f:
+        fields = f.read().rsplit(")", 1)[1].split()
+    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+
+
+def _workers_cpu(backend: Backend) -> float:
+    """CPU seconds of the backend's worker processes so far (their start included)."""
+    if isinstance(backend, LocalBackend):
+        return sum(_process_cpu(pid) for pid in backend._pool._processes)
+    times = backend._client.run(os.times)
+    return sum(t[0] + t[1] for t in times.values())
+
+
+def sweep(make_backend, base, points) -> tuple[float, float, float, int]:
+    """(wall s, CPU s of the parent, of the workers, steps simulated) of one sweep on a
+    fresh backend."""
+    cpu, wall = _cpu(), time.perf_counter()
+    backend: Backend = make_backend()
+    try:
+        results = evaluate(base, points, backend=backend, progress=False)
+        cpu, workers = _cpu() - cpu, _workers_cpu(backend)
+    finally:
+        backend.close()
+    wall = time.perf_counter() - wall
+    errors = [r.error for r in results if r.status == "error"]
+    assert not errors, errors[:3]
+    steps = sum(run["points"] - 1 for r in results for run in r.runs)
+    return wall, cpu, workers, steps
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--points", type=int, default=None, help="first N points only")
+    parser.add_argument("--dask", action="store_true", help="also a local Dask cluster")
+    args = parser.parse_args()
+    base, spec = load_sweep(EXPERIMENTS / "stability_map_1dof.yaml")
+    points = expand(spec)[:args.points]
+    ideal, ideal_steps = ideal_cpu(base, points)
+    backends = {"local, 1 worker": (1, lambda: LocalBackend(1)),
+                "local, 2 workers": (2, lambda: LocalBackend(2))}
+    if args.dask:
+        backends["dask, 1 worker"] = (1, lambda: DaskBackend(n_workers=1))
+        backends["dask, 2 workers"] = (2, lambda: DaskBackend(n_workers=2))
+    print(f"stability map: {len(points)} points; C-loop limit {ideal:.2f} s CPU for "
+          f"{ideal_steps} steps ({ideal / ideal_steps * 1e6:.2f} us/step)")
+    print(f"{'':<18} {'wall [s]':>9} {'CPU [s]':>8} {'wall/pt [ms]':>13} {'CPU/pt [ms]':>12} "
+          f"{'ideal/pt [ms]':>14} {'CPU/ideal':>10} {'wall/ideal':>11}")
+    walls = {}
+    for name, (workers, make) in backends.items():
+        wall, parent, worker_cpu, steps = sweep(make, base, points)
+        cpu = parent + worker_cpu
+        assert steps == ideal_steps, (steps, ideal_steps)  # the same runs, stopped alike
+        walls[name] = wall
+        n = len(points)
+        print(f"{name:<18} {wall:9.2f} {cpu:8.2f} {wall / n * 1e3:13.2f} {cpu / n * 1e3:12.2f} "
+              f"{ideal / n * 1e3:14.2f} {cpu / ideal:10.2f} {wall / (ideal / workers):11.2f}"
+              f"   (parent {parent:.2f} s, workers {worker_cpu:.2f} s)")
+    local = walls["local, 1 worker"] / walls["local, 2 workers"]
+    print(f"2 workers / 1 worker (wall): local {local:.2f}x"
+          + (f", dask {walls['dask, 1 worker'] / walls['dask, 2 workers']:.2f}x"
+             if args.dask else "") + " (target >= 1.8x); CPU/ideal target <= 1.5")
+    print(f"machine: load average {os.getloadavg()[0]:.2f}, {os.cpu_count()} CPUs")
+
+
+if __name__ == "__main__":
+    main()
