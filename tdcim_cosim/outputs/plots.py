@@ -22,20 +22,45 @@ DPI = 120
 
 
 def _figure(n_rows: int, title: str, height: float = 3.0) -> tuple[Figure, list[Axes]]:
-    fig = Figure(figsize=(9.0, 0.6 + height * n_rows), layout="constrained")
+    fig, axes = _grid(n_rows, 1, title, width=9.0, height=height)
+    return fig, list(axes[:, 0])
+
+
+def _grid(n_rows: int, n_cols: int, title: str, *, width: float, height: float):
+    """A figure of n_rows x n_cols axes of ``height`` inches (x shared) under a wrapped
+    title, laid out by fixed margins: matplotlib's constrained layout would measure every
+    text first, which costs more than drawing the figure."""
+    fig = Figure(figsize=(width, 0.6 + height * n_rows))
     FigureCanvasAgg(fig)
-    axes = fig.subplots(n_rows, 1, squeeze=False, sharex=True)[:, 0]
-    _title(fig, title)
-    return fig, list(axes)
+    lines = _title(fig, title)
+    axes = fig.subplots(n_rows, n_cols, squeeze=False, sharex=True)
+    _margins(fig, n_rows, n_cols, lines)
+    return fig, axes
 
 
-def _title(fig: Figure, text: str) -> None:
+_LEFT, _RIGHT, _BOTTOM = 0.85, 0.2, 0.55  # [in]: y labels and ticks, edge, x label
+_ROW_GAP, _COL_GAP = 0.5, 0.95            # [in]: a panel's title; the next y labels
+_LINE = 0.24                               # [in]: one line of the figure's title
+
+
+def _margins(fig: Figure, n_rows: int, n_cols: int, title_lines: int) -> None:
+    w, h = fig.get_size_inches()
+    top = 0.15 + _LINE * title_lines + _ROW_GAP  # [in]
+    panel_h = (h - top - _BOTTOM - _ROW_GAP * (n_rows - 1)) / n_rows
+    panel_w = (w - _LEFT - _RIGHT - _COL_GAP * (n_cols - 1)) / n_cols
+    fig.subplots_adjust(left=_LEFT / w, right=1 - _RIGHT / w, bottom=_BOTTOM / h,
+                        top=1 - top / h, hspace=_ROW_GAP / panel_h, wspace=_COL_GAP / panel_w)
+
+
+def _title(fig: Figure, text: str) -> int:
     """The figure's title, each line wrapped to the figure's width (a long parameter line
-    would otherwise be cut at the edges)."""
+    would otherwise be cut at the edges); the number of lines."""
     size = 12.0  # pt, matplotlib's 'large' at the default font size
     width = int(fig.get_figwidth() * 72 / (0.6 * size))  # characters per line, about
     lines = [w for line in text.split("\n") for w in textwrap.wrap(line, width) or [""]]
-    fig.suptitle("\n".join(lines), fontsize=size)
+    fig.suptitle("\n".join(lines), fontsize=size, y=1 - 0.12 / fig.get_figheight(),
+                 va="top")
+    return len(lines)
 
 
 def _setup_line(result: ExperimentResult) -> str:
@@ -155,11 +180,9 @@ def plot_joints(result: ExperimentResult, path: Path) -> Path:
     """The paper's Fig. 12: per joint, tracking error [deg] (left) and torque [N.m] (right),
     the runs overlaid (first run dashed, as the paper draws TDC)."""
     n = result.experiment.plant.n
-    fig = Figure(figsize=(12.0, 0.8 + 2.8 * n), layout="constrained")
-    FigureCanvasAgg(fig)
-    axes = fig.subplots(n, 2, squeeze=False, sharex=True)
-    _title(fig, f"Tracking error and torque per joint — {result.experiment.name}\n"
-                f"{_setup_line(result)}")
+    fig, axes = _grid(n, 2, f"Tracking error and torque per joint — "
+                            f"{result.experiment.name}\n{_setup_line(result)}",
+                      width=12.0, height=2.8)
     for j in range(n):
         err_ax, tau_ax = axes[j]
         for i, run in enumerate(result.runs):
@@ -199,11 +222,10 @@ def plot_xy(result: ExperimentResult, path: Path) -> Path | None:
     deviations = [_xy(run) - ref[: len(run.recording.time)] for run in runs]
     worst = max(float(np.max(np.hypot(d[:, 0], d[:, 1]))) for d in deviations)
     k = _magnification(worst, float(np.ptp(ref[:, 0]) / 2) or 1e-3)
-    fig = Figure(figsize=(8.0, 7.5), layout="constrained")
-    FigureCanvasAgg(fig)
-    ax = fig.subplots()
-    _title(fig, f"End-effector path (x, y), deviation from the reference magnified x {k:g}"
-                f" — {result.experiment.name}\n{_setup_line(result)}")
+    fig, axes = _grid(1, 1, f"End-effector path (x, y), deviation from the reference "
+                            f"magnified x {k:g} — {result.experiment.name}\n"
+                            f"{_setup_line(result)}", width=8.0, height=6.9)
+    ax = axes[0, 0]
     ax.plot(1e3 * ref[:, 0], 1e3 * ref[:, 1], "k--", linewidth=1.2, label="reference")
     for run, dev in zip(runs, deviations, strict=True):
         shown = ref[: len(dev)] + k * dev
@@ -235,5 +257,6 @@ def write_plots(result: ExperimentResult, folder: Path, names: Sequence[str]) ->
 
 
 def _save(fig: Figure, path: Path) -> Path:
-    fig.savefig(path, dpi=DPI)
+    # zlib level 1: a third of the encoding time of the default 6, files ~20 % larger
+    fig.savefig(path, dpi=DPI, pil_kwargs={"compress_level": 1})
     return path

@@ -17,7 +17,6 @@ from pathlib import Path
 from typing import ClassVar
 
 import numpy as np
-from scipy.interpolate import CubicSpline
 
 from tdcim_cosim.experiment.trajectories.base import Trajectory, Vector, sample_via_times
 
@@ -55,6 +54,8 @@ class Table(Trajectory):
         self.n = q.shape[1]
         self.file = path
         self._t0, self._t1 = float(t[0]), float(t[-1])
+        from scipy.interpolate import CubicSpline  # 1 s of import: only when a table is used
+
         self._spline = CubicSpline(t, q, axis=0, bc_type=bc_type)
         self._d1 = self._spline.derivative(1)
         self._d2 = self._spline.derivative(2)
