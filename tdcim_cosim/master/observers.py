@@ -92,8 +92,10 @@ class Recorder:
         return self._port_columns.get(ref)
 
     def start(self, n_points: int) -> None:
-        self._time = np.full(n_points, np.nan)
-        self._table = np.full((n_points, self._table.shape[1]), np.nan)
+        # a new table per run (a recording of the last run keeps its own); not filled:
+        # the rows not reached are never shown and, for a long run, never touched
+        self._time = np.empty(n_points)
+        self._table = np.empty((n_points, self._table.shape[1]))
         self._n = 0
 
     def observe(self, k: int, t: float) -> None:
@@ -103,11 +105,12 @@ class Recorder:
 
 
     def recording(self) -> Recording:
-        """What was recorded so far (the first k + 1 points)."""
+        """What was recorded so far (the first k + 1 points): views into the run's table,
+        no copy (the memory of a recording is the table's: 8 bytes per recorded buffer
+        value and point, plus the time)."""
         n = self._n
-        return Recording(self._time[:n].copy(),
-                         {name: self._table[:n, cols].copy()
-                          for name, cols in self._columns.items()})
+        return Recording(self._time[:n], {name: self._table[:n, cols]
+                                          for name, cols in self._columns.items()})
 
 
 class DivergenceError(SimulationError):
