@@ -8,6 +8,7 @@ loop). The FMUs' build (:mod:`tdcim_cosim.experiment.fmubuild`) uses the same.
 from __future__ import annotations
 
 import hashlib
+import importlib.util
 import os
 import re
 import shlex
@@ -17,8 +18,6 @@ import tempfile
 from collections.abc import Sequence
 from pathlib import Path
 
-import fmpy
-
 from tdcim_cosim.errors import BuildError
 from tdcim_cosim.paths import FMU_SOURCES, cache_dir
 
@@ -27,7 +26,7 @@ CFLAGS: tuple[str, ...] = (
     "-Werror",
 )
 LIBS: tuple[str, ...] = ("-lm",)
-FMI_HEADERS_DIR = Path(fmpy.__file__).parent / "c-code"
+FMI_HEADERS_DIR = Path(importlib.util.find_spec("fmpy").origin).parent / "c-code"  # no import
 INSTALL_HINT = "install a C compiler (Debian/Ubuntu: apt-get install gcc) or set CC"
 
 

@@ -13,6 +13,7 @@ into them; :func:`build_fmus` writes distributable copies.
 from __future__ import annotations
 
 import hashlib
+import logging
 import os
 import platform
 import re
@@ -42,6 +43,7 @@ from tdcim_cosim.errors import BuildError
 from tdcim_cosim.paths import FMU_SOURCES, cache_dir
 
 FMI_VERSIONS: tuple[int, ...] = (2, 3)
+log = logging.getLogger(__name__)
 
 
 def _model_names(root: Path) -> tuple[str, ...]:
@@ -273,9 +275,14 @@ def builtin_fmu(name: str, fmi_version: int = 2, *, source_root: Path | None = N
     sources = collect_sources(name, fmi_version, source_root)
     cache = cache_dir()
     target = cache / f"{name}-fmi{fmi_version}-{source_hash(sources)[:20]}.fmu"
-    if not target.is_file():
+    if target.is_file():
+        log.debug("FMU %s (FMI %d): %s (cached)", name, fmi_version, target)
+    else:
+        log.info("building FMU %s (FMI %d) from %s", name, fmi_version,
+                 sources.model_description.parent)
         with tempfile.TemporaryDirectory(prefix=f".build-{name}-", dir=cache) as work:
             os.replace(_write_fmu(sources, Path(work)), target)
+        log.debug("FMU %s (FMI %d): built %s", name, fmi_version, target)
     inputs = (*sources.files, sources.model_description, sources.model_description.parent
               / "sources.txt", Path(__file__))
     _BUILT[key] = (target, inputs, _stats(inputs))

@@ -54,7 +54,7 @@ class Table(Trajectory):
         self.n = q.shape[1]
         self.file = path
         self._t0, self._t1 = float(t[0]), float(t[-1])
-        from scipy.interpolate import CubicSpline  # 1 s of import: only when a table is used
+        from scipy.interpolate import CubicSpline  # scipy only where a table is used
 
         self._spline = CubicSpline(t, q, axis=0, bc_type=bc_type)
         self._d1 = self._spline.derivative(1)
