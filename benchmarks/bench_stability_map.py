@@ -59,10 +59,19 @@ def _process_cpu(pid: int) -> float:
     return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
 
 
+def _server_cpu() -> float:
+    """CPU seconds of the forkserver so far (it imports once for all local workers)."""
+    from multiprocessing import forkserver
+
+    pid = forkserver._forkserver._forkserver_pid
+    return _process_cpu(pid) if pid else 0.0
+
+
 def _workers_cpu(backend: Backend) -> float:
-    """CPU seconds of the backend's worker processes so far (their start included)."""
+    """CPU seconds of the backend's worker processes so far (their start included; for
+    local workers, the forkserver's too: its imports serve them all)."""
     if isinstance(backend, LocalBackend):
-        return sum(_process_cpu(pid) for pid in backend._pool._processes)
+        return sum(_process_cpu(pid) for pid in backend._pool._processes) + _server_cpu()
     times = backend._client.run(os.times)
     return sum(t[0] + t[1] for t in times.values())
 
@@ -70,11 +79,11 @@ def _workers_cpu(backend: Backend) -> float:
 def sweep(make_backend, base, points) -> tuple[float, float, float, int]:
     """(wall s, CPU s of the parent, of the workers, steps simulated) of one sweep on a
     fresh backend."""
-    cpu, wall = _cpu(), time.perf_counter()
+    cpu, server, wall = _cpu(), _server_cpu(), time.perf_counter()
     backend: Backend = make_backend()
     try:
         results = evaluate(base, points, backend=backend, progress=False)
-        cpu, workers = _cpu() - cpu, _workers_cpu(backend)
+        cpu, workers = _cpu() - cpu, _workers_cpu(backend) - server
     finally:
         backend.close()
     wall = time.perf_counter() - wall

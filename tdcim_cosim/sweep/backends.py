@@ -89,16 +89,21 @@ class LocalBackend(Backend):
     def workers(self) -> int:
         return self._workers
 
-    def _executor(self) -> ProcessPoolExecutor:
+    def _executor(self, preload: str) -> ProcessPoolExecutor:
+        """The pool; under forkserver the server imports ``preload`` (the module of the
+        function mapped) once, and every worker forked from it starts with it imported
+        (no second of imports per worker)."""
         if self._pool is None:
-            method = "forkserver" if "forkserver" in multiprocessing.get_all_start_methods() \
-                else "spawn"
-            self._pool = ProcessPoolExecutor(max_workers=self._workers,
-                                             mp_context=multiprocessing.get_context(method))
+            if "forkserver" in multiprocessing.get_all_start_methods():
+                context = multiprocessing.get_context("forkserver")
+                context.set_forkserver_preload([preload])  # before the server starts
+            else:
+                context = multiprocessing.get_context("spawn")
+            self._pool = ProcessPoolExecutor(max_workers=self._workers, mp_context=context)
         return self._pool
 
     def map(self, fn: Callable[[Any], Any], items: Iterable[Any]) -> Iterator[Done]:
-        pool = self._executor()
+        pool = self._executor(fn.__module__)
         futures: dict[Future, int] = {pool.submit(fn, item): i for i, item in enumerate(items)}
         broken = False
         try:
