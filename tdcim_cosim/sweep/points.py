@@ -4,7 +4,7 @@ A point is a mapping key path -> value. Preparing it applies the overrides to a 
 the base experiment (:func:`tdcim_cosim.sweep.overrides.apply_overrides`), checks the
 plant parameters against the FMU, and derives the point's key: the SHA-256 of the
 canonical JSON of the experiment that will run (without ``name``, ``description``,
-``outputs`` and ``sweep``, which do not change results), the package version and the
+``outputs``, ``sweep`` and ``execution``, which do not change results), the package version and the
 SHA-256 of the FMU file.
 """
 
@@ -29,7 +29,7 @@ from tdcim_cosim.experiment.schema import Experiment, load_experiment
 from tdcim_cosim.sweep.overrides import SELECT, apply_overrides, experiment_data
 from tdcim_cosim.sweep.spec import SweepSpec, axis_values, parse_sweep
 
-_NOT_RESULTS = ("name", "description", "outputs", "sweep")
+_NOT_RESULTS = ("name", "description", "outputs", "sweep", "execution")
 
 
 @dataclass(frozen=True)
