@@ -287,6 +287,19 @@ def test_failing_step_stops_cleanly_with_the_fmu_log(paper_dict, foreign):
     assert len(run.recording) == 501  # t = 0 ... 0.5 s kept
 
 
+def test_failing_step_stops_alike_in_the_native_and_the_python_loop(paper_dict, foreign):
+    plant = {**FOREIGN_PLANT, "fmu": str(foreign)}
+    plant["parameters"] = {**plant["parameters"], "fail_at": 0.5}
+    e = _experiment(paper_dict, plant)
+    python, native = (run_controller(e.model_copy(update={"execution": mode}), 0)
+                      for mode in ("python", "native"))
+    assert (python.executor, native.executor) == ("python", "native")
+    assert native.failure == python.failure
+    assert "fmi3DoStep returned Error" in native.failure.cause
+    for name, values in python.recording.signals.items():
+        assert values.tobytes() == native.recording.signals[name].tobytes(), name
+
+
 # -- broken FMUs -------------------------------------------------------------------------
 
 
