@@ -52,7 +52,6 @@ def write_results(result: ExperimentResult, outdir: Path, *, force: bool = False
 
 
 def _write_all(result: ExperimentResult, folder: Path) -> None:
-    from tdcim_cosim.outputs.plots import write_plots
     from tdcim_cosim.outputs.report import render_report
 
     outputs = result.experiment.outputs
@@ -65,7 +64,11 @@ def _write_all(result: ExperimentResult, folder: Path) -> None:
             write_mat(run, folder / f"{name[:-4]}.mat")
     summary = summary_dict(result, csv_names if outputs.csv else None)
     (folder / "summary.json").write_text(json.dumps(summary, indent=2) + "\n", encoding="utf-8")
-    plots = write_plots(result, folder, outputs.plots) if result.runs else []
+    plots = []
+    if outputs.plots and result.runs:  # matplotlib only when there is something to plot
+        from tdcim_cosim.outputs.plots import write_plots
+
+        plots = write_plots(result, folder, outputs.plots)
     if outputs.report:
         text = render_report(result, plots=plots, csv_files=csv_names if outputs.csv else ())
         (folder / "report.md").write_text(text, encoding="utf-8")
