@@ -3,7 +3,8 @@
 For ``paper_1dof_coulomb.yaml`` and ``paper_2dof_circle.yaml``: each phase of a run in a
 fresh interpreter (``python -c``, so that the imports are measured as a user meets them):
 
-* imports: what the run command imports before it starts (``tdcim_cosim.commands.run``);
+* imports: what the run command imports before it plots (``tdcim_cosim.commands.run``,
+  the experiment schema, the runner, the results writer);
 * load and build check: the experiment file validated, the built-in FMU found in the cache;
 * simulation: ``run_experiment`` (every controller);
 * outputs: CSVs, summary.json, report.md (``write_results`` with no plots);
@@ -34,12 +35,12 @@ import json, sys, time
 t = {}
 start = time.perf_counter()
 import tdcim_cosim.commands.run
-t["imports"] = time.perf_counter() - start
 from pathlib import Path
 from dataclasses import replace
 from tdcim_cosim.experiment.schema import load_experiment
 from tdcim_cosim.experiment.runner import fmu_source, run_experiment
 from tdcim_cosim.outputs.results import write_results
+t["imports"] = time.perf_counter() - start
 start = time.perf_counter()
 e = load_experiment(sys.argv[1])
 fmu_source(e.plant)
