@@ -41,6 +41,8 @@ def _grid(n_rows: int, n_cols: int, title: str, *, width: float, height: float):
 _LEFT, _RIGHT, _BOTTOM = 0.85, 0.2, 0.55  # [in]: y labels and ticks, edge, x label
 _ROW_GAP, _COL_GAP = 0.5, 0.95            # [in]: a panel's title; the next y labels
 _LINE = 0.24                               # [in]: one line of the figure's title
+# Panel titles are placed at y = 1.0 (set_title(..., y=1.0)): without y, matplotlib
+# measures every axis's tick labels at each draw to keep the title clear of them.
 
 
 def _margins(fig: Figure, n_rows: int, n_cols: int, title_lines: int) -> None:
@@ -82,7 +84,7 @@ def _mark_events(ax: Axes, result: ExperimentResult, joint: int, *, label: bool)
 def _finish(ax: Axes, result: ExperimentResult, joint: int, title: str, ylabel: str) -> None:
     """Reversal marks, title, label, grid and legend of one joint's panel."""
     _mark_events(ax, result, joint, label=True)
-    ax.set_title(f"{title}{_joint(result.experiment.plant.n, joint)}")
+    ax.set_title(f"{title}{_joint(result.experiment.plant.n, joint)}", y=1.0)
     ax.set_ylabel(ylabel)
     ax.grid(True, alpha=0.3)
     ax.legend(loc="best", fontsize="small")
@@ -119,8 +121,8 @@ def plot_errors(result: ExperimentResult, path: Path) -> Path:
             _mark_events(ax, result, j, label=ax is lin)
             ax.set_ylabel(ylabel)
             ax.grid(True, alpha=0.3)
-        lin.set_title(f"Error{_joint(n, j)}")
-        log.set_title(f"Absolute error, log scale{_joint(n, j)}")
+        lin.set_title(f"Error{_joint(n, j)}", y=1.0)
+        log.set_title(f"Absolute error, log scale{_joint(n, j)}", y=1.0)
         lin.legend(loc="best", fontsize="small")
     axes[-1].set_xlabel("time t [s]")
     return _save(fig, path)
