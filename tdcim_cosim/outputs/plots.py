@@ -14,6 +14,7 @@ import numpy as np
 from matplotlib.axes import Axes
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
+from matplotlib.ticker import NullLocator
 
 from tdcim_cosim.experiment.runner import ExperimentResult, RunResult
 from tdcim_cosim.experiment.schema import parameters_text
@@ -117,6 +118,7 @@ def plot_errors(result: ExperimentResult, path: Path) -> Path:
             t, e = run.recording.time, _error_deg(run)[:, j]
             lin.plot(t, e, linewidth=1.2, label=_run_label(run, j))
             log.semilogy(t, np.abs(e), linewidth=1.0, label=run.label)
+        log.yaxis.set_minor_locator(NullLocator())  # dozens of tick objects per decade
         for ax, ylabel in ((lin, "e [deg]"), (log, "|e| [deg] (log)")):
             _mark_events(ax, result, j, label=ax is lin)
             ax.set_ylabel(ylabel)
