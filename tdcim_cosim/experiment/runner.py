@@ -24,7 +24,7 @@ from __future__ import annotations
 
 from collections.abc import Callable, Iterator, Mapping, Sequence
 from contextlib import ExitStack, contextmanager
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
@@ -74,6 +74,10 @@ class RunResult:
     units : dict of str to str
         unit of each extra recorded plant output (the FMU's unit; values as the FMU
         gives them), where the FMU declares one
+    executor : {'native', 'python'}
+        the loop that ran (see :class:`~tdcim_cosim.master.execution.Execution`)
+    executor_reason : str
+        why that one, e.g. ``auto: controller MyController is Python code``
     """
 
     label: str
@@ -83,6 +87,8 @@ class RunResult:
     recording: Recording
     metrics: TrackingMetrics
     units: dict[str, str] = field(default_factory=dict)
+    executor: str = "python"
+    executor_reason: str = ""
 
     def to_array(self) -> np.ndarray:
         """The time series as a NumPy structured array, one field per column of the run's
@@ -264,10 +270,11 @@ def _run(experiment: Experiment, spec, model: FMUModel, components, progress,
         recorder = Recorder(system, signals)
         execution = Execution(system, step=experiment.step, start_time=experiment.start_time,
                               observers=[recorder, _guard(experiment, system, recorder)],
-                              progress=progress)
+                              progress=progress, mode=experiment.execution)
         outcome = execution.run(experiment.n_steps)
-    return _result(spec, outcome.status, outcome.failure, recorder.recording(),
-                   _extra_units(experiment, model))
+    return replace(_result(spec, outcome.status, outcome.failure, recorder.recording(),
+                           _extra_units(experiment, model)),
+                   executor=outcome.executor, executor_reason=outcome.reason)
 
 
 def _extra_units(experiment: Experiment, model: FMUModel) -> dict[str, str]:

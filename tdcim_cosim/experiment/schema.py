@@ -45,6 +45,10 @@ Example (all keys; defaults where marked)::
     algorithm: gauss_seidel             # default; FMU -> FMU connections: the plant gets
                                         # the drive's output at t_k+1 (drive stepped
                                         # first); jacobi: at t_k (one step of delay)
+    execution: auto                     # default: the loop in compiled code when every
+                                        # part can run compiled (FMU co-simulation slaves,
+                                        # built-in controllers), else Python; or native
+                                        # (an error if it cannot) / python; same results
     controllers:
       - {label: TDC, class: tdc, params: {Mbar: 1.0, KD: 20, KP: 100}}
       - {label: TDCIM, class: tdcim, params: {Mbar: 0.5}}
@@ -235,6 +239,12 @@ def _load_fmu(path: Path, interface: str, strict: bool, info: ValidationInfo, wh
         raise _fail(info, f"{where}.fmu", str(err)) from None
 
 
+@cache
+def _builtin_ports(builtin: str) -> Ports:
+    """The default ports of a built-in plant (made once: a run asks for them often)."""
+    return Ports(**BUILTIN_PLANTS[builtin].ports())
+
+
 class Plant(_Strict):
     """The plant FMU: a built-in one or an FMU file."""
 
@@ -316,7 +326,7 @@ class Plant(_Strict):
         """The ports in use (the built-in defaults unless ``ports`` is given)."""
         if self.ports is not None:
             return self.ports
-        return Ports(**BUILTIN_PLANTS[self.builtin].ports())
+        return _builtin_ports(self.builtin)
 
     @property
     def n(self) -> int:
@@ -500,6 +510,7 @@ class Experiment(_Strict):
     components: list[Component] = Field(default_factory=list)
     connections: list[str] = Field(default_factory=list)
     algorithm: Literal["gauss_seidel", "jacobi"] = "gauss_seidel"
+    execution: Literal["auto", "native", "python"] = "auto"
     _source: Path | None = PrivateAttr(default=None)
 
     @property

@@ -148,6 +148,10 @@ class FMUModel:
         self.units = UnitCatalog(self.description.unitDefinitions)
         self.feedthrough = _declares_feedthrough(self.description)
         self._unzip_dir: Path | None = None
+        # fmpy objects (library loaded, functions bound) whose instance was freed: the
+        # next slave of the same class takes one instead of loading the library again
+        # (1-3 ms per instance, most of a short run's setup)
+        self._idle: dict[type, list] = {}
 
     def _interface_description(self):
         md = self.description
@@ -171,7 +175,12 @@ class FMUModel:
         return Slave(self, instance_name, adapter_cls, logging_on=logging_on)
 
     def close(self) -> None:
-        """Delete the unpacked folder (after all slaves are freed)."""
+        """Unload the FMU's library and delete the unpacked folder (after all slaves are
+        freed)."""
+        for objects in self._idle.values():
+            for fmu in objects:
+                fmu.freeLibrary()
+        self._idle.clear()
         if self._unzip_dir is not None:
             shutil.rmtree(self._unzip_dir, ignore_errors=True)
             self._unzip_dir = None

@@ -53,7 +53,6 @@ def write_results(result: ExperimentResult, outdir: Path, *, force: bool = False
 
 
 def _write_all(result: ExperimentResult, folder: Path) -> None:
-    from tdcim_cosim.outputs.plots import write_plots
     from tdcim_cosim.outputs.report import render_report
 
     outputs = result.experiment.outputs
@@ -66,7 +65,11 @@ def _write_all(result: ExperimentResult, folder: Path) -> None:
             write_mat(run, folder / f"{name[:-4]}.mat")
     summary = summary_dict(result, csv_names if outputs.csv else None)
     (folder / "summary.json").write_text(json.dumps(summary, indent=2) + "\n", encoding="utf-8")
-    plots = write_plots(result, folder, outputs.plots) if result.runs else []
+    plots = []
+    if outputs.plots and result.runs:  # matplotlib only when there is something to plot
+        from tdcim_cosim.outputs.plots import write_plots
+
+        plots = write_plots(result, folder, outputs.plots)
     if outputs.report:
         text = render_report(result, plots=plots, csv_files=csv_names if outputs.csv else ())
         (folder / "report.md").write_text(text, encoding="utf-8")
@@ -141,7 +144,8 @@ def summary_dict(result: ExperimentResult, csv_names: list[str] | None = None) -
     for i, run in enumerate(result.runs):
         entry: dict[str, Any] = {"label": run.label, "controller": run.controller,
                                  "params": e.controllers[i].params, "status": run.status,
-                                 **run.metrics.as_dict(), "points": len(run.recording)}
+                                 **run.metrics.as_dict(), "points": len(run.recording),
+                                 "executor": run.executor}
         if run.failure is not None:
             entry["failure"] = {"time": run.failure.time, "cause": run.failure.cause}
         if csv_names is not None:
