@@ -11,6 +11,7 @@ import importlib
 import inspect
 import sys
 from collections.abc import Sequence
+from functools import cache
 from pathlib import Path
 from typing import Any
 
@@ -88,7 +89,7 @@ def make_controller(spec: str, params: dict[str, Any], *, n: int) -> DiscreteCon
     kwargs = {"n": n, **params}
     accepted = _accepted_parameters(cls)
     try:
-        inspect.signature(cls).bind(**kwargs)
+        _signature(cls).bind(**kwargs)
     except TypeError as err:
         raise ValueError(f"controller {spec!r}: {err}; accepted parameters: {accepted}") \
             from None
@@ -105,11 +106,18 @@ def make_controller(spec: str, params: dict[str, Any], *, n: int) -> DiscreteCon
             from None
 
 
+@cache
+def _signature(cls: type) -> inspect.Signature:
+    return inspect.signature(cls)
+
+
+@cache
 def _takes_var_keyword(cls: type) -> bool:
-    params = inspect.signature(cls).parameters.values()
+    params = _signature(cls).parameters.values()
     return any(p.kind is p.VAR_KEYWORD for p in params)
 
 
+@cache
 def _accepted_parameters(cls: type) -> list[str]:
     names: list[str] = []
     for klass in cls.__mro__:

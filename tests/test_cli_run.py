@@ -167,7 +167,7 @@ def test_bad_experiment_is_one_line(tmp_path):
                            "did you mean 'step'? (expected one of: name, description, plant, "
                            "controllers, trajectory, step, start_time, duration, divergence, "
                            "outputs, sweep, components, connections, algorithm, "
-                           "loop_break)\n")
+                           "execution, loop_break)\n")
     assert not (tmp_path / "out").exists()
 
 

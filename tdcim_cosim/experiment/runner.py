@@ -22,9 +22,9 @@ from their FMUs' units.
 
 from __future__ import annotations
 
-from collections.abc import Callable, Iterator, Sequence
+from collections.abc import Callable, Iterator, Mapping, Sequence
 from contextlib import ExitStack, contextmanager
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
@@ -32,6 +32,11 @@ import numpy as np
 
 from tdcim_cosim.errors import ExperimentError, SimulationError
 from tdcim_cosim.experiment import run_table
+from tdcim_cosim.experiment.controller_slaves import (
+    open_controller_fmu,
+    ports_of,
+    slave_parameters,
+)
 from tdcim_cosim.experiment.fmu_checks import check_component_variables, check_plant_variables
 from tdcim_cosim.experiment.initial_state import check_initial_state
 from tdcim_cosim.experiment.joints import block_units, effort_units, port_units, shown
@@ -79,6 +84,10 @@ class RunResult:
     joints : tuple of str
         ``revolute`` or ``prismatic`` per joint: the metrics' error figures are in deg
         for a revolute joint, in mm for a prismatic one (and torques in N.m or N)
+    executor : {'native', 'python'}
+        the loop that ran (see :class:`~tdcim_cosim.master.execution.Execution`)
+    executor_reason : str
+        why that one, e.g. ``auto: controller MyController is Python code``
     """
 
     label: str
@@ -97,6 +106,8 @@ class RunResult:
         """``revolute`` or ``prismatic`` per joint (revolute when not known)."""
         n = self.recording.signals["q"].shape[1]
         return self.joints or ("revolute",) * n
+    executor: str = "python"
+    executor_reason: str = ""
 
     def to_array(self) -> np.ndarray:
         """The time series as a NumPy structured array, one field per column of the run's
@@ -189,12 +200,16 @@ def plant_model(experiment: Experiment) -> Iterator[FMUModel]:
 
 
 @contextmanager
-def component_models(experiment: Experiment) -> Iterator[dict[str, FMUModel]]:
-    """The FMUs of the experiment's components (built-ins built first), by name."""
+def component_models(experiment: Experiment, paths: Mapping[str, Path] | None = None
+                     ) -> Iterator[dict[str, FMUModel]]:
+    """The FMUs of the experiment's components (built-ins built first), by name.
+
+    ``paths`` (component name -> FMU file) opens those files instead of the sections'
+    (a sweep worker's copies of the client's files)."""
     with ExitStack() as stack:
         models = {}
         for c in experiment.components:
-            models[c.name] = stack.enter_context(open_fmu(c))
+            models[c.name] = stack.enter_context(open_fmu(c, (paths or {}).get(c.name)))
             check_component_variables(c, models[c.name].variables, source=experiment.source)
         yield models
 
@@ -206,14 +221,21 @@ def fmu_source(section: Plant | Component) -> tuple[Path, dict[str, Any]]:
     if section.builtin is not None:
         from tdcim_cosim.experiment.fmubuild import builtin_fmu
 
-        return builtin_fmu(section.builtin, section.version), {"validate": False}
-    return Path(section.fmu), {"interface": section.interface, "strict": section.strict}
+        return builtin_fmu(section.builtin, section.version), fmu_options(section)
+    return Path(section.fmu), fmu_options(section)
 
 
-def open_fmu(section: Plant | Component) -> FMUModel:
-    """The FMU of a plant or component section, loaded as :func:`fmu_source` says."""
-    path, options = fmu_source(section)
-    return FMUModel(path, **options)
+def fmu_options(section: Plant | Component) -> dict[str, Any]:
+    """Keyword arguments of :class:`FMUModel` for the FMU of a plant or component."""
+    if section.builtin is not None:
+        return {"validate": False}
+    return {"interface": section.interface, "strict": section.strict}
+
+
+def open_fmu(section: Plant | Component, path: Path | None = None) -> FMUModel:
+    """The FMU of a plant or component section, loaded as :func:`fmu_source` says
+    (from ``path`` instead of the section's file when given)."""
+    return FMUModel(path or fmu_source(section)[0], **fmu_options(section))
 
 
 def run_controller(experiment: Experiment, index: int, *, model: FMUModel | None = None,
@@ -243,9 +265,18 @@ def run_controller(experiment: Experiment, index: int, *, model: FMUModel | None
             return run_controller(experiment, index, model=model, components=c,
                                   progress=progress)
     spec = experiment.controllers[index]
+    if spec.fmu is not None:
+        with open_controller_fmu(spec, experiment.plant.n) as ctrl_model:
+            return _run(experiment, spec, model, components, progress, ctrl_model)
+    return _run(experiment, spec, model, components, progress)
+
+
+def _run(experiment: Experiment, spec, model: FMUModel, components, progress,
+         ctrl_model: FMUModel | None = None) -> RunResult:
     trajectory = experiment.trajectory.build()
-    description = describe_system(experiment, model, trajectory, spec.make(experiment.plant.n),
-                                  components=components)
+    controller = ctrl_model if ctrl_model is not None else spec.make(experiment.plant.n)
+    description = describe_system(experiment, model, trajectory, controller,
+                                  components=components, spec=spec)
     signals = _signals(experiment, description)
     try:
         system = description.build(start_time=experiment.start_time,
@@ -262,11 +293,13 @@ def run_controller(experiment: Experiment, index: int, *, model: FMUModel | None
         recorder = Recorder(system, signals)
         execution = Execution(system, step=experiment.step, start_time=experiment.start_time,
                               observers=[recorder, _guard(experiment, system, recorder)],
-                              progress=progress)
+                              progress=progress, mode=experiment.execution)
         outcome = execution.run(experiment.n_steps)
-    return _result(spec, outcome.status, outcome.failure, recorder.recording(),
-                   _extra_units(experiment, model, description), notes,
-                   tuple(str(c) for c in system.breaks), joints=experiment.plant.joint_types)
+    return replace(_result(spec, outcome.status, outcome.failure, recorder.recording(),
+                           _extra_units(experiment, model, description), notes,
+                           tuple(str(c) for c in system.breaks),
+                           joints=experiment.plant.joint_types),
+                   executor=outcome.executor, executor_reason=outcome.reason)
 
 
 def _extra_units(experiment: Experiment, model: FMUModel,
@@ -285,10 +318,11 @@ def _extra_units(experiment: Experiment, model: FMUModel,
 
 
 def describe_system(experiment: Experiment, model: FMUModel, trajectory: Trajectory,
-                    controller, *, components: dict[str, FMUModel] | None = None
-                    ) -> SystemDescription:
+                    controller, *, components: dict[str, FMUModel] | None = None,
+                    spec=None) -> SystemDescription:
     """The system description of one run: reference, controller, plant, the components
-    and the connections (see the module docstring)."""
+    and the connections (see the module docstring). ``controller`` is a Python controller
+    or, for an entry ``spec`` with ``fmu``, the controller FMU (slave ``ctrl``)."""
     plant = experiment.plant
     ports = plant.port_map.mapping()
     recorded = {f"rec{j}": [name] for j, name in enumerate(plant.recorded_outputs)}
@@ -304,8 +338,11 @@ def describe_system(experiment: Experiment, model: FMUModel, trajectory: Traject
                               parameters=_parameters(c_model, c.parameters))
     blocks = block_units(plant.joint_types)
     description.add_block(TrajectoryBlock("ref", trajectory), units=blocks)
-    description.add_block(ControllerBlock("ctrl", controller, velocity="qd" in ports,
-                                          acceleration="qdd" in ports), units=blocks)
+    if isinstance(controller, FMUModel):
+        _add_controller_slave(description, experiment, controller, spec)
+    else:
+        description.add_block(ControllerBlock("ctrl", controller, velocity="qd" in ports,
+                                              acceleration="qdd" in ports), units=blocks)
     for text in experiment.connections:
         description.connect(text)
     targets = {c.target for c in description.connections}
@@ -325,6 +362,23 @@ def _plant_port_units(types: Sequence[str], ports: dict[str, list[str]]
         if units is not None:
             out[port] = units[0] if len(set(units)) == 1 else units
     return out
+
+
+def _add_controller_slave(description: SystemDescription, experiment: Experiment,
+                          model: FMUModel, spec) -> None:
+    """The controller FMU of entry ``spec`` as slave ``ctrl`` (direct feedthrough)."""
+    plant_ports = experiment.plant.port_map.mapping()
+    n, velocity = experiment.plant.n, "qd" in plant_ports
+    ports = ports_of(spec, model, n, velocity=velocity, acceleration="qdd" in plant_ports)
+    if spec.builtin_fmu:
+        parameters = slave_parameters(spec, n, velocity=velocity, step=experiment.step)
+    else:
+        parameters = _parameters(model, spec.params)
+    units = {p: [v.unit for v in names] for p, names in (spec.ports or {}).items()}
+    description.add_slave("ctrl", model, ports=ports, parameters=parameters, units=units,
+                          port_units={p: u for p, u in block_units(
+                              experiment.plant.joint_types).items() if p in ports},
+                          feedthrough=spec.feedthrough)
 
 
 def _default_connections(ports: dict[str, list[str]]) -> list[str]:
@@ -429,5 +483,5 @@ def _result(spec, status: Status, failure: Failure | None, recording: Recording,
     s = recording.signals
     scale = shown(joints)[1] if joints else None
     metrics = tracking_metrics(recording.time, s["q_d"], s["q"], s["tau"], scale=scale)
-    return RunResult(spec.label, spec.class_, status, failure, recording, metrics, units,
+    return RunResult(spec.label, spec.kind, status, failure, recording, metrics, units,
                      tuple(notes), delayed, tuple(joints))

@@ -8,7 +8,16 @@ import typing
 from typing import Any
 
 import yaml
-from pydantic import BaseModel, ValidationError
+from pydantic import BaseModel, ValidationError, ValidationInfo
+
+from tdcim_cosim.errors import ExperimentError
+
+
+def key_error(info: ValidationInfo | None, path: str, message: str) -> ExperimentError:
+    """An ExperimentError for key ``path`` of the experiment being validated (its file
+    from the validation context); not a ValueError, so pydantic lets it through."""
+    source = (info.context or {}).get("source") if info is not None else None
+    return ExperimentError(f"{source or '<experiment>'}: {path}: {message}")
 
 
 def yaml_message(err: yaml.YAMLError) -> str:

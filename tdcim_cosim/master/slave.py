@@ -172,7 +172,12 @@ class FMUModel:
         self.model_name = self.description.modelName
         self.variables = variables_of(self.description)
         self.units = UnitCatalog(self.description.unitDefinitions)
+        self.feedthrough = _declares_feedthrough(self.description)
         self._unzip_dir: Path | None = None
+        # fmpy objects (library loaded, functions bound) whose instance was freed: the
+        # next slave of the same class takes one instead of loading the library again
+        # (1-3 ms per instance, most of a short run's setup)
+        self._idle: dict[type, list] = {}
 
     def _interface_description(self):
         md = self.description
@@ -196,7 +201,12 @@ class FMUModel:
         return Slave(self, instance_name, adapter_cls, logging_on=logging_on)
 
     def close(self) -> None:
-        """Delete the unpacked folder (after all slaves are freed)."""
+        """Unload the FMU's library and delete the unpacked folder (after all slaves are
+        freed)."""
+        for objects in self._idle.values():
+            for fmu in objects:
+                fmu.freeLibrary()
+        self._idle.clear()
         if self._unzip_dir is not None:
             shutil.rmtree(self._unzip_dir, ignore_errors=True)
             self._unzip_dir = None
@@ -270,6 +280,19 @@ def _choose_interface(md, interface: Interface, where: str) -> str:
         raise FMUError(f"{where}: has no {interface} interface (it has: "
                        f"{', '.join(available)})")
     return interface
+
+
+def _declares_feedthrough(md) -> bool:
+    """Whether every output declares (ModelStructure ``dependencies``) that it depends on
+    an input at the same instant — a discrete controller, a static map. A plant whose
+    acceleration output depends on the torque while its angle does not is not taken for
+    one (its outputs are read at t_k before its inputs are set, as for any slave), nor is
+    an FMU that declares no dependencies: either would make an algebraic loop of every
+    closed loop."""
+    outputs = list(md.outputs)
+    return bool(outputs) and all(
+        any(v.causality == "input" for v in (unknown.dependencies or ()))
+        for unknown in outputs)
 
 
 def _a(word: str) -> str:

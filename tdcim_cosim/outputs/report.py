@@ -6,6 +6,7 @@ from collections.abc import Sequence
 from pathlib import Path
 
 from tdcim_cosim.experiment.joints import effort_units, shown
+from tdcim_cosim.experiment.metrics import METRICS, joint_units
 from tdcim_cosim.experiment.runner import ExperimentResult, RunResult
 from tdcim_cosim.experiment.schema import parameters_text
 
@@ -75,8 +76,17 @@ def _setup(result: ExperimentResult) -> list[str]:
                          "the value at t_k (one communication step of delay)")
     for c in e.controllers:
         p = ", ".join(f"{k} = {v}" for k, v in c.params.items()) or "defaults"
-        lines.append(f"  - {c.label}: `{c.class_}` ({p})")
-    return lines
+        lines.append(f"  - {c.label}: `{c.kind}` ({p})")
+    return lines + _execution(result)
+
+
+def _execution(result: ExperimentResult) -> list[str]:
+    """Which loop ran each run (native or Python) and why, runs of the same grouped."""
+    groups: dict[tuple[str, str], list[str]] = {}
+    for run in result.runs:
+        groups.setdefault((run.executor, run.executor_reason), []).append(run.label)
+    return [f"- execution: {executor} loop for {', '.join(labels)} ({reason})"
+            for (executor, reason), labels in groups.items()]
 
 
 def _initial_state(result: ExperimentResult) -> str:
@@ -92,9 +102,10 @@ def _metrics_table(result: ExperimentResult) -> list[str]:
     joints = [""] if n == 1 else [f" j{j + 1}" for j in range(n)]
     errors, efforts = _units(result)
     header = ["run", "controller", "status"]
-    for name, units in ((r"max \|e\|", errors), ("at t", ["s"] * n), ("rms e", errors),
-                        (r"max \|tau\|", efforts)):
-        header += [f"{name} [{u}]{j}" for j, u in zip(joints, units, strict=True)]
+    types = result.experiment.plant.joint_types
+    for m in METRICS.values():
+        header += [f"{m.label} [{u}]{j}" for j, u in zip(joints, joint_units(m.name, types),
+                                                         strict=True)]
     lines = ["## Results", "", "| " + " | ".join(header) + " |",
              "|" + "---|" * len(header)]
     for run in result.runs:
@@ -105,9 +116,8 @@ def _metrics_table(result: ExperimentResult) -> list[str]:
 def _row(run: RunResult) -> list[str]:
     m = run.metrics
     cells = [run.label, f"`{run.controller}`", run.status]
-    for values, fmt in ((m.max_abs_error_deg, ".4g"), (m.t_max_error, ".3f"),
-                        (m.rms_error_deg, ".4g"), (m.max_abs_torque, ".4g")):
-        cells += [format(v, fmt) for v in values]
+    for name, metric in METRICS.items():
+        cells += [format(v, metric.fmt) for v in getattr(m, name)]
     return cells
 
 

@@ -21,7 +21,7 @@ import numpy as np
 
 from tdcim_cosim.errors import UserError
 from tdcim_cosim.experiment import run_table
-from tdcim_cosim.experiment.joints import effort_units, shown
+from tdcim_cosim.experiment.metrics import METRICS, joint_units
 from tdcim_cosim.experiment.runner import ExperimentResult, RunResult
 from tdcim_cosim.master.slave import VALIDATION_FILE, validation_problems
 
@@ -55,7 +55,6 @@ def write_results(result: ExperimentResult, outdir: Path, *, force: bool = False
 
 
 def _write_all(result: ExperimentResult, folder: Path) -> None:
-    from tdcim_cosim.outputs.plots import write_plots
     from tdcim_cosim.outputs.report import render_report
 
     outputs = result.experiment.outputs
@@ -69,7 +68,11 @@ def _write_all(result: ExperimentResult, folder: Path) -> None:
             write_mat(run, folder / f"{name[:-4]}.mat")
     summary = summary_dict(result, csv_names if outputs.csv else None)
     (folder / "summary.json").write_text(json.dumps(summary, indent=2) + "\n", encoding="utf-8")
-    plots = write_plots(result, folder, outputs.plots) if result.runs else []
+    plots = []
+    if outputs.plots and result.runs:  # matplotlib only when there is something to plot
+        from tdcim_cosim.outputs.plots import write_plots
+
+        plots = write_plots(result, folder, outputs.plots)
     if outputs.report:
         text = render_report(result, plots=plots, csv_files=csv_names if outputs.csv else ())
         (folder / "report.md").write_text(text, encoding="utf-8")
@@ -130,10 +133,7 @@ def write_csv(run: RunResult, path: Path) -> Path:
 
 def metric_units(types: Sequence[str]) -> dict[str, list[str]]:
     """The unit of each joint's figure of each metric (deg or mm, N.m or N)."""
-    errors, efforts = shown(types)[0], effort_units(types)
-    return {"max_abs_error_deg": errors, "rms_error_deg": errors, "max_abs_torque": efforts,
-            "t_max_error": ["s"] * len(types), "torque_variation": efforts,
-            "torque_chattering": ["1"] * len(types)}
+    return {name: joint_units(name, types) for name in METRICS}
 
 
 def write_mat(run: RunResult, path: Path) -> Path:
@@ -169,7 +169,8 @@ def summary_dict(result: ExperimentResult, csv_names: list[str] | None = None) -
     for i, run in enumerate(result.runs):
         entry: dict[str, Any] = {"label": run.label, "controller": run.controller,
                                  "params": e.controllers[i].params, "status": run.status,
-                                 **run.metrics.as_dict(), "points": len(run.recording)}
+                                 **run.metrics.as_dict(), "points": len(run.recording),
+                                 "executor": run.executor}
         if run.failure is not None:
             entry["failure"] = {"time": run.failure.time, "cause": run.failure.cause}
         if run.notes:
@@ -192,5 +193,6 @@ def summary_dict(result: ExperimentResult, csv_names: list[str] | None = None) -
         "start_time": e.start_time,
         "duration": e.duration,
         "events": [{"time": t, "joint": j + 1} for t, j in result.events],
+        "metric_units": {name: m.unit for name, m in METRICS.items()},
         "runs": runs,
     }
