@@ -140,3 +140,19 @@ def test_native_reports_progress_as_the_python_loop_does():
         run_controller(e.model_copy(update={"execution": mode}), 0,
                        progress=calls[mode].append)
     assert calls["python"] == calls["native"] == [500, 100]
+
+
+def test_a_controller_fmu_with_feedthrough_runs_in_python_and_gives_the_block_torques():
+    """A controller FMU is evaluated with the blocks at t_k (direct feedthrough), which the
+    C loop does not do: ``auto`` runs it in Python, ``native`` refuses it."""
+    e = _short(load_experiment(EXPERIMENTS / "paper_1dof_coulomb.yaml"), 2, duration=0.05)
+    spec = e.controllers[0].model_copy(update={"fmu": "builtin", "fmi_version": 2})
+    with_fmu = e.model_copy(update={"controllers": [spec]})
+    run = run_controller(with_fmu, 0)
+    assert (run.executor, run.executor_reason) == (
+        "python", "auto: slave 'ctrl' has direct feedthrough (evaluated with the blocks at "
+        "t_k), which the native loop does not do")
+    block = run_controller(e.model_copy(update={"execution": "python"}), 0)
+    assert run.recording.signals["tau"].tobytes() == block.recording.signals["tau"].tobytes()
+    with pytest.raises(NativeUnavailableError, match=r"slave 'ctrl' has direct feedthrough"):
+        run_controller(with_fmu.model_copy(update={"execution": "native"}), 0)

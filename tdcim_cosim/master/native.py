@@ -309,6 +309,10 @@ class NativeLoop:
     def __init__(self, execution: Execution, n_steps: int) -> None:
         if execution.manipulators:
             raise NotNativeError("manipulators are Python code")
+        through = execution.system.description.feedthrough_slaves()
+        if through:
+            raise NotNativeError(f"slave {through[0]!r} has direct feedthrough (evaluated with "
+                                 "the blocks at t_k), which the native loop does not do")
         self.execution = execution
         self.n_steps = n_steps
         self._keep: list = []  # everything the C plan points to
