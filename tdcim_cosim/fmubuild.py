@@ -378,3 +378,41 @@ def build_fmus(
         os.replace(partial, target)
         written.append(target)
     return written
+
+
+def urdf_fmu(chain, options=None, fmi_version: int = 2) -> Path:
+    """Path of the built SerialArm FMU of a URDF chain, generated and built if missing.
+
+    Parameters
+    ----------
+    chain : tdcim_cosim.urdf.Chain
+        the chain (:func:`tdcim_cosim.urdf.read_chain`)
+    options : tdcim_cosim.urdfmodel.ArmOptions, optional
+        start values of the friction, motor, gravity and payload parameters
+    fmi_version : int
+        2 or 3
+
+    Returns
+    -------
+    Path
+        in the cache like :func:`builtin_fmu`, keyed by a hash of the generated sources:
+        the same chain and options give the same file.
+    """
+    from tdcim_cosim.urdfmodel import ArmOptions, chain_digest, model_identifier, write_model
+
+    _check_version(fmi_version)
+    options = options or ArmOptions()
+    ident = model_identifier(chain, options)
+    root = cache_dir() / "urdf-sources" / f"{ident}-{chain_digest(chain, options)[:20]}"
+    if not (root / ident / "sources.txt").is_file():
+        with tempfile.TemporaryDirectory(prefix=f".gen-{ident}-", dir=cache_dir()) as work:
+            staged = Path(work) / "root"
+            write_model(chain, options, staged / ident, FMU_SOURCES / "SerialArm")
+            shutil.copytree(FMU_SOURCES / "src", staged / "src")
+            root.parent.mkdir(parents=True, exist_ok=True)
+            try:
+                os.replace(staged, root)
+            except OSError:  # another process generated it first
+                if not (root / ident / "sources.txt").is_file():
+                    raise
+    return builtin_fmu(ident, fmi_version, source_root=root)

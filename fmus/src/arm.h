@@ -1,7 +1,7 @@
 /*
  * arm.h -- rigid n-joint arm with Modelica BearingFriction-style friction on every joint.
  *
- * The hybrid integrator shared by the robot plant models (Link1DOF, Scara2DOF).
+ * The hybrid integrator shared by the robot plant models (Link1DOF, Scara2DOF, SerialArm).
  * A model supplies only its mass matrix M(q) and its bias torques h(q, qd)
  * (Coriolis, centrifugal, gravity); arm_step() integrates
  *
@@ -22,7 +22,7 @@
 
 #include <stddef.h>
 
-#define ARM_MAX_JOINTS 6
+#define ARM_MAX_JOINTS 8
 
 typedef enum { ARM_BACKWARD = -1, ARM_STUCK = 0, ARM_FORWARD = 1 } ArmMode;
 
