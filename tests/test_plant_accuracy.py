@@ -15,6 +15,7 @@ reversal located one inner step (1e-4 s) late shifts q by about 1e-6 rad.
 from __future__ import annotations
 
 import ctypes
+import re
 import subprocess
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -40,7 +41,8 @@ from tdcim_cosim.plants import joint_names
 H = 1e-3  # communication step [s]
 Q_TOL = 1e-9  # rad
 QD_TOL = 1e-8  # rad/s
-MAX_JOINTS = 6
+MAX_JOINTS = int(re.search(r"#define ARM_MAX_JOINTS (\d+)",
+                           (FMU_SOURCES / "src" / "arm.h").read_text()).group(1))
 
 Array = NDArray[np.float64]
 
@@ -59,6 +61,7 @@ class ArmModel(ctypes.Structure):
         ("bias", ctypes.c_void_p),
         ("friction", JointFriction * MAX_JOINTS),
         ("h_max", ctypes.c_double),
+        ("enumerate_modes", ctypes.c_int),
     ]
 
 

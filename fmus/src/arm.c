@@ -12,7 +12,8 @@
  * Illinois false position with bisection safeguard, down to ARM_EVENT_TOL seconds or an
  * exact zero. The integration stops at the earliest root (the side past the event), a
  * joint whose velocity reached zero gets exactly qd_i = 0, and the modes of all joints at
- * zero velocity are decided together (decide_modes). The rest of the inner step follows.
+ * zero velocity are decided together (decide_modes: pivoting on the complementarity
+ * problem, see pivot_modes). The rest of the inner step follows.
  *
  * Within a mode the sliding friction uses the mode's sign s_i instead of sgn(qd_i) and
  * exp(-s_i qd_i / w_stribeck) instead of exp(-|qd_i| / w_stribeck): the same values for
@@ -35,6 +36,7 @@
 #define ARM_STRIBECK_EXP_MAX 40.0 /* clamp of the exponent past zero velocity */
 #define ARM_MODE_VIOLATION_TOL 1e-9 /* relative; rounding slack when no mode set is exact */
 #define ARM_MAX_INNER_STEPS 1000000000.0
+#define ARM_PIVOT_MAX_ITER 64 /* pivots of pivot_modes() before the enumeration decides */
 
 enum {
     ARM_OK = 0,
@@ -266,7 +268,8 @@ static double mode_violation(const ArmModel *m, const Point *x, const ArmMode *m
 }
 
 /*
- * Decides the modes of all joints. A joint with qd != 0 slides in the direction of qd.
+ * The reference decision by enumeration (what the 2-DOF arm always did; used here when
+ * pivot_modes() finds no exact candidate). A joint with qd != 0 slides in the direction of qd.
  * Among the joints at zero velocity (set Z) candidates are tried in a fixed order:
  * stuck subsets S of Z with the most stuck joints first, equal sizes by increasing bit
  * mask (joint order); for each S, the released joints' directions start from the
@@ -279,7 +282,7 @@ static double mode_violation(const ArmModel *m, const Point *x, const ArmMode *m
  * the least violating one is taken when its violation is below ARM_MODE_VIOLATION_TOL
  * relative to the torques involved.
  */
-static int decide_modes(const ArmModel *m, const Point *x, const double *tau, ArmMode *mode)
+static int decide_modes_enumerated(const ArmModel *m, const Point *x, const double *tau, ArmMode *mode)
 {
     const int n = m->n;
     double qdd[N_MAX], tf[N_MAX], scale = 0.0, best_v = HUGE_VAL;
@@ -343,6 +346,74 @@ static int decide_modes(const ArmModel *m, const Point *x, const double *tau, Ar
         return ARM_OK;
     }
     return ARM_ERR_NO_MODE;
+}
+
+/*
+ * Decides the modes of the joints at zero velocity (set Z) by principal pivoting on the
+ * stick/slip complementarity problem. With the sliding joints' friction known, the
+ * accelerations of Z solve a box-constrained LCP: for each joint of Z either it is stuck
+ * (qdd_i = 0, holding torque |tau_f_i| <= peak tau_c) or it slides in direction s
+ * (tau_f_i = s peak tau_c, s qdd_i >= 0). Its matrix, the Schur complement of M on Z, is
+ * positive definite, so the accelerations are unique (they minimise the strictly convex
+ * 1/2 qdd'A qdd - b'qdd + sum F_i |qdd_i|), and so is the consistent assignment except at
+ * ties (a joint with qdd_i = 0 and |tau_f_i| = F_i exactly, consistent both stuck and
+ * sliding): there the joint is taken as stuck, which makes the result the consistent
+ * assignment with the most stuck joints, the one decide_modes_enumerated() returns.
+ *
+ * The pivoting starts from all of Z stuck and, while a joint violates its conditions,
+ * changes the one of least index (Murty's least-index rule, finite for P-matrices): a
+ * stuck joint whose holding torque exceeds break-away slides in the direction of that
+ * torque, a sliding joint that accelerates against its direction sticks. Each pivot is
+ * one constrained solve: a few solves instead of up to 3^|Z| for the enumeration. If
+ * rounding leaves no exactly consistent assignment (or after ARM_PIVOT_MAX_ITER pivots),
+ * the enumeration decides, with its tolerance.
+ */
+static int pivot_modes(const ArmModel *m, const Point *x, const double *tau, ArmMode *mode)
+{
+    const int n = m->n;
+    double qdd[N_MAX], tf[N_MAX];
+    int zero[N_MAX], nz = 0, i, k, iter, rc;
+
+    for (i = 0; i < n; ++i) {
+        if (x->qd[i] != 0.0) {
+            mode[i] = x->qd[i] > 0.0 ? ARM_FORWARD : ARM_BACKWARD;
+        } else {
+            zero[nz++] = i;
+            mode[i] = ARM_STUCK;
+        }
+    }
+    for (iter = 0; nz > 0 && iter <= ARM_PIVOT_MAX_ITER; ++iter) {
+        int flip = -1;
+        rc = solve_dynamics(m, x, tau, mode, 1, qdd, tf);
+        if (rc) {
+            return rc;
+        }
+        for (k = 0; k < nz && flip < 0; ++k) {
+            i = zero[k];
+            if (mode[i] == ARM_STUCK ? fabs(tf[i]) > breakaway(&m->friction[i])
+                                     : (double)mode[i] * qdd[i] < 0.0) {
+                flip = i;
+            }
+        }
+        if (flip < 0) {
+            for (k = 0; k < nz; ++k) { /* ties towards sticking */
+                if (qdd[zero[k]] == 0.0) {
+                    mode[zero[k]] = ARM_STUCK;
+                }
+            }
+            return ARM_OK;
+        }
+        mode[flip] = mode[flip] != ARM_STUCK ? ARM_STUCK
+                                             : (tf[flip] > 0.0 ? ARM_FORWARD : ARM_BACKWARD);
+    }
+    return nz > 0 ? ARM_ERR_NO_MODE : ARM_OK;
+}
+
+/* Modes of all joints: pivot_modes(), the enumeration where it finds no exact answer. */
+static int decide_modes(const ArmModel *m, const Point *x, const double *tau, ArmMode *mode)
+{
+    const int rc = m->enumerate_modes ? ARM_ERR_NO_MODE : pivot_modes(m, x, tau, mode);
+    return rc == ARM_ERR_NO_MODE ? decide_modes_enumerated(m, x, tau, mode) : rc;
 }
 
 /* ---------------------------------------------------------------- events */

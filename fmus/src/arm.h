@@ -42,6 +42,8 @@ typedef struct {
     void (*bias)(const void *params, const double *q, const double *qd, double *h);
     JointFriction friction[ARM_MAX_JOINTS];
     double h_max;         /* largest inner integration step [s], > 0 */
+    int enumerate_modes;  /* nonzero: decide stick/slip by enumerating all stuck sets (the
+                             reference for tests); 0: by pivoting (the same answer) */
 } ArmModel;
 
 typedef struct {
