@@ -346,12 +346,15 @@ def _default_base(tree: _Tree) -> str:
 
 
 def _default_tip(tree: _Tree, base: str, locked: Mapping[str, float]) -> str:
-    """The end of the chain below base; an error naming the link that branches."""
+    """The end of the chain below base (past the last moving joint, through fixed links
+    up to a leaf or a fork); an error naming the link that branches."""
     link = base
     while True:
         moving = [j for j in _subtree_joints(tree, link) if j.type != "fixed"
                   and j.name not in locked]
-        if not moving:
+        if not moving:  # on through fixed links while the chain does not branch
+            while len(tree.child_joints[link]) == 1:
+                link = tree.child_joints[link][0].child
             return link
         nexts = [j for j in tree.child_joints[link]
                  if any(m is j or _below(tree, m.parent, j.child) for m in moving)]
