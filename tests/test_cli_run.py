@@ -112,7 +112,7 @@ def test_diverging_run_is_written_and_fails(tmp_path):
 
 USER_CONTROLLERS = """
 import numpy as np
-from controllers.base import DiscreteController
+from tdcim_cosim.controllers.base import DiscreteController
 
 class Raises(DiscreteController):
     def reset(self):
@@ -182,8 +182,9 @@ def test_list():
 def test_force_replaces_the_folder(tmp_path):
     """In-process: write_results with force replaces an existing folder; without, refuses."""
     from tdcim_cosim.errors import UserError
-    from tdcim_cosim.experiment import experiment_from_dict
-    from tdcim_cosim.runner import run_experiment
+    from tdcim_cosim.experiment.runner import run_experiment
+    from tdcim_cosim.experiment.schema import experiment_from_dict
+    from tdcim_cosim.outputs.results import write_results
 
     data = yaml.safe_load(PAPER.read_text())
     data.update(duration=0.05, outputs={"plots": [], "report": False})
@@ -191,10 +192,30 @@ def test_force_replaces_the_folder(tmp_path):
     out = tmp_path / "out"
     out.mkdir()
     (out / "stale.txt").write_text("old")
+    result = run_experiment(experiment)
     with pytest.raises(UserError, match="already exists"):
-        run_experiment(experiment, out)
+        write_results(result, out)
     assert [p.name for p in out.iterdir()] == ["stale.txt"]
-    result = run_experiment(experiment, out, force=True)
-    assert result.outdir == out
+    assert write_results(result, out, force=True) == out
     assert sorted(p.name for p in out.iterdir()) == ["TDC.csv", "TDCIM.csv", "summary.json"]
     assert [p.name for p in tmp_path.iterdir()] == ["out"]
+
+
+def test_parameter_with_unit_plots_and_reports(tmp_path):
+    """A plant parameter in the documented ``{value, unit}`` form: the run converts it (the
+    same errors as with the SI value), and the plots and the report are written with it."""
+    errors = {}
+    for name, tau_c in (("unit", {"value": 5000, "unit": "mN.m"}), ("si", 5.0)):
+        doc = {"name": name, "plant": {"builtin": "Link1DOF", "parameters": {"tau_c": tau_c}},
+               "controllers": [{"label": "TDC", "class": "tdc", "params": {"Mbar": 1.0}}],
+               "trajectory": {"type": "paper_ramp"}, "duration": 1.2,
+               "outputs": {"plots": ["error", "torque"], "csv": True, "report": True}}
+        (tmp_path / f"{name}.yaml").write_text(yaml.safe_dump(doc))
+        proc = cli("run", tmp_path / f"{name}.yaml", "-o", tmp_path / name)
+        assert proc.returncode == 0, proc.stderr
+        assert (tmp_path / name / "error.png").read_bytes()[:8] == PNG_SIGNATURE
+        summary = json.loads((tmp_path / name / "summary.json").read_text())
+        errors[name] = summary["runs"][0]["max_abs_error_deg"][0]
+    assert "tau_c = 5000 mN.m" in (tmp_path / "unit" / "report.md").read_text()
+    assert errors["unit"] == pytest.approx(errors["si"], rel=1e-12)
+    assert errors["si"] == pytest.approx(0.021, rel=0.1)

@@ -21,13 +21,13 @@ import yaml
 
 from tdcim_cosim import cli
 from tdcim_cosim.errors import ExperimentError
-from tdcim_cosim.experiment import experiment_from_dict
+from tdcim_cosim.experiment.schema import experiment_from_dict
 from tdcim_cosim.sweep.backends import DaskBackend, LocalBackend
 from tdcim_cosim.sweep.engine import evaluate
 from tdcim_cosim.sweep.outputs import write_outputs
 from tdcim_cosim.sweep.overrides import apply_overrides
-from tdcim_cosim.sweep.points import expand
-from tdcim_cosim.sweep.spec import load_sweep, parse_sweep
+from tdcim_cosim.sweep.points import expand, load_sweep
+from tdcim_cosim.sweep.spec import parse_sweep
 from tdcim_cosim.sweep.stability_map import bisect_limits, stability_limits
 from tdcim_cosim.sweep.store import PointStore
 

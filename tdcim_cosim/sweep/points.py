@@ -23,10 +23,11 @@ import numpy as np
 
 from tdcim_cosim import __version__
 from tdcim_cosim.errors import ExperimentError, UserError
-from tdcim_cosim.experiment import Experiment, check_plant_variables
-from tdcim_cosim.runner import fmu_source
+from tdcim_cosim.experiment.fmu_checks import check_plant_variables
+from tdcim_cosim.experiment.runner import fmu_source
+from tdcim_cosim.experiment.schema import Experiment, load_experiment
 from tdcim_cosim.sweep.overrides import SELECT, apply_overrides, experiment_data
-from tdcim_cosim.sweep.spec import SweepSpec, axis_values
+from tdcim_cosim.sweep.spec import SweepSpec, axis_values, parse_sweep
 
 _NOT_RESULTS = ("name", "description", "outputs", "sweep")
 
@@ -182,8 +183,8 @@ def _file_hash(path: str, size: int, mtime_ns: int) -> str:
 
 
 def fmu_variables(experiment: Experiment) -> dict[str, Any]:
-    """Variable name -> :class:`tdcim_cosim.slave.Variable` of the plant's FMU, loaded as a
-    run loads it (:func:`tdcim_cosim.runner.fmu_source`; cached per file and options)."""
+    """Variable name -> :class:`tdcim_cosim.master.slave.Variable` of the plant's FMU, loaded as a
+    run loads it (:func:`tdcim_cosim.experiment.runner.fmu_source`; cached per file and options)."""
     path, options = fmu_source(experiment.plant)
     stat = path.stat()
     return _fmu_variables(str(path), stat.st_size, stat.st_mtime_ns,
@@ -193,7 +194,7 @@ def fmu_variables(experiment: Experiment) -> dict[str, Any]:
 @lru_cache(maxsize=16)
 def _fmu_variables(path: str, size: int, mtime_ns: int,
                    options: tuple[tuple[str, Any], ...]) -> dict[str, Any]:
-    from tdcim_cosim.slave import FMUModel
+    from tdcim_cosim.master.slave import FMUModel
 
     return FMUModel(path, **dict(options)).variables
 
@@ -202,3 +203,32 @@ def sweep_id(base: Experiment, spec: SweepSpec) -> str:
     """Identity of a sweep [hex]: its base experiment and its sweep section."""
     return _sha({"experiment": result_data(base), "name": base.name,
                  "sweep": spec.model_dump(mode="json", by_alias=True)})
+
+
+def load_sweep(path: str | Path) -> tuple[Experiment, SweepSpec]:
+    """Read an experiment file with a ``sweep`` section; check every swept value.
+
+    Parameters
+    ----------
+    path : path-like
+        the YAML file
+
+    Returns
+    -------
+    (Experiment, SweepSpec)
+        the base experiment and its sweep
+
+    Raises
+    ------
+    ExperimentError
+        naming the file and the key path (``sweep.grid.controllers[1].params.Mbar``)
+    """
+    path = Path(path)
+    experiment = load_experiment(path)
+    raw = experiment.sweep
+    if raw is None:
+        raise ExperimentError(f"{path}: sweep: required key is missing (a section with "
+                              "'grid', 'zip' or 'random')")
+    spec = parse_sweep(raw, source=path)
+    check_values(experiment, spec)
+    return experiment, spec
