@@ -15,10 +15,10 @@ import numpy as np
 from fmpy import extract, read_model_description
 from fmu_helpers import BuiltFMU
 
-from tdcim_cosim.fmubuild import urdf_fmu
-from tdcim_cosim.robots import ROBOTS, resolve_urdf
-from tdcim_cosim.urdf import Chain, read_chain
-from tdcim_cosim.urdfmodel import ArmOptions, model_identifier
+from tdcim_cosim.experiment.fmubuild import urdf_fmu
+from tdcim_cosim.experiment.robots import ROBOTS, resolve_urdf
+from tdcim_cosim.experiment.urdf import Chain, read_chain
+from tdcim_cosim.experiment.urdfmodel import ArmOptions, model_identifier
 
 PRISMATIC_URDF = """<?xml version="1.0"?>
 <robot name="rpr_arm">

@@ -24,7 +24,7 @@ from fmu_helpers import Instance
 from numpy.testing import assert_allclose, assert_array_equal
 from serial_helpers import arm, mass_names, names, pin_configuration, random_state
 
-from tdcim_cosim import fmubuild
+from tdcim_cosim.experiment import fmubuild
 from tdcim_cosim.paths import FMU_SOURCES
 
 pin = pytest.importorskip("pinocchio", reason="pinocchio (pip package 'pin', dev extra) "

@@ -1,4 +1,4 @@
-"""tdcim_cosim.urdf: chains read from URDFs, fixed joints merged, and the one-line error
+"""tdcim_cosim.experiment.urdf: chains read from URDFs, fixed joints merged, and the one-line error
 of each URDF that is not a serial arm."""
 
 from __future__ import annotations
@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 
-from tdcim_cosim.urdf import URDFError, read_chain
+from tdcim_cosim.experiment.urdf import URDFError, read_chain
 
 INERTIAL = ('<inertial><mass value="1"/><inertia ixx="0.1" ixy="0" ixz="0" iyy="0.1" '
             'iyz="0" izz="0.1"/></inertial>')

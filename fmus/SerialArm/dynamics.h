@@ -2,7 +2,7 @@
  * dynamics.h -- rigid-body dynamics of a serial chain read from a URDF, for arm.h.
  *
  * The chain is a table (SerialChain, generated per URDF into chain.c by
- * tdcim_cosim/urdfmodel.py): per moving joint its kind, unit axis and origin (the joint
+ * tdcim_cosim/experiment/urdfmodel.py): per moving joint its kind, unit axis and origin (the joint
  * frame at q = 0 in the previous body's frame, x_prev = R x + p), and the rigid body it
  * moves (mass, centre of mass and inertia about it, in the joint frame, with every link
  * fixed to it merged in). Joint i rotates its body by q[i] about the axis (revolute) or

@@ -385,9 +385,9 @@ def urdf_fmu(chain, options=None, fmi_version: int = 2) -> Path:
 
     Parameters
     ----------
-    chain : tdcim_cosim.urdf.Chain
-        the chain (:func:`tdcim_cosim.urdf.read_chain`)
-    options : tdcim_cosim.urdfmodel.ArmOptions, optional
+    chain : tdcim_cosim.experiment.urdf.Chain
+        the chain (:func:`tdcim_cosim.experiment.urdf.read_chain`)
+    options : tdcim_cosim.experiment.urdfmodel.ArmOptions, optional
         start values of the friction, motor, gravity and payload parameters
     fmi_version : int
         2 or 3
@@ -398,7 +398,12 @@ def urdf_fmu(chain, options=None, fmi_version: int = 2) -> Path:
         in the cache like :func:`builtin_fmu`, keyed by a hash of the generated sources:
         the same chain and options give the same file.
     """
-    from tdcim_cosim.urdfmodel import ArmOptions, chain_digest, model_identifier, write_model
+    from tdcim_cosim.experiment.urdfmodel import (
+        ArmOptions,
+        chain_digest,
+        model_identifier,
+        write_model,
+    )
 
     _check_version(fmi_version)
     options = options or ArmOptions()
