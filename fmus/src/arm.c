@@ -16,9 +16,13 @@
  * problem, see pivot_modes). The rest of the inner step follows.
  *
  * Within a mode the sliding friction uses the mode's sign s_i instead of sgn(qd_i) and
- * exp(-s_i qd_i / w_stribeck) instead of exp(-|qd_i| / w_stribeck): the same values for
- * s_i qd_i >= 0, and an analytic vector field slightly past zero, which the RK4 stages and
- * the root finder need.
+ * exp(-max(s_i qd_i, 0) / w_stribeck) instead of exp(-|qd_i| / w_stribeck): the same
+ * values for s_i qd_i >= 0, and a continuous vector field slightly past zero, which the
+ * RK4 stages and the root finder need. Past zero the Stribeck term stays at its value at
+ * zero (break-away): continuing the exponential there made the friction grow without
+ * bound against a velocity that rounding had pushed past zero, which right after a
+ * break-away of coupled joints turned into an endless series of events at the same
+ * instant (seen on a 6-DOF arm).
  */
 #include <math.h>
 #include <stdio.h>
@@ -33,7 +37,7 @@
 #define ARM_EVENTS_PER_INNER_STEP 4
 #define ARM_EVENT_TOL 1e-14     /* event location: width of the final bracket [s] */
 #define ARM_ROOT_MAX_ITER 200
-#define ARM_STRIBECK_EXP_MAX 40.0 /* clamp of the exponent past zero velocity */
+#define ARM_STRIBECK_EXP_MAX 0.0 /* clamp of the exponent past zero velocity: flat */
 #define ARM_MODE_VIOLATION_TOL 1e-9 /* relative; rounding slack when no mode set is exact */
 #define ARM_MAX_INNER_STEPS 1000000000.0
 #define ARM_PIVOT_MAX_ITER 64 /* pivots of pivot_modes() before the enumeration decides */

@@ -1,7 +1,8 @@
 """The plant's joint-space mass matrix M(q) along a reference, read from the plant FMU.
 
 A plant publishes M(q) as output variables: the built-in plants do (``J`` for Link1DOF,
-``M[i,j]`` for Scara2DOF); for another FMU, name its n*n outputs (row-major). M is read
+``M[i,j]`` for Scara2DOF and the URDF plants); for another FMU, name its n*n outputs
+(row-major). M is read
 after initialisation of an instance started at the reference state (q, qd), set through
 the plant's start parameters exactly as for a run (``plant.start``, by default
 ``q_start``/``q_start[i]``), so the FMU's own model is used, not a copy of it.
@@ -18,6 +19,7 @@ from tdcim_cosim.errors import ExperimentError
 from tdcim_cosim.experiment.plants import BUILTIN_PLANTS, joint_names
 from tdcim_cosim.experiment.runner import plant_model, plant_parameters_at
 from tdcim_cosim.experiment.schema import Experiment
+from tdcim_cosim.experiment.urdfmodel import mass_matrix_outputs
 
 
 def mass_matrix_names(experiment: Experiment, names: Sequence[str] | None = None) -> list[str]:
@@ -27,7 +29,9 @@ def mass_matrix_names(experiment: Experiment, names: Sequence[str] | None = None
     """
     n = experiment.plant.n
     builtin = BUILTIN_PLANTS.get(experiment.plant.builtin or "")
-    chosen = list(names) if names else (builtin.mass_matrix if builtin else [])
+    known = (builtin.mass_matrix if builtin else
+             mass_matrix_outputs(n) if experiment.plant.urdf is not None else [])
+    chosen = list(names) if names else known
     if not chosen:
         raise ExperimentError(f"{experiment.source}: plant: the mass matrix M(q) of "
                               f"{experiment.plant.label} is not known; name its {n * n} "

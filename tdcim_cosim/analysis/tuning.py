@@ -22,7 +22,11 @@ best point follows (``refine``). Each candidate is a full co-simulation run on t
 (:func:`tdcim_cosim.sweep.engine.evaluate`), so candidates run in parallel and a
 rerun into the same folder reuses the points already computed.
 
-At most two joints are tuned jointly (the grid has grid^n points).
+Up to two joints the grid is full (grid^n points). Beyond, the search scales with n
+(grid (n + 1) points): first a shared scale s on every joint's mean inertia (Mbar =
+s M_ii, s on the geometric grid over ``span``), then each joint in turn over its own
+grid with the others at the best so far (one pass of coordinate search). Each stage
+keeps the best admissible point found so far.
 """
 
 from __future__ import annotations
@@ -70,6 +74,8 @@ class Landscape:
     axes: list[NDArray[np.float64]]
     objective: NDArray[np.float64]
     verdict: NDArray[np.str_]
+    points: NDArray[np.float64] | None = None
+    label: str = ""
 
     @property
     def admissible(self) -> NDArray[np.bool_]:
@@ -82,6 +88,8 @@ class Landscape:
 
     @property
     def best_Mbar(self) -> NDArray[np.float64]:
+        if self.points is not None:
+            return np.array(self.points[self.best_index])
         return np.array([axis[i] for axis, i in zip(self.axes, self.best_index, strict=True)])
 
     @property
@@ -100,10 +108,21 @@ class TuneResult:
     start_Mbar: NDArray[np.float64]
     coarse: Landscape
     fine: Landscape | None
+    stages: tuple[Landscape, ...] = ()
+
+    @property
+    def landscapes(self) -> list[Landscape]:
+        """Every landscape searched, in order."""
+        return [self.coarse, *([self.fine] if self.fine is not None else []), *self.stages]
 
     @property
     def final(self) -> Landscape:
-        return self.fine if self.fine is not None else self.coarse
+        """The landscape holding the best admissible point (the later one on a tie)."""
+        best = self.coarse
+        for land in self.landscapes[1:]:
+            if land.best_objective <= best.best_objective:
+                best = land
+        return best
 
     @property
     def best_Mbar(self) -> NDArray[np.float64]:
@@ -124,9 +143,6 @@ def tune(experiment: Experiment, *, labels: Sequence[str] | None = None, grid: i
     if not 0 < span[0] < span[1]:
         raise UserError(f"--span: expected 0 < low < high, got {span}")
     n = experiment.plant.n
-    if n > MAX_TUNED_JOINTS:
-        raise UserError(f"tune searches at most {MAX_TUNED_JOINTS} diagonal entries of Mbar "
-                        f"jointly; the plant has {n} joints")
     indices = _indices(experiment, labels)
     times, masses = reference_masses(experiment, CONDITION_INTERVAL)
     search = _Search(experiment, times, masses, max_chattering, backend, store, progress)
@@ -135,6 +151,9 @@ def tune(experiment: Experiment, *, labels: Sequence[str] | None = None, grid: i
     for index in indices:
         spec = experiment.controllers[index]
         start = as_diagonal(spec.params["Mbar"], n, f"controllers[{index}].params.Mbar")
+        if n > MAX_TUNED_JOINTS:
+            results.append(_tune_scaled(search, index, spec.label, start, scale, grid, span))
+            continue
         coarse = search.landscape(index, [m * np.geomspace(*span, grid) for m in scale])
         fine = None
         if refine and np.isfinite(coarse.best_objective):
@@ -145,6 +164,26 @@ def tune(experiment: Experiment, *, labels: Sequence[str] | None = None, grid: i
                 fine = None
         results.append(TuneResult(spec.label, index, start, coarse, fine))
     return results
+
+
+def _tune_scaled(search: _Search, index: int, label: str, start: NDArray[np.float64],
+                 scale: NDArray[np.float64], grid: int, span: tuple[float, float]
+                 ) -> TuneResult:
+    """Shared scale on the mean M_ii, then one coordinate pass (module docstring)."""
+    factors = np.geomspace(*span, grid)
+    coarse = search.landscape(index, [factors], np.outer(factors, scale),
+                              label="shared scale s (Mbar = s mean M_ii)")
+    best, best_objective = coarse.best_Mbar, coarse.best_objective
+    stages = []
+    for j in range(len(scale) if np.isfinite(best_objective) else 0):
+        values = scale[j] * factors
+        points = np.repeat(best[None, :], grid, axis=0)
+        points[:, j] = values
+        land = search.landscape(index, [values], points, label=f"Mbar[{j + 1}] [kg.m2]")
+        stages.append(land)
+        if land.best_objective <= best_objective:
+            best, best_objective = land.best_Mbar, land.best_objective
+    return TuneResult(label, index, start, coarse, None, tuple(stages))
 
 
 def _indices(experiment: Experiment, labels: Sequence[str] | None) -> list[int]:
@@ -168,15 +207,19 @@ class _Search:
     store: Path | None
     progress: bool
 
-    def landscape(self, index: int, axes: list[NDArray[np.float64]]) -> Landscape:
+    def landscape(self, index: int, axes: list[NDArray[np.float64]],
+                  points: NDArray[np.float64] | None = None, label: str = "") -> Landscape:
+        """The objective at every point of the grid ``axes`` (whose Mbar are ``points``
+        when given, else the grid values themselves)."""
         spec = self.experiment.controllers[index]
         condition = condition_of(spec.class_)
         grid_points = list(np.ndindex(*(len(a) for a in axes)))
-        candidates = [[float(a[i]) for a, i in zip(axes, idx, strict=True)]
-                      for idx in grid_points]
-        points = [{f"controllers[{index}].params.Mbar": mbar, "controllers": [spec.label]}
-                  for mbar in candidates]
-        outcomes = evaluate(self.experiment, points, backend=self.backend, store=self.store,
+        candidates = ([[float(a[i]) for a, i in zip(axes, idx, strict=True)]
+                       for idx in grid_points] if points is None else
+                      [[float(x) for x in points[idx]] for idx in grid_points])
+        sweep_points = [{f"controllers[{index}].params.Mbar": mbar,
+                         "controllers": [spec.label]} for mbar in candidates]
+        outcomes = evaluate(self.experiment, sweep_points, backend=self.backend, store=self.store,
                             progress=self.progress)
         shape = [len(a) for a in axes]
         objective = np.full(shape, math.inf)
@@ -184,7 +227,7 @@ class _Search:
         for idx, mbar, outcome in zip(grid_points, candidates, outcomes, strict=True):
             objective[idx] = objective_of(outcome)
             verdict[idx] = self._verdict(outcome, objective[idx], condition, mbar)
-        return Landscape(axes, objective, verdict.astype(str))
+        return Landscape(axes, objective, verdict.astype(str), points, label)
 
     def _verdict(self, outcome: PointResult, objective: float, condition: Condition | None,
                  mbar: list[float]) -> str:

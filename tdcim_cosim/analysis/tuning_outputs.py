@@ -46,7 +46,9 @@ def write_tune_outputs(outdir: Path, experiment: Experiment, results: Sequence[T
 def _landscape_dict(landscape: Landscape | None) -> dict[str, Any] | None:
     if landscape is None:
         return None
-    return {"axes": [a.tolist() for a in landscape.axes],
+    extra = ({"label": landscape.label, "Mbar": landscape.points.tolist()}
+             if landscape.points is not None else {})
+    return {**extra, "axes": [a.tolist() for a in landscape.axes],
             "objective_deg": np.where(np.isfinite(landscape.objective), landscape.objective,
                                       None).tolist(),
             "verdict": landscape.verdict.tolist()}
@@ -61,7 +63,9 @@ def _write_json(path: Path, experiment: Experiment, results: Sequence[TuneResult
                              "best_Mbar": rounded(r.best_Mbar),
                              "best_objective_deg": _finite(r.best_objective),
                              "coarse": _landscape_dict(r.coarse),
-                             "fine": _landscape_dict(r.fine)} for r in results]}
+                             "fine": _landscape_dict(r.fine),
+                             "stages": [_landscape_dict(s) for s in r.stages]}
+                            for r in results]}
     write_atomic(path, json.dumps(data, indent=2) + "\n")
     return path
 
@@ -102,9 +106,14 @@ def _landscape_1d(ax, result: TuneResult) -> None:
                 y = np.where(np.isfinite(land.objective[bad]), land.objective[bad],
                              np.nanmax(np.where(ok, land.objective, np.nan)))
                 ax.plot(x[bad], y, marker, color=color, linestyle="none", label=text)
-    ax.plot(result.best_Mbar[0], result.best_objective, "*", color="gold", markersize=16,
-            markeredgecolor="k", label="best")
-    ax.set_xlabel("Mbar [kg.m2]")
+    coarse = result.coarse
+    if coarse.points is None:
+        ax.plot(result.best_Mbar[0], result.best_objective, "*", color="gold", markersize=16,
+                markeredgecolor="k", label="best")
+    elif np.isfinite(coarse.best_objective):
+        ax.plot(coarse.axes[0][coarse.best_index], coarse.best_objective, "*", color="gold",
+                markersize=16, markeredgecolor="k", label="best shared scale")
+    ax.set_xlabel(coarse.label or "Mbar [kg.m2]")
     ax.set_ylabel("sum of max |e| [deg]")
     ax.set_yscale("log")
     ax.grid(True, alpha=0.3)
@@ -165,11 +174,15 @@ def render(experiment: Experiment, results: Sequence[TuneResult], plots: Sequenc
              f"{settings['span'][1]:g} times each joint's inertia M_ii, then a finer grid "
              "around the "
              "best point." if settings["refine"] else "", "",
+             *(["With more than two joints the grid is not full: first a shared scale s "
+                "on each joint's inertia (Mbar = s M_ii), then each joint in turn over its "
+                "own grid, the others at the best so far.", ""]
+               if any(r.stages for r in results) else []),
              "| controller | start Mbar | best Mbar | objective [deg] | admissible points |",
              "|---|---|---|---|---|"]
     for r in results:
-        count = int(r.coarse.admissible.sum()) + (int(r.fine.admissible.sum()) if r.fine else 0)
-        total = r.coarse.objective.size + (r.fine.objective.size if r.fine else 0)
+        count = sum(int(land.admissible.sum()) for land in r.landscapes)
+        total = sum(land.objective.size for land in r.landscapes)
         lines.append(f"| {r.label} | {r.start_Mbar.tolist()} | {rounded(r.best_Mbar)} | "
                      f"{r.best_objective:.4g} | {count} of {total} |")
     lines.append("")

@@ -395,8 +395,8 @@ def urdf_fmu(chain, options=None, fmi_version: int = 2) -> Path:
     Returns
     -------
     Path
-        in the cache like :func:`builtin_fmu`, keyed by a hash of the generated sources:
-        the same chain and options give the same file.
+        in the cache like :func:`builtin_fmu`, keyed by a hash of the generated and the
+        shared sources: the same chain, options and C code give the same file.
     """
     from tdcim_cosim.experiment.urdfmodel import (
         ArmOptions,
@@ -408,7 +408,10 @@ def urdf_fmu(chain, options=None, fmi_version: int = 2) -> Path:
     _check_version(fmi_version)
     options = options or ArmOptions()
     ident = model_identifier(chain, options)
-    root = cache_dir() / "urdf-sources" / f"{ident}-{chain_digest(chain, options)[:20]}"
+    digest = hashlib.sha256(chain_digest(chain, options).encode())
+    for path in sorted([*(FMU_SOURCES / "SerialArm").iterdir(), *(FMU_SOURCES / "src").iterdir()]):
+        digest.update(f"{path.parent.name}/{path.name}\0".encode() + path.read_bytes())
+    root = cache_dir() / "urdf-sources" / f"{ident}-{digest.hexdigest()[:20]}"
     if not (root / ident / "sources.txt").is_file():
         with tempfile.TemporaryDirectory(prefix=f".gen-{ident}-", dir=cache_dir()) as work:
             staged = Path(work) / "root"

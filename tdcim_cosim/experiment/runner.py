@@ -159,12 +159,17 @@ def component_models(experiment: Experiment) -> Iterator[dict[str, FMUModel]]:
 
 def fmu_source(section: Plant | Component) -> tuple[Path, dict[str, Any]]:
     """(FMU file, keyword arguments of :class:`FMUModel`) of a plant or component: a
-    built-in is built first (and not validated again); a file keeps the section's
-    ``interface`` and ``strict``."""
+    built-in or a URDF plant is built first (cached; not validated again); a file keeps
+    the section's ``interface`` and ``strict``."""
     if section.builtin is not None:
         from tdcim_cosim.experiment.fmubuild import builtin_fmu
 
         return builtin_fmu(section.builtin, section.version), {"validate": False}
+    if getattr(section, "urdf", None) is not None:
+        from tdcim_cosim.experiment.fmubuild import urdf_fmu
+
+        return (urdf_fmu(section.chain(), section.arm_options(), section.version),
+                {"validate": False})
     return Path(section.fmu), {"interface": section.interface, "strict": section.strict}
 
 

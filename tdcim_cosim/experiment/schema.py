@@ -88,14 +88,21 @@ from pydantic import (
 )
 
 from tdcim_cosim.controllers.registry import make_controller, resolve_controller
-from tdcim_cosim.errors import ExperimentError, FMUError
+from tdcim_cosim.errors import ExperimentError, FMUError, UserError
 from tdcim_cosim.experiment.fmu_checks import check_component_variables, check_plant_variables
 from tdcim_cosim.experiment.plants import BUILTIN_PLANTS, PORT_NAMES, joint_names
+from tdcim_cosim.experiment.robots import PACKAGE_DATA, resolve_urdf
 from tdcim_cosim.experiment.schema_errors import first_error, yaml_message
 from tdcim_cosim.experiment.trajectories import Trajectory, trajectory_class
+from tdcim_cosim.experiment.urdf import Chain
+from tdcim_cosim.experiment.urdfmodel import ArmOptions, model_identifier
+from tdcim_cosim.experiment.urdfplant import arm_options, cached_chain, locked_joints
 from tdcim_cosim.master.slave import FMUModel
 
 Interface = Literal["auto", "co-simulation", "model-exchange"]
+URDF_RECORD = ("x", "y", "z")
+"""Outputs of a URDF plant written to the CSV by default (the tip position)."""
+
 RESERVED_ELEMENTS = ("plant", "ctrl", "ref")
 """Element names of the default system (see
 :func:`tdcim_cosim.experiment.runner.describe_system`)."""
@@ -233,10 +240,17 @@ def _load_fmu(path: Path, interface: str, strict: bool, info: ValidationInfo, wh
 
 
 class Plant(_Strict):
-    """The plant FMU: a built-in one or an FMU file."""
+    """The plant FMU: a built-in one, an FMU file, or one generated from a URDF
+    (``urdf`` with ``base``, ``tip``, ``locked``, ``joints``: see
+    :mod:`tdcim_cosim.experiment.urdfplant`)."""
 
     builtin: str | None = None
     fmu: Path | None = None
+    urdf: str | None = None
+    base: str | None = None
+    tip: str | None = None
+    locked: dict[str, float] | None = None
+    joints: dict[str, dict[str, float]] | None = None
     fmi_version: Literal[2, 3] | None = None
     interface: Interface = "auto"
     strict: bool = True
@@ -264,14 +278,33 @@ class Plant(_Strict):
     def _fmu_file(cls, value: Path | None, info: ValidationInfo) -> Path | None:
         return _fmu_path(value, info, "plant")
 
+    @field_validator("urdf")
+    @classmethod
+    def _urdf_file(cls, value: str | None, info: ValidationInfo) -> str | None:
+        if value is None:
+            return None
+        try:
+            resolve_urdf(value, _base_dir(info))
+        except UserError as err:
+            raise _fail(info, "plant.urdf", str(err)) from None
+        return value if value.partition(":")[0] in PACKAGE_DATA else str(
+            (_base_dir(info) / value).resolve())
+
     @model_validator(mode="after")
     def _one_source(self, info: ValidationInfo) -> Plant:
-        if (self.builtin is None) == (self.fmu is None):
+        if sum(x is not None for x in (self.builtin, self.fmu, self.urdf)) != 1:
             raise _fail(info, "plant", "expected exactly one of 'builtin' (one of "
-                        f"{sorted(BUILTIN_PLANTS)}) or 'fmu' (a path)")
+                        f"{sorted(BUILTIN_PLANTS)}), 'fmu' (a path) or 'urdf' (a path or "
+                        "<package>:<path>)")
+        if self.urdf is None:
+            for key in ("base", "tip", "locked", "joints"):
+                if getattr(self, key) is not None:
+                    raise _fail(info, f"plant.{key}", "only with 'urdf'")
+        else:
+            self._check_urdf(info)
         if self.fmu is not None and self.fmi_version is not None:
-            raise _fail(info, "plant.fmi_version", "only for built-in plants; an FMU file "
-                        "has its own FMI version")
+            raise _fail(info, "plant.fmi_version", "only for built-in and URDF plants; an "
+                        "FMU file has its own FMI version")
         if self.fmu is not None and self.ports is None:
             raise _fail(info, "plant.ports", "required with 'fmu': map at least tau and q "
                         "to FMU variables, e.g. {tau: [torque], q: [angle]}")
@@ -291,6 +324,21 @@ class Plant(_Strict):
                         "plant.strict", "only for an FMU file ('fmu:'); built-in plants "
                         "are co-simulation FMUs that pass validation")
         return self
+
+    def _check_urdf(self, info: ValidationInfo) -> None:
+        try:
+            self.arm_options()
+        except UserError as err:
+            raise _fail(info, "plant.urdf", str(err)) from None
+
+    def chain(self) -> Chain:
+        """The serial chain of a URDF plant (read once per file and settings)."""
+        locked = locked_joints(self.locked, "plant.locked")
+        return cached_chain(str(resolve_urdf(self.urdf)), self.base, self.tip, locked)
+
+    def arm_options(self) -> ArmOptions:
+        """Start values of a URDF plant's FMU parameters (``joints``)."""
+        return arm_options({"joints": self.joints}, self.chain(), "plant")
 
     @property
     def start_names(self) -> tuple[list[str], list[str]]:
@@ -312,6 +360,9 @@ class Plant(_Strict):
         """The ports in use (the built-in defaults unless ``ports`` is given)."""
         if self.ports is not None:
             return self.ports
+        if self.urdf is not None:
+            n = self.chain().n
+            return Ports(**{port: joint_names(port, n) for port in PORT_NAMES})
         return Ports(**BUILTIN_PLANTS[self.builtin].ports())
 
     @property
@@ -324,6 +375,8 @@ class Plant(_Strict):
         """Further FMU outputs written to the CSV."""
         if self.record is not None:
             return self.record
+        if self.urdf is not None:
+            return list(URDF_RECORD)
         return BUILTIN_PLANTS[self.builtin].record if self.builtin else []
 
     @property
@@ -333,7 +386,9 @@ class Plant(_Strict):
 
     @property
     def label(self) -> str:
-        """Short name: the built-in's name or the FMU file's name."""
+        """Short name: the built-in's name, the URDF model's or the FMU file's name."""
+        if self.urdf is not None:
+            return model_identifier(self.chain(), self.arm_options())
         return self.builtin or self.fmu.name
 
 

@@ -206,12 +206,11 @@ def model_variables(chain: Chain, options: ArmOptions) -> list[Variable]:
     for k, axis in enumerate("xyz"):
         v.append(Variable(axis, "output", "Float64", f"tip[{k}]", "Position", None,
                           f"Tip ({chain.tip}) {axis} in the base frame ({chain.base})"))
-    for i in range(n):
-        for j in range(n):
-            v.append(Variable(f"M[{i + 1},{j + 1}]", "output", "Float64", f"M[{i * n + j}]",
-                              _mass_type(chain, i, j), None,
-                              f"Joint-space mass matrix M(q), element ({i + 1},{j + 1}), "
-                              "reflected rotor inertia included"))
+    for k, name in enumerate(mass_matrix_outputs(n)):
+        i, j = divmod(k, n)
+        v.append(Variable(name, "output", "Float64", f"M[{k}]", _mass_type(chain, i, j), None,
+                          f"Joint-space mass matrix M(q), element ({i + 1},{j + 1}), "
+                          "reflected rotor inertia included"))
     per_joint("tau_c", "parameter", "friction", 3, "Coulomb friction",
               lambda i: js[i].tau_c, "RANGE_NONNEGATIVE")
     per_joint("d", "parameter", "friction", 4, "Viscous friction",
@@ -248,6 +247,11 @@ def _friction_field(v: Variable) -> Variable:
     member = v.name.split("[")[0]
     return Variable(v.name, v.causality, v.type, f"{v.field}.{member}", v.declared, v.start,
                     v.description, v.range)
+
+
+def mass_matrix_outputs(n: int) -> list[str]:
+    """Names of the M(q) outputs, row-major: ``M[1,1]``, ``M[1,2]``, ..."""
+    return [f"M[{i + 1},{j + 1}]" for i in range(n) for j in range(n)]
 
 
 def _mass_type(chain: Chain, i: int, j: int) -> str:

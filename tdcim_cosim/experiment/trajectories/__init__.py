@@ -16,12 +16,14 @@ from tdcim_cosim.experiment.trajectories.circle import CircleTrajectory
 from tdcim_cosim.experiment.trajectories.paper_ramp import PaperRamp
 from tdcim_cosim.experiment.trajectories.polynomial import Polynomial
 from tdcim_cosim.experiment.trajectories.table import Table
+from tdcim_cosim.experiment.trajectories.via_points import ViaPoints
 
 TRAJECTORIES: dict[str, type[Trajectory] | str] = {
     "paper_ramp": PaperRamp,
     "polynomial": Polynomial,
     "table": Table,
     "circle": CircleTrajectory,
+    "via_points": ViaPoints,
 }
 
 
@@ -51,4 +53,4 @@ def trajectory_class(name: str) -> type[Trajectory]:
 
 
 __all__ = ["TRAJECTORIES", "CircleTrajectory", "PaperRamp", "Polynomial", "Table", "Trajectory",
-           "trajectory_class"]
+           "ViaPoints", "trajectory_class"]
