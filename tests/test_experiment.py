@@ -174,7 +174,7 @@ BAD_MODEL = [
     pytest.param(("plant.ports.qd", ["qd", "qdd"]), r"plant.ports.qd: expected 1 variable "
                  r"names", id="port-size"),
     pytest.param(("plant.ports", None), r"plant.ports: required with 'fmu'", id="no-ports"),
-    pytest.param(("plant.fmi_version", 3), r"plant.fmi_version: only for built-in plants",
+    pytest.param(("plant.fmi_version", 3), r"plant.fmi_version: only for built-in and URDF plants",
                  id="version"),
     pytest.param(("plant.parameters.mass", 2.0), r"plant.parameters.mass: FMU 'arm.fmu' has "
                  r"no parameter 'mass'", id="unknown-parameter"),
