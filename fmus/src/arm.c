@@ -459,9 +459,31 @@ static int locate_event(const ArmModel *m, const Point *x0, const double *tau, c
     double a = 0.0, b = dt;
     int side = 0, iter, rc;
 
-    if (!stuck && (gb == 0.0 || ga == 0.0)) {
-        *t = ga == 0.0 ? 0.0 : dt;
+    if (!stuck && gb == 0.0) {
+        *t = dt;
         return ARM_OK;
+    }
+    if (!stuck && ga == 0.0) {
+        /* released at zero velocity and below zero at dt: look for the lobe where the
+         * joint moved in its direction first; none (down to ARM_EVENT_TOL) means it did
+         * not move at all: event at 0 (integrate() then holds the joint) */
+        double c = 0.5 * dt, gc = 0.0;
+        while (c > ARM_EVENT_TOL) {
+            rc = event_after(m, x0, tau, mode, i, c, &gc);
+            if (rc) {
+                return rc;
+            }
+            if (gc > 0.0) {
+                break;
+            }
+            c *= 0.5;
+        }
+        if (!(gc > 0.0)) {
+            *t = 0.0;
+            return ARM_OK;
+        }
+        a = c;
+        ga = gc;
     }
     for (iter = 0; iter < ARM_ROOT_MAX_ITER && b - a > ARM_EVENT_TOL; ++iter) {
         double c, gc;
@@ -498,15 +520,19 @@ static int locate_event(const ArmModel *m, const Point *x0, const double *tau, c
     return ARM_OK;
 }
 
-/* Earliest event in the RK4 step x0 -> x1 of length dt: joint in *which (-1: none), time *t. */
+/* Earliest event in the RK4 step x0 -> x1 of length dt: joint in *which (-1: none), time *t;
+ * the joints of the bit mask held have no event. */
 static int first_event(const ArmModel *m, const Point *x0, const Point *x1, const double *tau,
-                       const ArmMode *mode, double dt, int *which, double *t)
+                       const ArmMode *mode, unsigned held, double dt, int *which, double *t)
 {
     int i, rc;
     *which = -1;
     *t = dt;
     for (i = 0; i < m->n; ++i) {
         double g0, g1, ti;
+        if (held & (1u << i)) {
+            continue; /* held at break-away for this inner step, see integrate() */
+        }
         rc = event_value(m, x0, tau, mode, i, &g0);
         if (!rc) {
             rc = event_value(m, x1, tau, mode, i, &g1);
@@ -648,12 +674,20 @@ static int inner_steps(double h, double h_max, long *count)
     return ARM_OK;
 }
 
-/* Integrates x over [0, h] with tau held; modes decided at the start. */
+/* Integrates x over [0, h] with tau held; modes decided at the start.
+ *
+ * A joint released at zero velocity that does not move in its direction at all within
+ * the inner step (its velocity event located at 0: its acceleration is zero within
+ * rounding, its holding torque at break-away within rounding) is held stuck to the end
+ * of the inner step, without a break-away event, and the modes are decided again after
+ * it: otherwise the same release and the same event at the same instant would repeat
+ * without end. */
 static int integrate(const ArmModel *m, Point *x, const double *tau, double h, ArmMode *mode,
                      double *t_fail)
 {
     long count, k = 0, events = 0;
     double t = 0.0;
+    unsigned held = 0u;
     int rc;
 
     *t_fail = 0.0;
@@ -676,7 +710,7 @@ static int integrate(const ArmModel *m, Point *x, const double *tau, double h, A
         }
         rc = rk4(m, x, tau, mode, dt, &x1);
         if (!rc) {
-            rc = first_event(m, x, &x1, tau, mode, dt, &which, &te);
+            rc = first_event(m, x, &x1, tau, mode, held, dt, &which, &te);
         }
         if (rc) {
             break;
@@ -685,11 +719,20 @@ static int integrate(const ArmModel *m, Point *x, const double *tau, double h, A
             *x = x1;
             t = tb;
             ++k;
+            if (held) {
+                held = 0u;
+                rc = decide_modes(m, x, tau, mode);
+            }
             continue;
         }
         if (++events > ARM_MAX_EVENTS + ARM_EVENTS_PER_INNER_STEP * count) {
             rc = ARM_ERR_ZENO;
             break;
+        }
+        if (te == 0.0 && mode[which] != ARM_STUCK && x->qd[which] == 0.0) {
+            mode[which] = ARM_STUCK; /* did not move: held to the end of the inner step */
+            held |= 1u << which;
+            continue;
         }
         if (te < dt) {
             rc = rk4(m, x, tau, mode, te, &x1);
@@ -708,6 +751,7 @@ static int integrate(const ArmModel *m, Point *x, const double *tau, double h, A
             ++k;
         }
         *t_fail = t;
+        held = 0u;
         rc = decide_modes(m, x, tau, mode);
     }
     return rc;
