@@ -22,13 +22,18 @@ plant:
     wrist_2_joint: {tau_c: 1.4, d: 0.2, peak: 1.2, w_stribeck: 0.05}
     wrist_3_joint: {tau_c: 1.4, d: 0.2, peak: 1.2, w_stribeck: 0.05}
   # gravity: the FMU default g = [0, 0, -9.81] m/s2 along the base's z axis
+# Mbar [kg.m2] from 'tdcim-cosim tune experiments/ur5_via_points.yaml --no-refine
+# --max-chattering 3' (a shared scale on each joint's mean inertia M_ii along the
+# reference, then each joint in turn: 9 x 7 runs per controller). The chattering bound is
+# raised from 2 to 3: TDCIM's torque shows short bursts when coupled joints stick and
+# break away (index 1.5-2.6 on the admissible points), which the default refuses.
 controllers:
   - label: TDC
     class: tdc
-    params: {Mbar: [1.0, 1.2, 0.4, 0.1, 0.1, 0.008], KD: 20.0, KP: 100.0}
+    params: {Mbar: [0.6756, 0.6308, 0.3013, 0.2042, 0.3262, 0.02222], KD: 20.0, KP: 100.0}
   - label: TDCIM
     class: tdcim
-    params: {Mbar: [1.0, 1.2, 0.4, 0.1, 0.1, 0.008], KD: 20.0, KP: 100.0}
+    params: {Mbar: [1.042, 0.9728, 0.1953, 0.1324, 0.2115, 0.01441], KD: 20.0, KP: 100.0}
 trajectory:
   type: via_points
   # per joint: via-point times [s] and angles [rad]; at rest at each via point, so the
