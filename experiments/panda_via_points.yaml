@@ -24,13 +24,23 @@ plant:
     panda_joint5: {tau_c: 0.6, d: 0.1, peak: 1.2, w_stribeck: 0.05}
     panda_joint6: {tau_c: 0.6, d: 0.1, peak: 1.2, w_stribeck: 0.05}
     panda_joint7: {tau_c: 0.6, d: 0.1, peak: 1.2, w_stribeck: 0.05}
+# Mbar [kg.m2] from 'tdcim-cosim tune experiments/panda_via_points.yaml --no-refine
+# --max-chattering 3' (a shared scale on each joint's mean inertia M_ii along the
+# reference, then each joint in turn; chattering bound raised from 2 to 3 as for the UR5).
+# TDCIM: the tuned Mbar (Theorem 1 holds along the reference). TDC: its sufficient
+# condition ||I - M^-1 Mbar|| < 1 holds for no diagonal Mbar on this arm (the inertial
+# coupling of joints 1 and 3 makes I - M^-1 Mbar expand for every scale), so tune finds no
+# admissible point; the Mbar below is the best bounded, non-chattering point of the same
+# search (shared scale s = 0.229), with that condition not holding.
 controllers:
   - label: TDC
     class: tdc
-    params: {Mbar: [0.2, 1.0, 0.2, 0.3, 0.02, 0.02, 0.005], KD: 20.0, KP: 100.0}
+    params: {Mbar: [0.1387, 0.3813, 0.2471, 0.2218, 0.0094, 0.0124, 0.0015], KD: 20.0,
+             KP: 100.0}
   - label: TDCIM
     class: tdcim
-    params: {Mbar: [0.2, 1.0, 0.2, 0.3, 0.02, 0.02, 0.005], KD: 20.0, KP: 100.0}
+    params: {Mbar: [0.08995, 0.3813, 0.1602, 0.2218, 0.02246, 0.01244, 0.005621], KD: 20.0,
+             KP: 100.0}
 trajectory:
   type: via_points
   # per joint: via-point times [s] and angles [rad] inside the URDF's limits, around the

@@ -19,6 +19,7 @@ import re
 import subprocess
 
 import numpy as np
+import pinocchio as pin  # the reference (pip package 'pin', dev extra)
 import pytest
 from fmu_helpers import Instance
 from numpy.testing import assert_allclose, assert_array_equal
@@ -26,9 +27,6 @@ from serial_helpers import arm, mass_names, names, pin_configuration, random_sta
 
 from tdcim_cosim.experiment import fmubuild
 from tdcim_cosim.paths import FMU_SOURCES
-
-pin = pytest.importorskip("pinocchio", reason="pinocchio (pip package 'pin', dev extra) "
-                          "is the reference: pip install -e '.[dev]'")
 
 RTOL = 1e-10
 TRIALS = 8

@@ -11,13 +11,10 @@ angles, as for the built-in plants (``tests/test_plant_accuracy.py``).
 from __future__ import annotations
 
 import numpy as np
-import pytest
+import pinocchio as pin  # the reference (pip package 'pin', dev extra)
 from fmu_helpers import Instance
 from reference_models import Friction, HybridReference
 from serial_helpers import arm, names
-
-pin = pytest.importorskip("pinocchio", reason="pinocchio (pip package 'pin', dev extra) "
-                          "builds the reference's dynamics: pip install -e '.[dev]'")
 
 H = 1e-3  # communication step [s]
 STEPS = 250

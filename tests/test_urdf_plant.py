@@ -1,0 +1,81 @@
+"""URDF plants from the user's side: ``build-fmus --urdf`` and ``plant: {urdf: ...}``
+errors."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import fmpy
+import pytest
+import yaml
+from cli_helpers import cli
+from serial_helpers import PRISMATIC_URDF
+
+from tdcim_cosim.errors import ExperimentError
+from tdcim_cosim.experiment.schema import load_experiment
+
+
+@pytest.fixture
+def urdf(tmp_path: Path) -> Path:
+    path = tmp_path / "rpr_arm.urdf"
+    path.write_text(PRISMATIC_URDF, encoding="utf-8")
+    return path
+
+
+def test_build_fmus_from_urdf_with_a_joints_file(tmp_path: Path, urdf: Path) -> None:
+    joints = tmp_path / "joints.yaml"
+    joints.write_text(yaml.safe_dump({"joints": {"j2": {"tau_c": 12.0, "peak": 1.4}},
+                                      "m_payload": 0.3}), encoding="utf-8")
+    out = tmp_path / "dist"
+    result = cli("build-fmus", "--urdf", urdf, "--joints", joints, "--out", out,
+                 "--model-name", "RPR")
+    assert result.returncode == 0, result.stderr
+    for version in ("2.0", "3.0"):
+        path = out / version / "RPR.fmu"
+        md = fmpy.read_model_description(str(path))
+        start = {v.name: v.start for v in md.modelVariables}
+        assert float(start["tau_c[2]"]) == 12.0 and float(start["peak[2]"]) == 1.4
+        assert float(start["tau_c[1]"]) == 1.5  # the URDF's <dynamics friction>
+        assert float(start["m_payload"]) == 0.3
+        assert fmpy.simulate_fmu(str(path), stop_time=0.05, output_interval=0.01) is not None
+    again = cli("build-fmus", "--urdf", urdf, "--out", out, "--model-name", "RPR")
+    assert again.returncode != 0 and "exists; use --force" in again.stderr
+
+
+@pytest.mark.parametrize(("joints", "message"), [
+    ({"joints": {"j9": {"tau_c": 1.0}}}, "joints.j9: not a moving joint of the chain"),
+    ({"joints": {"j2": {"mu": 1.0}}}, "joints.j2.mu: unknown setting"),
+    ({"joints": {"j2": {"peak": 0.5}}}, "joints.j2.peak: expected a number >= 1"),
+    ({"colour": "red"}, "colour: unknown key"),
+], ids=["joint", "setting", "range", "key"])
+def test_bad_joints_file(tmp_path: Path, urdf: Path, joints: dict, message: str) -> None:
+    path = tmp_path / "joints.yaml"
+    path.write_text(yaml.safe_dump(joints), encoding="utf-8")
+    result = cli("build-fmus", "--urdf", urdf, "--joints", path, "--out", tmp_path / "d")
+    assert result.returncode != 0
+    assert message in result.stderr and len(result.stderr.strip().splitlines()) == 1
+
+
+def _experiment(tmp_path: Path, plant: dict) -> Path:
+    data = {"name": "rpr", "plant": plant,
+            "controllers": [{"label": "TDC", "class": "tdc", "params": {"Mbar": 0.1}}],
+            "trajectory": {"type": "via_points", "joints": [
+                {"t": [0, 1], "q": [0, 0.1]}, {"t": [0, 1], "q": [0, 0.05]},
+                {"t": [0, 1], "q": [0, 0.2]}]},
+            "step": 0.001, "duration": 0.1}
+    path = tmp_path / "exp.yaml"
+    path.write_text(yaml.safe_dump(data), encoding="utf-8")
+    return path
+
+
+def test_urdf_plant_section(tmp_path: Path, urdf: Path) -> None:
+    e = load_experiment(_experiment(tmp_path, {"urdf": urdf.name, "tip": "tcp"}))
+    assert e.plant.n == 3 and e.plant.label == "rpr_arm"
+    assert e.plant.recorded_outputs == ["x", "y", "z"]
+    with pytest.raises(ExperimentError, match=r"plant.urdf: .*not a moving joint"):
+        load_experiment(_experiment(tmp_path, {"urdf": urdf.name,
+                                               "joints": {"nope": {"tau_c": 1.0}}}))
+    with pytest.raises(ExperimentError, match=r"plant.urdf: .*no such file"):
+        load_experiment(_experiment(tmp_path, {"urdf": "missing.urdf"}))
+    with pytest.raises(ExperimentError, match=r"plant.tip: only with 'urdf'"):
+        load_experiment(_experiment(tmp_path, {"builtin": "Link1DOF", "tip": "tcp"}))
