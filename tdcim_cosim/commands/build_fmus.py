@@ -9,14 +9,6 @@ from pathlib import Path
 
 from tdcim_cosim.errors import UserError
 from tdcim_cosim.experiment import fmubuild
-from tdcim_cosim.experiment.robots import resolve_urdf
-from tdcim_cosim.experiment.urdfmodel import ArmOptions, model_identifier
-from tdcim_cosim.experiment.urdfplant import (
-    arm_options,
-    cached_chain,
-    locked_joints,
-    read_joints_file,
-)
 
 NAME = "build-fmus"
 HELP = ("build the built-in plant FMUs, or a serial arm's from its URDF (--urdf), into "
@@ -51,6 +43,15 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def _urdf_fmus(args: argparse.Namespace) -> list[Path]:
+    from tdcim_cosim.experiment.robots import resolve_urdf
+    from tdcim_cosim.experiment.urdfmodel import ArmOptions, model_identifier
+    from tdcim_cosim.experiment.urdfplant import (
+        arm_options,
+        cached_chain,
+        locked_joints,
+        read_joints_file,
+    )
+
     if args.names:
         raise UserError("build-fmus: give either model NAMEs or --urdf, not both")
     settings = read_joints_file(args.joints) if args.joints else {}

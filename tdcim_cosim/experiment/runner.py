@@ -22,7 +22,7 @@ from their FMUs' units.
 
 from __future__ import annotations
 
-from collections.abc import Callable, Iterator, Sequence
+from collections.abc import Callable, Iterator, Mapping, Sequence
 from contextlib import ExitStack, contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -31,6 +31,7 @@ from typing import Any
 import numpy as np
 
 from tdcim_cosim.errors import SimulationError
+from tdcim_cosim.experiment import run_table
 from tdcim_cosim.experiment.fmu_checks import check_component_variables, check_plant_variables
 from tdcim_cosim.experiment.metrics import TrackingMetrics, tracking_metrics
 from tdcim_cosim.experiment.plants import BLOCK_UNITS, PORT_UNITS
@@ -78,6 +79,21 @@ class RunResult:
     metrics: TrackingMetrics
     units: dict[str, str] = field(default_factory=dict)
 
+    def to_array(self) -> np.ndarray:
+        """The time series as a NumPy structured array, one field per column of the run's
+        CSV (:mod:`tdcim_cosim.experiment.run_table`)."""
+        return run_table.to_array(self)
+
+    def to_dataframe(self) -> Any:
+        """The time series as a pandas DataFrame indexed by time [s], with the units in
+        ``df.attrs["units"]`` (needs pandas)."""
+        return run_table.to_dataframe(self)
+
+    @property
+    def column_units(self) -> dict[str, str | None]:
+        """Unit of each column of :meth:`to_array` (``{"time": "s", "q": "rad", ...}``)."""
+        return run_table.units(self)
+
 
 @dataclass(frozen=True)
 class ExperimentResult:
@@ -95,6 +111,13 @@ class ExperimentResult:
     experiment: Experiment
     runs: list[RunResult]
     events: list[tuple[float, int]] = field(default_factory=list)
+
+    def __getitem__(self, label: str) -> RunResult:
+        """The run labelled ``label``; KeyError naming the labels there are."""
+        for run in self.runs:
+            if run.label == label:
+                return run
+        raise KeyError(f"no run labelled {label!r}; runs: {[r.label for r in self.runs]}")
 
     @property
     def status(self) -> Status:
@@ -147,12 +170,16 @@ def plant_model(experiment: Experiment) -> Iterator[FMUModel]:
 
 
 @contextmanager
-def component_models(experiment: Experiment) -> Iterator[dict[str, FMUModel]]:
-    """The FMUs of the experiment's components (built-ins built first), by name."""
+def component_models(experiment: Experiment, paths: Mapping[str, Path] | None = None
+                     ) -> Iterator[dict[str, FMUModel]]:
+    """The FMUs of the experiment's components (built-ins built first), by name.
+
+    ``paths`` (component name -> FMU file) opens those files instead of the sections'
+    (a sweep worker's copies of the client's files)."""
     with ExitStack() as stack:
         models = {}
         for c in experiment.components:
-            models[c.name] = stack.enter_context(open_fmu(c))
+            models[c.name] = stack.enter_context(open_fmu(c, (paths or {}).get(c.name)))
             check_component_variables(c, models[c.name].variables, source=experiment.source)
         yield models
 
@@ -164,19 +191,26 @@ def fmu_source(section: Plant | Component) -> tuple[Path, dict[str, Any]]:
     if section.builtin is not None:
         from tdcim_cosim.experiment.fmubuild import builtin_fmu
 
-        return builtin_fmu(section.builtin, section.version), {"validate": False}
+        return builtin_fmu(section.builtin, section.version), fmu_options(section)
     if getattr(section, "urdf", None) is not None:
         from tdcim_cosim.experiment.fmubuild import urdf_fmu
 
         return (urdf_fmu(section.chain(), section.arm_options(), section.version),
-                {"validate": False})
-    return Path(section.fmu), {"interface": section.interface, "strict": section.strict}
+                fmu_options(section))
+    return Path(section.fmu), fmu_options(section)
 
 
-def open_fmu(section: Plant | Component) -> FMUModel:
-    """The FMU of a plant or component section, loaded as :func:`fmu_source` says."""
-    path, options = fmu_source(section)
-    return FMUModel(path, **options)
+def fmu_options(section: Plant | Component) -> dict[str, Any]:
+    """Keyword arguments of :class:`FMUModel` for the FMU of a plant or component."""
+    if section.builtin is not None or getattr(section, "urdf", None) is not None:
+        return {"validate": False}
+    return {"interface": section.interface, "strict": section.strict}
+
+
+def open_fmu(section: Plant | Component, path: Path | None = None) -> FMUModel:
+    """The FMU of a plant or component section, loaded as :func:`fmu_source` says
+    (from ``path`` instead of the section's file when given)."""
+    return FMUModel(path or fmu_source(section)[0], **fmu_options(section))
 
 
 def run_controller(experiment: Experiment, index: int, *, model: FMUModel | None = None,

@@ -98,6 +98,7 @@ from tdcim_cosim.experiment.urdf import Chain
 from tdcim_cosim.experiment.urdfmodel import ArmOptions, model_identifier
 from tdcim_cosim.experiment.urdfplant import arm_options, cached_chain, locked_joints
 from tdcim_cosim.master.slave import FMUModel
+from tdcim_cosim.paths import shipped_experiment
 
 Interface = Literal["auto", "co-simulation", "model-exchange"]
 URDF_RECORD = ("x", "y", "z")
@@ -147,6 +148,11 @@ class PortVariable(_Strict):
     @model_serializer
     def _dump(self) -> str | dict[str, str]:
         return self.name if self.unit is None else {"name": self.name, "unit": self.unit}
+
+    @classmethod
+    def __get_pydantic_json_schema__(cls, core_schema: Any, handler: Any) -> dict[str, Any]:
+        """JSON Schema: the mapping form, or a string ``name`` / ``"name [unit]"``."""
+        return {"anyOf": [{"type": "string", "minLength": 1}, handler(core_schema)]}
 
 
 def _names(variables: list[PortVariable]) -> list[str]:
@@ -490,6 +496,7 @@ class Outputs(_Strict):
 
     plots: list[PlotName] = Field(default_factory=lambda: ["error", "torque"])
     csv: bool = True
+    mat: bool = False  # <label>.mat per run (MATLAB 5 format, scipy.io.savemat)
     report: bool = True
 
 
@@ -517,6 +524,13 @@ class Experiment(_Strict):
     def source(self) -> Path | None:
         """The YAML file it was loaded from."""
         return self._source
+
+    @classmethod
+    def from_dict(cls, data: dict[str, Any], *, source: str | Path | None = None
+                  ) -> Experiment:
+        """Validate an experiment given as a dict of the YAML form (as
+        :func:`experiment_from_dict`; ``source`` for messages and relative paths)."""
+        return experiment_from_dict(data, source=source)
 
     @property
     def n_steps(self) -> int:
@@ -660,14 +674,17 @@ def load_experiment(path: str | Path) -> Experiment:
     Parameters
     ----------
     path : path-like
-        the YAML file; relative paths in it are taken from its folder
+        the YAML file; relative paths in it are taken from its folder. A shipped
+        experiment can be named without its folder (``paper_1dof_coulomb``, or
+        ``experiments/paper_1dof_coulomb.yaml`` where no such file is):
+        :func:`tdcim_cosim.paths.shipped_experiment`
 
     Raises
     ------
     ExperimentError
         one line naming the file, the key path and what was expected
     """
-    path = Path(path)
+    path = shipped_experiment(path) or Path(path)
     try:
         text = path.read_text(encoding="utf-8")
     except OSError as err:
