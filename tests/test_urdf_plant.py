@@ -9,6 +9,7 @@ import fmpy
 import pytest
 import yaml
 from cli_helpers import cli
+from fmpy.validation import validate_fmu
 from serial_helpers import PRISMATIC_URDF
 
 from tdcim_cosim.errors import ExperimentError
@@ -32,6 +33,7 @@ def test_build_fmus_from_urdf_with_a_joints_file(tmp_path: Path, urdf: Path) -> 
     assert result.returncode == 0, result.stderr
     for version in ("2.0", "3.0"):
         path = out / version / "RPR.fmu"
+        assert validate_fmu(str(path)) == []
         md = fmpy.read_model_description(str(path))
         start = {v.name: v.start for v in md.modelVariables}
         assert float(start["tau_c[2]"]) == 12.0 and float(start["peak[2]"]) == 1.4
