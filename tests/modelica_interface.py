@@ -11,6 +11,7 @@ from pathlib import Path
 from antlr4 import CommonTokenStream, InputStream
 from antlr4.error.ErrorListener import ErrorListener
 from antlr4.tree.Tree import TerminalNode
+from fmpy import read_model_description
 from modelica_builder.modelica_parser.modelicaLexer import modelicaLexer
 from modelica_builder.modelica_parser.modelicaParser import modelicaParser
 
@@ -108,4 +109,36 @@ def _declarations(element) -> dict[str, Declaration]:
         out[d.IDENT().getText()] = Declaration(
             d.IDENT().getText(), kind, base, type_name, shape, unit and unit.group(1),
             default.getText() if default is not None else None)
+    return out
+
+
+def fmu_interface(path: Path) -> dict[str, Declaration]:
+    """Name -> what the FMU declares, in the shape of a Modelica declaration; default =
+    the start values as a Modelica literal."""
+    md = read_model_description(str(path))
+    groups: dict[str, list] = {}
+    for v in md.modelVariables:
+        if v.causality in ("parameter", "input", "output"):
+            groups.setdefault(v.name.split("[")[0], []).append(v)
+    out = {}
+    for base_name, variables in groups.items():
+        v = variables[0]
+        indices = [tuple(int(i) for i in re.findall(r"\d+", x.name[len(base_name):]))
+                   for x in variables]
+        shape = tuple(max(ix[d] for ix in indices) for d in range(len(indices[0])))
+        declared = v.declaredType.name if v.declaredType is not None else None
+        base = "integer" if v.type in ("Integer", "Int32", "Enumeration") else "real"
+        if v.causality == "parameter":
+            type_name = declared or ("Integer" if base == "integer" else "Real")
+        else:
+            type_name = {("input", "real"): "RealInput", ("output", "real"): "RealOutput",
+                         ("input", "integer"): "IntegerInput",
+                         ("output", "integer"): "IntegerOutput"}[(v.causality, base)]
+        unit = v.unit or (v.declaredType.unit if v.declaredType is not None else None)
+        starts = [float(x.start) for x in variables if x.start is not None]
+        default = None
+        if v.causality == "parameter" and len(starts) == len(variables):
+            default = repr(starts[0]) if not shape else "{" + ",".join(map(repr, starts)) + "}"
+        out[base_name] = Declaration(base_name, v.causality, base, type_name, shape,
+                                     unit if v.causality != "parameter" else None, default)
     return out

@@ -11,8 +11,7 @@ from __future__ import annotations
 import re
 
 import pytest
-from fmpy import read_model_description
-from modelica_interface import Declaration, parse, public_declarations
+from modelica_interface import Declaration, fmu_interface, parse, public_declarations
 
 from tdcim_cosim.experiment.fmubuild import builtin_fmu
 from tdcim_cosim.paths import PROJECT_ROOT
@@ -22,35 +21,8 @@ NUMBER = r"[-+]?(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?"
 
 
 def _fmu_interface(name: str, version: int) -> dict[str, Declaration]:
-    """Name -> what the FMU declares, in the shape of a Modelica declaration; default =
-    the start values as a Modelica literal."""
-    md = read_model_description(str(builtin_fmu(name, version)))
-    groups: dict[str, list] = {}
-    for v in md.modelVariables:
-        if v.causality in ("parameter", "input", "output"):
-            groups.setdefault(v.name.split("[")[0], []).append(v)
-    out = {}
-    for base_name, variables in groups.items():
-        v = variables[0]
-        indices = [tuple(int(i) for i in re.findall(r"\d+", x.name[len(base_name):]))
-                   for x in variables]
-        shape = tuple(max(ix[d] for ix in indices) for d in range(len(indices[0])))
-        declared = v.declaredType.name if v.declaredType is not None else None
-        base = "integer" if v.type in ("Integer", "Int32", "Enumeration") else "real"
-        if v.causality == "parameter":
-            type_name = declared or ("Integer" if base == "integer" else "Real")
-        else:
-            type_name = {("input", "real"): "RealInput", ("output", "real"): "RealOutput",
-                         ("input", "integer"): "IntegerInput",
-                         ("output", "integer"): "IntegerOutput"}[(v.causality, base)]
-        unit = v.unit or (v.declaredType.unit if v.declaredType is not None else None)
-        starts = [float(x.start) for x in variables if x.start is not None]
-        default = None
-        if v.causality == "parameter" and len(starts) == len(variables):
-            default = repr(starts[0]) if not shape else "{" + ",".join(map(repr, starts)) + "}"
-        out[base_name] = Declaration(base_name, v.causality, base, type_name, shape,
-                                     unit if v.causality != "parameter" else None, default)
-    return out
+    """Name -> what the built-in FMU declares (see :func:`fmu_interface`)."""
+    return fmu_interface(builtin_fmu(name, version))
 
 
 def _literal(text: str | None) -> list[float] | None:

@@ -10,9 +10,11 @@ import pytest
 import yaml
 from cli_helpers import cli
 from fmpy.validation import validate_fmu
-from serial_helpers import PRISMATIC_URDF
+from modelica_interface import fmu_interface, parse, public_declarations
+from serial_helpers import PRISMATIC_URDF, arm
 
 from tdcim_cosim.errors import ExperimentError
+from tdcim_cosim.experiment.fmubuild import urdf_sources
 from tdcim_cosim.experiment.schema import load_experiment
 
 
@@ -81,3 +83,25 @@ def test_urdf_plant_section(tmp_path: Path, urdf: Path) -> None:
         load_experiment(_experiment(tmp_path, {"urdf": "missing.urdf"}))
     with pytest.raises(ExperimentError, match=r"plant.tip: only with 'urdf'"):
         load_experiment(_experiment(tmp_path, {"builtin": "Link1DOF", "tip": "tcp"}))
+
+
+@pytest.mark.parametrize("label", ["ur5", "panda", "rpr"])
+def test_generated_modelica_model_declares_the_fmu_interface(label: str) -> None:
+    """The .mo beside each URDF FMU parses and declares the FMU's parameters, inputs and
+    outputs (names, shapes, types, units of the first element, literal defaults)."""
+    a = arm(label)
+    folder = urdf_sources(a.chain)
+    path = folder / f"{folder.name}.mo"
+    tree, errors = parse(path)
+    assert errors == []
+    model = public_declarations(tree, folder.name)
+    fmu = fmu_interface(a.fmu.path)
+    assert sorted(set(fmu) ^ set(model)) == []
+    for key, f in fmu.items():
+        m = model[key]
+        unit = m.unit if "," not in str(m.unit) else None
+        assert (m.kind, m.base, m.type, m.shape) == (f.kind, f.base, f.type, f.shape), key
+        if unit is not None:
+            assert unit == f.unit, key
+        if f.kind == "parameter":
+            assert m.default.replace(" ", "") == f.default.replace(" ", ""), key

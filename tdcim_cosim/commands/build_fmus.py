@@ -71,6 +71,10 @@ def _urdf_fmus(args: argparse.Namespace) -> list[Path]:
         built = fmubuild.urdf_fmu(chain, options, version)
         target.parent.mkdir(parents=True, exist_ok=True)
         shutil.copyfile(built, target)
+    modelica = fmubuild.urdf_sources(chain, options) / f"{name}.mo"
+    if modelica.is_file():
+        shutil.copyfile(modelica, Path(args.out) / modelica.name)
+        targets.append((0, Path(args.out) / modelica.name))
     print(f"{name}: {chain.n} joints {[j.name for j in chain.joints]}, "
           f"base {chain.base}, tip {chain.tip}")
     return [t for _, t in targets]

@@ -385,6 +385,52 @@ def build_fmus(
     return written
 
 
+def urdf_sources(chain, options=None) -> Path:
+    """The generated model folder of a URDF chain in the cache (written if missing):
+    the SerialArm sources, both modelDescriptions and, for two joints or more, the
+    Modelica reference model ``<name>.mo``.
+
+    Parameters
+    ----------
+    chain : tdcim_cosim.experiment.urdf.Chain
+    options : tdcim_cosim.experiment.urdfmodel.ArmOptions, optional
+    """
+    from tdcim_cosim.experiment.urdfmodel import (
+        DECLARED_TYPES,
+        ArmOptions,
+        chain_digest,
+        model_identifier,
+        model_variables,
+        write_model,
+    )
+    from tdcim_cosim.experiment.urdfmodelica import modelica_model
+
+    options = options or ArmOptions()
+    ident = model_identifier(chain, options)
+    digest = hashlib.sha256(chain_digest(chain, options).encode())
+    shared = sorted([*(FMU_SOURCES / "SerialArm").iterdir(), *(FMU_SOURCES / "src").iterdir(),
+                     Path(__file__).with_name("urdfmodelica.py")])
+    for path in shared:
+        digest.update(f"{path.parent.name}/{path.name}\0".encode() + path.read_bytes())
+    root = cache_dir() / "urdf-sources" / f"{ident}-{digest.hexdigest()[:20]}"
+    if not (root / ident / "sources.txt").is_file():
+        with tempfile.TemporaryDirectory(prefix=f".gen-{ident}-", dir=cache_dir()) as work:
+            staged = Path(work) / "root"
+            write_model(chain, options, staged / ident, FMU_SOURCES / "SerialArm")
+            if chain.n >= 2:
+                text = modelica_model(ident, chain, model_variables(chain, options),
+                                      lambda d: DECLARED_TYPES[d][1] if d else "1")
+                (staged / ident / f"{ident}.mo").write_text(text, encoding="utf-8")
+            shutil.copytree(FMU_SOURCES / "src", staged / "src")
+            root.parent.mkdir(parents=True, exist_ok=True)
+            try:
+                os.replace(staged, root)
+            except OSError:  # another process generated it first
+                if not (root / ident / "sources.txt").is_file():
+                    raise
+    return root / ident
+
+
 def urdf_fmu(chain, options=None, fmi_version: int = 2) -> Path:
     """Path of the built SerialArm FMU of a URDF chain, generated and built if missing.
 
@@ -403,29 +449,6 @@ def urdf_fmu(chain, options=None, fmi_version: int = 2) -> Path:
         in the cache like :func:`builtin_fmu`, keyed by a hash of the generated and the
         shared sources: the same chain, options and C code give the same file.
     """
-    from tdcim_cosim.experiment.urdfmodel import (
-        ArmOptions,
-        chain_digest,
-        model_identifier,
-        write_model,
-    )
-
     _check_version(fmi_version)
-    options = options or ArmOptions()
-    ident = model_identifier(chain, options)
-    digest = hashlib.sha256(chain_digest(chain, options).encode())
-    for path in sorted([*(FMU_SOURCES / "SerialArm").iterdir(), *(FMU_SOURCES / "src").iterdir()]):
-        digest.update(f"{path.parent.name}/{path.name}\0".encode() + path.read_bytes())
-    root = cache_dir() / "urdf-sources" / f"{ident}-{digest.hexdigest()[:20]}"
-    if not (root / ident / "sources.txt").is_file():
-        with tempfile.TemporaryDirectory(prefix=f".gen-{ident}-", dir=cache_dir()) as work:
-            staged = Path(work) / "root"
-            write_model(chain, options, staged / ident, FMU_SOURCES / "SerialArm")
-            shutil.copytree(FMU_SOURCES / "src", staged / "src")
-            root.parent.mkdir(parents=True, exist_ok=True)
-            try:
-                os.replace(staged, root)
-            except OSError:  # another process generated it first
-                if not (root / ident / "sources.txt").is_file():
-                    raise
-    return builtin_fmu(ident, fmi_version, source_root=root)
+    folder = urdf_sources(chain, options)
+    return builtin_fmu(folder.name, fmi_version, source_root=folder.parent)
