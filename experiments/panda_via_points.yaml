@@ -2,7 +2,8 @@ name: panda_via_points
 description: >-
   TDC vs TDCIM on a Franka Emika Panda (7 DOF) generated from its published URDF, with
   gravity and stick/slip friction on every joint; each joint moves through its own via
-  points, reversing at its own times; Mbar tuned with 'tdcim-cosim tune'
+  points, reversing at its own times; Mbar tuned with 'tdcim-cosim tune';
+  TDCIM's maximum error is 0.6-3.3 % of TDC's on the seven joints (TDC 0.070-1.66 deg, TDCIM 0.0011-0.014 deg); Theorem 1 holds for TDCIM, TDC's sufficient condition holds for no diagonal Mbar here
 plant:
   # URDF: franka_ros panda_description as shipped by the example-robot-data package
   # (pip install -e '.[robots]'); masses, centres of mass and inertias are the URDF's.

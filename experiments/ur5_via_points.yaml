@@ -2,7 +2,8 @@ name: ur5_via_points
 description: >-
   TDC vs TDCIM on a Universal Robots UR5 (6 DOF) generated from its published URDF, with
   gravity and stick/slip friction on every joint; each joint moves through its own via
-  points, reversing at its own times; Mbar tuned with 'tdcim-cosim tune'
+  points, reversing at its own times; Mbar tuned with 'tdcim-cosim tune';
+  TDCIM's maximum error is 2.3-19.6 % of TDC's on the six joints (TDC 0.021-0.28 deg, TDCIM 0.0016-0.010 deg), both sufficient stability conditions hold along the reference
 plant:
   # URDF: ros-industrial ur_description as shipped by the example-robot-data package
   # (pip install -e '.[robots]'); masses, centres of mass and inertias are the URDF's.
