@@ -11,7 +11,8 @@ from tdcim_cosim.errors import UserError
 from tdcim_cosim.experiment import fmubuild
 
 NAME = "build-fmus"
-HELP = ("build the built-in plant FMUs, or a serial arm's from its URDF (--urdf), into "
+HELP = ("build the built-in FMUs (plants, drive, controllers TDC, TDCIM, PD, PID) from "
+        "their C sources, or a serial arm's from its URDF (--urdf), into "
         "DIR/<2.0|3.0>/<NAME>.fmu")
 
 

@@ -92,7 +92,7 @@ from tdcim_cosim.errors import ExperimentError, FMUError, UserError
 from tdcim_cosim.experiment.fmu_checks import check_component_variables, check_plant_variables
 from tdcim_cosim.experiment.plants import BUILTIN_PLANTS, PORT_NAMES, joint_names
 from tdcim_cosim.experiment.robots import PACKAGE_DATA, resolve_urdf
-from tdcim_cosim.experiment.schema_errors import first_error, yaml_message
+from tdcim_cosim.experiment.schema_errors import first_error, key_error, yaml_message
 from tdcim_cosim.experiment.trajectories import Trajectory, trajectory_class
 from tdcim_cosim.experiment.urdf import Chain
 from tdcim_cosim.experiment.urdfmodel import ArmOptions, model_identifier
@@ -113,10 +113,7 @@ _NAME_WITH_UNIT = re.compile(r"^(.*\S)\s+\[([^\[\]]+)\]$")
 PlotName = Literal["error", "torque", "friction", "tracking", "joints", "xy"]
 
 
-def _fail(info: ValidationInfo | None, path: str, message: str) -> ExperimentError:
-    """An ExperimentError for key ``path``; not a ValueError, so pydantic lets it through."""
-    source = (info.context or {}).get("source") if info is not None else None
-    return ExperimentError(f"{source or '<experiment>'}: {path}: {message}")
+_fail = key_error
 
 
 def _base_dir(info: ValidationInfo) -> Path:
@@ -257,6 +254,7 @@ class Plant(_Strict):
     tip: str | None = None
     locked: dict[str, float] | None = None
     joints: dict[str, dict[str, float]] | None = None
+    ssp: Path | None = None  # the SSP package the plant came from (fmu: its plant FMU)
     fmi_version: Literal[2, 3] | None = None
     interface: Interface = "auto"
     strict: bool = True
@@ -455,15 +453,54 @@ def _builtin_fmus() -> tuple[str, ...]:
 
 
 class ControllerSpec(_Strict):
-    """One run: a labelled controller with its parameters."""
+    """One run: a labelled controller with its parameters — a Python class, the built-in
+    controller FMU of that class (``fmu: builtin``), or a controller FMU file (``fmu:
+    path``, whose ``params`` are FMU parameters by name)."""
 
     label: str = Field(min_length=1)
-    class_: str = Field(alias="class", min_length=1)
+    class_: str | None = Field(default=None, alias="class", min_length=1)
     params: dict[str, Any] = Field(default_factory=dict)
+    fmu: str | None = Field(default=None, min_length=1)
+    fmi_version: Literal[2, 3] | None = None
+    strict: bool = True
+    ports: dict[str, list[PortVariable]] | None = None
+    feedthrough: bool = True  # a controller FMU: tau at t_k from the inputs at t_k
+
+    @field_validator("fmu")
+    @classmethod
+    def _fmu_file(cls, value: str | None, info: ValidationInfo) -> str | None:
+        if value is None or value == "builtin":
+            return value
+        return str(_fmu_path(Path(value), info, "controllers[]"))
 
     def make(self, n: int):
-        """A fresh instance of the controller for n joints."""
+        """A fresh instance of the Python controller for n joints (with ``fmu: builtin``:
+        the one whose parameters the FMU gets)."""
+        if self.class_ is None:
+            raise ValueError(f"controller {self.label!r} is an FMU ({self.fmu}), not a class")
         return make_controller(self.class_, dict(self.params), n=n)
+
+    @property
+    def builtin_fmu(self) -> bool:
+        """The built-in controller FMU of ``class`` (``fmu: builtin``)."""
+        return self.fmu == "builtin"
+
+    @property
+    def fmu_file(self) -> Path | None:
+        """A controller FMU file (``fmu: path``, made absolute at load time)."""
+        return None if self.fmu is None or self.builtin_fmu else Path(self.fmu)
+
+    @property
+    def version(self) -> int:
+        """FMI version asked for the built-in controller FMU (2 unless given)."""
+        return self.fmi_version or 2
+
+    @property
+    def kind(self) -> str:
+        """What runs, for reports: the class spec, ``tdcim (FMU, FMI 3)``, or the file name."""
+        if self.builtin_fmu:
+            return f"{self.class_} (FMU, FMI {self.version})"
+        return self.class_ if self.fmu is None else f"FMU {Path(self.fmu).name}"
 
 
 class TrajectorySpec(BaseModel):
@@ -548,6 +585,11 @@ class Experiment(_Strict):
                 raise _fail(info, f"controllers[{i}].label", f"{label!r} is used twice")
         for i, spec in enumerate(self.controllers):
             _check_controller(spec, i, self.plant, info)
+            period = spec.params.get("period")
+            if spec.builtin_fmu and period is not None and period != self.step:
+                raise _fail(info, f"controllers[{i}].params.period", f"{period} s: a "
+                            f"controller FMU samples at every communication step "
+                            f"({self.step} s); leave period out")
         trajectory = _check_trajectory(self.trajectory, info)
         if trajectory.n != self.plant.n:
             raise _fail(info, "trajectory", f"gives {trajectory.n} joint(s), the plant has "
@@ -597,6 +639,11 @@ def _check_wiring(experiment: Experiment, info: ValidationInfo) -> None:
 
 def _check_controller(spec: ControllerSpec, i: int, plant: Plant, info: ValidationInfo) -> None:
     where = f"controllers[{i}]"
+    from tdcim_cosim.experiment.controller_slaves import check_controller_fmu
+
+    check_controller_fmu(spec, plant, info, where)
+    if spec.class_ is None:
+        return
     try:
         resolve_controller(spec.class_)
     except ValueError as err:
@@ -715,6 +762,12 @@ def experiment_from_dict(data: dict[str, Any], *, source: str | Path | None = No
     if base_dir is None:
         base_dir = Path(source).resolve().parent if source is not None else Path.cwd()
     context = {"source": str(source) if source is not None else None, "base_dir": base_dir}
+    plant = data.get("plant")
+    if isinstance(plant, dict) and plant.get("ssp") is not None and "fmu" not in plant:
+        # (with 'fmu' it was expanded already: a dumped experiment, e.g. a sweep point)
+        from tdcim_cosim.experiment.ssp_import import expand_plant_ssp
+
+        data = expand_plant_ssp(data, base_dir=Path(base_dir), source=context["source"])
     try:
         experiment = Experiment.model_validate(data, context=context)
     except ValidationError as err:

@@ -146,6 +146,7 @@ class FMUModel:
         self.model_name = self.description.modelName
         self.variables = {v.name: _variable(v) for v in self.description.modelVariables}
         self.units = UnitCatalog(self.description.unitDefinitions)
+        self.feedthrough = _declares_feedthrough(self.description)
         self._unzip_dir: Path | None = None
 
     def _interface_description(self):
@@ -217,6 +218,19 @@ def _choose_interface(md, interface: Interface, where: str) -> str:
         raise FMUError(f"{where}: has no {interface} interface (it has: "
                        f"{', '.join(available)})")
     return interface
+
+
+def _declares_feedthrough(md) -> bool:
+    """Whether every output declares (ModelStructure ``dependencies``) that it depends on
+    an input at the same instant — a discrete controller, a static map. A plant whose
+    acceleration output depends on the torque while its angle does not is not taken for
+    one (its outputs are read at t_k before its inputs are set, as for any slave), nor is
+    an FMU that declares no dependencies: either would make an algebraic loop of every
+    closed loop."""
+    outputs = list(md.outputs)
+    return bool(outputs) and all(
+        any(v.causality == "input" for v in (unknown.dependencies or ()))
+        for unknown in outputs)
 
 
 def _a(word: str) -> str:
