@@ -64,8 +64,7 @@ def _experiment(tmp_path: Path, plant: dict) -> Path:
     data = {"name": "rpr", "plant": plant,
             "controllers": [{"label": "TDC", "class": "tdc", "params": {"Mbar": 0.1}}],
             "trajectory": {"type": "via_points", "joints": [
-                {"t": [0, 1], "q": [0, 0.1]}, {"t": [0, 1], "q": [0, 0.05]},
-                {"t": [0, 1], "q": [0, 0.2]}]},
+                {"t": [0, 1], "q": [0, 0.1]}, {"t": [0, 1], "q": [0, 0.2]}]},
             "step": 0.001, "duration": 0.1}
     path = tmp_path / "exp.yaml"
     path.write_text(yaml.safe_dump(data), encoding="utf-8")
@@ -73,8 +72,11 @@ def _experiment(tmp_path: Path, plant: dict) -> Path:
 
 
 def test_urdf_plant_section(tmp_path: Path, urdf: Path) -> None:
-    e = load_experiment(_experiment(tmp_path, {"urdf": urdf.name, "tip": "tcp"}))
-    assert e.plant.n == 3 and e.plant.label == "rpr_arm"
+    with pytest.raises(ExperimentError, match=r"plant.urdf: joint\(s\) \['j2'\] are prismatic"):
+        load_experiment(_experiment(tmp_path, {"urdf": urdf.name, "tip": "tcp"}))
+    e = load_experiment(_experiment(tmp_path, {"urdf": urdf.name, "tip": "tcp",
+                                               "locked": {"j2": 0.1}}))
+    assert e.plant.n == 2 and e.plant.label == "rpr_arm"
     assert e.plant.recorded_outputs == ["x", "y", "z"]
     with pytest.raises(ExperimentError, match=r"plant.urdf: .*not a moving joint"):
         load_experiment(_experiment(tmp_path, {"urdf": urdf.name,

@@ -334,6 +334,11 @@ class Plant(_Strict):
             self.arm_options()
         except UserError as err:
             raise _fail(info, "plant.urdf", str(err)) from None
+        prismatic = [j.name for j in self.chain().joints if j.kind == "prismatic"]
+        if prismatic:  # the master's ports q, qd, tau are in rad, rad/s, N.m per port
+            raise _fail(info, "plant.urdf", f"joint(s) {prismatic} are prismatic: experiments "
+                        "run arms of revolute joints only (the controller ports are in rad "
+                        "and N.m); lock them, or build the FMU with 'build-fmus --urdf'")
 
     def chain(self) -> Chain:
         """The serial chain of a URDF plant (read once per file and settings)."""
