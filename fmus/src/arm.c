@@ -12,12 +12,17 @@
  * Illinois false position with bisection safeguard, down to ARM_EVENT_TOL seconds or an
  * exact zero. The integration stops at the earliest root (the side past the event), a
  * joint whose velocity reached zero gets exactly qd_i = 0, and the modes of all joints at
- * zero velocity are decided together (decide_modes). The rest of the inner step follows.
+ * zero velocity are decided together (decide_modes: pivoting on the complementarity
+ * problem, see pivot_modes). The rest of the inner step follows.
  *
  * Within a mode the sliding friction uses the mode's sign s_i instead of sgn(qd_i) and
- * exp(-s_i qd_i / w_stribeck) instead of exp(-|qd_i| / w_stribeck): the same values for
- * s_i qd_i >= 0, and an analytic vector field slightly past zero, which the RK4 stages and
- * the root finder need.
+ * exp(-max(s_i qd_i, 0) / w_stribeck) instead of exp(-|qd_i| / w_stribeck): the same
+ * values for s_i qd_i >= 0, and a continuous vector field slightly past zero, which the
+ * RK4 stages and the root finder need. Past zero the Stribeck term stays at its value at
+ * zero (break-away): continuing the exponential there made the friction grow without
+ * bound against a velocity that rounding had pushed past zero, which right after a
+ * break-away of coupled joints turned into an endless series of events at the same
+ * instant (seen on a 6-DOF arm).
  */
 #include <math.h>
 #include <stdio.h>
@@ -32,9 +37,10 @@
 #define ARM_EVENTS_PER_INNER_STEP 4
 #define ARM_EVENT_TOL 1e-14     /* event location: width of the final bracket [s] */
 #define ARM_ROOT_MAX_ITER 200
-#define ARM_STRIBECK_EXP_MAX 40.0 /* clamp of the exponent past zero velocity */
+#define ARM_STRIBECK_EXP_MAX 0.0 /* clamp of the exponent past zero velocity: flat */
 #define ARM_MODE_VIOLATION_TOL 1e-9 /* relative; rounding slack when no mode set is exact */
 #define ARM_MAX_INNER_STEPS 1000000000.0
+#define ARM_PIVOT_MAX_ITER 64 /* pivots of pivot_modes() before the enumeration decides */
 
 enum {
     ARM_OK = 0,
@@ -266,7 +272,8 @@ static double mode_violation(const ArmModel *m, const Point *x, const ArmMode *m
 }
 
 /*
- * Decides the modes of all joints. A joint with qd != 0 slides in the direction of qd.
+ * The reference decision by enumeration (what the 2-DOF arm always did; used here when
+ * pivot_modes() finds no exact candidate). A joint with qd != 0 slides in the direction of qd.
  * Among the joints at zero velocity (set Z) candidates are tried in a fixed order:
  * stuck subsets S of Z with the most stuck joints first, equal sizes by increasing bit
  * mask (joint order); for each S, the released joints' directions start from the
@@ -279,7 +286,7 @@ static double mode_violation(const ArmModel *m, const Point *x, const ArmMode *m
  * the least violating one is taken when its violation is below ARM_MODE_VIOLATION_TOL
  * relative to the torques involved.
  */
-static int decide_modes(const ArmModel *m, const Point *x, const double *tau, ArmMode *mode)
+static int decide_modes_enumerated(const ArmModel *m, const Point *x, const double *tau, ArmMode *mode)
 {
     const int n = m->n;
     double qdd[N_MAX], tf[N_MAX], scale = 0.0, best_v = HUGE_VAL;
@@ -345,6 +352,74 @@ static int decide_modes(const ArmModel *m, const Point *x, const double *tau, Ar
     return ARM_ERR_NO_MODE;
 }
 
+/*
+ * Decides the modes of the joints at zero velocity (set Z) by principal pivoting on the
+ * stick/slip complementarity problem. With the sliding joints' friction known, the
+ * accelerations of Z solve a box-constrained LCP: for each joint of Z either it is stuck
+ * (qdd_i = 0, holding torque |tau_f_i| <= peak tau_c) or it slides in direction s
+ * (tau_f_i = s peak tau_c, s qdd_i >= 0). Its matrix, the Schur complement of M on Z, is
+ * positive definite, so the accelerations are unique (they minimise the strictly convex
+ * 1/2 qdd'A qdd - b'qdd + sum F_i |qdd_i|), and so is the consistent assignment except at
+ * ties (a joint with qdd_i = 0 and |tau_f_i| = F_i exactly, consistent both stuck and
+ * sliding): there the joint is taken as stuck, which makes the result the consistent
+ * assignment with the most stuck joints, the one decide_modes_enumerated() returns.
+ *
+ * The pivoting starts from all of Z stuck and, while a joint violates its conditions,
+ * changes the one of least index (Murty's least-index rule, finite for P-matrices): a
+ * stuck joint whose holding torque exceeds break-away slides in the direction of that
+ * torque, a sliding joint that accelerates against its direction sticks. Each pivot is
+ * one constrained solve: a few solves instead of up to 3^|Z| for the enumeration. If
+ * rounding leaves no exactly consistent assignment (or after ARM_PIVOT_MAX_ITER pivots),
+ * the enumeration decides, with its tolerance.
+ */
+static int pivot_modes(const ArmModel *m, const Point *x, const double *tau, ArmMode *mode)
+{
+    const int n = m->n;
+    double qdd[N_MAX], tf[N_MAX];
+    int zero[N_MAX], nz = 0, i, k, iter, rc;
+
+    for (i = 0; i < n; ++i) {
+        if (x->qd[i] != 0.0) {
+            mode[i] = x->qd[i] > 0.0 ? ARM_FORWARD : ARM_BACKWARD;
+        } else {
+            zero[nz++] = i;
+            mode[i] = ARM_STUCK;
+        }
+    }
+    for (iter = 0; nz > 0 && iter <= ARM_PIVOT_MAX_ITER; ++iter) {
+        int flip = -1;
+        rc = solve_dynamics(m, x, tau, mode, 1, qdd, tf);
+        if (rc) {
+            return rc;
+        }
+        for (k = 0; k < nz && flip < 0; ++k) {
+            i = zero[k];
+            if (mode[i] == ARM_STUCK ? fabs(tf[i]) > breakaway(&m->friction[i])
+                                     : (double)mode[i] * qdd[i] < 0.0) {
+                flip = i;
+            }
+        }
+        if (flip < 0) {
+            for (k = 0; k < nz; ++k) { /* ties towards sticking */
+                if (qdd[zero[k]] == 0.0) {
+                    mode[zero[k]] = ARM_STUCK;
+                }
+            }
+            return ARM_OK;
+        }
+        mode[flip] = mode[flip] != ARM_STUCK ? ARM_STUCK
+                                             : (tf[flip] > 0.0 ? ARM_FORWARD : ARM_BACKWARD);
+    }
+    return nz > 0 ? ARM_ERR_NO_MODE : ARM_OK;
+}
+
+/* Modes of all joints: pivot_modes(), the enumeration where it finds no exact answer. */
+static int decide_modes(const ArmModel *m, const Point *x, const double *tau, ArmMode *mode)
+{
+    const int rc = m->enumerate_modes ? ARM_ERR_NO_MODE : pivot_modes(m, x, tau, mode);
+    return rc == ARM_ERR_NO_MODE ? decide_modes_enumerated(m, x, tau, mode) : rc;
+}
+
 /* ---------------------------------------------------------------- events */
 
 /* Event function of joint i (negative: the event has happened). */
@@ -384,9 +459,31 @@ static int locate_event(const ArmModel *m, const Point *x0, const double *tau, c
     double a = 0.0, b = dt;
     int side = 0, iter, rc;
 
-    if (!stuck && (gb == 0.0 || ga == 0.0)) {
-        *t = ga == 0.0 ? 0.0 : dt;
+    if (!stuck && gb == 0.0) {
+        *t = dt;
         return ARM_OK;
+    }
+    if (!stuck && ga == 0.0) {
+        /* released at zero velocity and below zero at dt: look for the lobe where the
+         * joint moved in its direction first; none (down to ARM_EVENT_TOL) means it did
+         * not move at all: event at 0 (integrate() then holds the joint) */
+        double c = 0.5 * dt, gc = 0.0;
+        while (c > ARM_EVENT_TOL) {
+            rc = event_after(m, x0, tau, mode, i, c, &gc);
+            if (rc) {
+                return rc;
+            }
+            if (gc > 0.0) {
+                break;
+            }
+            c *= 0.5;
+        }
+        if (!(gc > 0.0)) {
+            *t = 0.0;
+            return ARM_OK;
+        }
+        a = c;
+        ga = gc;
     }
     for (iter = 0; iter < ARM_ROOT_MAX_ITER && b - a > ARM_EVENT_TOL; ++iter) {
         double c, gc;
@@ -423,15 +520,19 @@ static int locate_event(const ArmModel *m, const Point *x0, const double *tau, c
     return ARM_OK;
 }
 
-/* Earliest event in the RK4 step x0 -> x1 of length dt: joint in *which (-1: none), time *t. */
+/* Earliest event in the RK4 step x0 -> x1 of length dt: joint in *which (-1: none), time *t;
+ * the joints of the bit mask held have no event. */
 static int first_event(const ArmModel *m, const Point *x0, const Point *x1, const double *tau,
-                       const ArmMode *mode, double dt, int *which, double *t)
+                       const ArmMode *mode, unsigned held, double dt, int *which, double *t)
 {
     int i, rc;
     *which = -1;
     *t = dt;
     for (i = 0; i < m->n; ++i) {
         double g0, g1, ti;
+        if (held & (1u << i)) {
+            continue; /* held at break-away for this inner step, see integrate() */
+        }
         rc = event_value(m, x0, tau, mode, i, &g0);
         if (!rc) {
             rc = event_value(m, x1, tau, mode, i, &g1);
@@ -573,12 +674,20 @@ static int inner_steps(double h, double h_max, long *count)
     return ARM_OK;
 }
 
-/* Integrates x over [0, h] with tau held; modes decided at the start. */
+/* Integrates x over [0, h] with tau held; modes decided at the start.
+ *
+ * A joint released at zero velocity that does not move in its direction at all within
+ * the inner step (its velocity event located at 0: its acceleration is zero within
+ * rounding, its holding torque at break-away within rounding) is held stuck to the end
+ * of the inner step, without a break-away event, and the modes are decided again after
+ * it: otherwise the same release and the same event at the same instant would repeat
+ * without end. */
 static int integrate(const ArmModel *m, Point *x, const double *tau, double h, ArmMode *mode,
                      double *t_fail)
 {
     long count, k = 0, events = 0;
     double t = 0.0;
+    unsigned held = 0u;
     int rc;
 
     *t_fail = 0.0;
@@ -601,7 +710,7 @@ static int integrate(const ArmModel *m, Point *x, const double *tau, double h, A
         }
         rc = rk4(m, x, tau, mode, dt, &x1);
         if (!rc) {
-            rc = first_event(m, x, &x1, tau, mode, dt, &which, &te);
+            rc = first_event(m, x, &x1, tau, mode, held, dt, &which, &te);
         }
         if (rc) {
             break;
@@ -610,11 +719,20 @@ static int integrate(const ArmModel *m, Point *x, const double *tau, double h, A
             *x = x1;
             t = tb;
             ++k;
+            if (held) {
+                held = 0u;
+                rc = decide_modes(m, x, tau, mode);
+            }
             continue;
         }
         if (++events > ARM_MAX_EVENTS + ARM_EVENTS_PER_INNER_STEP * count) {
             rc = ARM_ERR_ZENO;
             break;
+        }
+        if (te == 0.0 && mode[which] != ARM_STUCK && x->qd[which] == 0.0) {
+            mode[which] = ARM_STUCK; /* did not move: held to the end of the inner step */
+            held |= 1u << which;
+            continue;
         }
         if (te < dt) {
             rc = rk4(m, x, tau, mode, te, &x1);
@@ -633,6 +751,7 @@ static int integrate(const ArmModel *m, Point *x, const double *tau, double h, A
             ++k;
         }
         *t_fail = t;
+        held = 0u;
         rc = decide_modes(m, x, tau, mode);
     }
     return rc;
