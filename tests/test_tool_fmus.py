@@ -80,7 +80,7 @@ def test_dimensionless_radian_runs(tmp_path, paper_dict, om_link):
 def test_real_unit_mismatch_refused(tmp_path, paper_dict, om_link, port, item, message):
     plant = copy.deepcopy(OM_PLANT)
     plant["ports"][port] = [item]
-    plant["joints"] = ["revolute"]  # else a position in m makes the joint prismatic
+    plant["joint_types"] = ["revolute"]  # else a position in m makes the joint prismatic
     path = write_experiment(tmp_path, paper_dict, om_link, plant)
     done = cli("run", path, "-o", tmp_path / "out")
     assert done.returncode != 0
@@ -667,7 +667,7 @@ def test_revolute_and_prismatic_mixed(tmp_path, paper_dict, turn_slide):
 
 def test_joints_stated_for_a_unitless_position(tmp_path, paper_dict, slider_link):
     """A position without a unit is a prismatic joint only when the experiment says so:
-    plant.joints: [prismatic] (the unit then assumed m, with a warning)."""
+    plant.joint_types: [prismatic] (the unit then assumed m, with a warning)."""
     import zipfile
 
     from foreign_fmus import rewritten
@@ -677,7 +677,7 @@ def test_joints_stated_for_a_unitless_position(tmp_path, paper_dict, slider_link
     xml = xml.replace('quantity="Position" unit="m"', "")
     fmu = rewritten(slider_link, tmp_path / "NoUnit.fmu", replace={"modelDescription.xml":
                                                                    xml.encode()})
-    plant = {"ports": {"tau": ["F"], "q": ["x"], "qd": ["v"]}, "joints": ["prismatic"],
+    plant = {"ports": {"tau": ["F"], "q": ["x"], "qd": ["v"]}, "joint_types": ["prismatic"],
              "start": {"q": ["x_start"], "qd": ["v_start"]}}
     paper_dict["trajectory"]["acceleration"] = 0.1
     summary, stderr = run_ok(write_experiment(tmp_path, paper_dict, fmu, plant),

@@ -1,9 +1,9 @@
 """The plant's joint-space mass matrix M(q) along a reference, read from the plant FMU.
 
 A plant publishes M(q) as output variables: the built-in plants do (``J`` for Link1DOF,
-``M[i,j]`` for Scara2DOF); for another FMU, name its n*n outputs (row-major) in
-``plant.mass_matrix``, or give a constant ``plant.inertia``, or let it be estimated
-(:mod:`tdcim_cosim.analysis.probe`). M is read
+``M[i,j]`` for Scara2DOF and the URDF plants); for another FMU, name its n*n outputs
+(row-major) in ``plant.mass_matrix``, or give a constant ``plant.inertia``, or let it be
+estimated (:mod:`tdcim_cosim.analysis.probe`). M is read
 after initialisation of an instance started at the reference state (q, qd), set through
 the plant's start parameters exactly as for a run (``plant.start``, by default
 ``q_start``/``q_start[i]``), so the FMU's own model is used, not a copy of it.
@@ -21,6 +21,7 @@ from tdcim_cosim.errors import ExperimentError
 from tdcim_cosim.experiment.plants import BUILTIN_PLANTS, joint_names
 from tdcim_cosim.experiment.runner import plant_model, plant_parameters_at
 from tdcim_cosim.experiment.schema import Experiment
+from tdcim_cosim.experiment.urdfmodel import mass_matrix_outputs
 from tdcim_cosim.master.slave import FMUWarning
 
 
@@ -32,8 +33,9 @@ def mass_matrix_names(experiment: Experiment, names: Sequence[str] | None = None
     """
     n = experiment.plant.n
     builtin = BUILTIN_PLANTS.get(experiment.plant.builtin or "")
-    chosen = list(names or experiment.plant.mass_matrix
-                  or (builtin.mass_matrix if builtin else []))
+    known = (builtin.mass_matrix if builtin else
+             mass_matrix_outputs(n) if experiment.plant.urdf is not None else [])
+    chosen = list(names or experiment.plant.mass_matrix or known)
     if chosen and len(chosen) != n * n:
         raise ExperimentError(f"mass matrix: expected {n * n} output names for {n} joint(s), "
                               f"got {len(chosen)}: {chosen}")

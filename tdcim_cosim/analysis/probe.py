@@ -110,7 +110,7 @@ class _OpenLoop:
                                  plant.port_map.scaling())
         self.tau_names, self.q_names = ports["tau"], ports["q"]
         try:
-            types = plant.joint_types
+            types = plant.joint_kinds
             self.tau = resolve_port(model, "plant.tau", ports["tau"], units["tau"],
                                     port_units(types, "tau"), scaling["tau"])
             self.q = resolve_port(model, "plant.q", ports["q"], units["q"],

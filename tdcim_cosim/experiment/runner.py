@@ -216,18 +216,23 @@ def component_models(experiment: Experiment, paths: Mapping[str, Path] | None = 
 
 def fmu_source(section: Plant | Component) -> tuple[Path, dict[str, Any]]:
     """(FMU file, keyword arguments of :class:`FMUModel`) of a plant or component: a
-    built-in is built first (and not validated again); a file keeps the section's
-    ``interface`` and ``strict``."""
+    built-in or a URDF plant is built first (cached; not validated again); a file keeps
+    the section's ``interface`` and ``strict``."""
     if section.builtin is not None:
         from tdcim_cosim.experiment.fmubuild import builtin_fmu
 
         return builtin_fmu(section.builtin, section.version), fmu_options(section)
+    if getattr(section, "urdf", None) is not None:
+        from tdcim_cosim.experiment.fmubuild import urdf_fmu
+
+        return (urdf_fmu(section.chain(), section.arm_options(), section.version),
+                fmu_options(section))
     return Path(section.fmu), fmu_options(section)
 
 
 def fmu_options(section: Plant | Component) -> dict[str, Any]:
     """Keyword arguments of :class:`FMUModel` for the FMU of a plant or component."""
-    if section.builtin is not None:
+    if section.builtin is not None or getattr(section, "urdf", None) is not None:
         return {"validate": False}
     return {"interface": section.interface, "strict": section.strict}
 
@@ -286,7 +291,7 @@ def _run(experiment: Experiment, spec, model: FMUModel, components, progress,
     except SimulationError as err:  # the FMU refused a parameter or failed to initialise
         return _result(spec, "failed", Failure(experiment.start_time, err.cause),
                        _empty_recording(signals, description), _extra_units(experiment, model),
-                       joints=experiment.plant.joint_types)
+                       joints=experiment.plant.joint_kinds)
     with system:
         q_d, qd_d, _ = trajectory.sample(experiment.start_time)
         notes = check_initial_state(experiment, system, model, q_d, qd_d)
@@ -298,7 +303,7 @@ def _run(experiment: Experiment, spec, model: FMUModel, components, progress,
     return replace(_result(spec, outcome.status, outcome.failure, recorder.recording(),
                            _extra_units(experiment, model, description), notes,
                            tuple(str(c) for c in system.breaks),
-                           joints=experiment.plant.joint_types),
+                           joints=experiment.plant.joint_kinds),
                    executor=outcome.executor, executor_reason=outcome.reason)
 
 
@@ -308,7 +313,7 @@ def _extra_units(experiment: Experiment, model: FMUModel,
     it (``x`` -> ``m``), ``tau_cmd`` [N.m], a component port in its master-side (SI) unit
     (``drive.tau`` -> ``N.m``) once the system is built."""
     units = {name: model.variables[name].unit for name in experiment.plant.recorded_outputs}
-    efforts = set(effort_units(experiment.plant.joint_types))
+    efforts = set(effort_units(experiment.plant.joint_kinds))
     units["tau_cmd"] = efforts.pop() if len(efforts) == 1 else None
     resolved = description.resolved_units if description is not None else {}
     for ref, resolved_port in resolved.items():
@@ -330,13 +335,13 @@ def describe_system(experiment: Experiment, model: FMUModel, trajectory: Traject
     description.add_slave("plant", model, ports={**ports, **recorded},
                           parameters=_plant_parameters(experiment, model, trajectory),
                           units=plant.port_map.units(), scaling=plant.port_map.scaling(),
-                          port_units=_plant_port_units(plant.joint_types, ports))
+                          port_units=_plant_port_units(plant.joint_kinds, ports))
     for c in experiment.components:
         c_model = (components or {})[c.name]
         description.add_slave(c.name, c_model, ports=c.mapping(), units=c.units(),
                               scaling=c.scaling(),
                               parameters=_parameters(c_model, c.parameters))
-    blocks = block_units(plant.joint_types)
+    blocks = block_units(plant.joint_kinds)
     description.add_block(TrajectoryBlock("ref", trajectory), units=blocks)
     if isinstance(controller, FMUModel):
         _add_controller_slave(description, experiment, controller, spec)
@@ -377,7 +382,7 @@ def _add_controller_slave(description: SystemDescription, experiment: Experiment
     units = {p: [v.unit for v in names] for p, names in (spec.ports or {}).items()}
     description.add_slave("ctrl", model, ports=ports, parameters=parameters, units=units,
                           port_units={p: u for p, u in block_units(
-                              experiment.plant.joint_types).items() if p in ports},
+                              experiment.plant.joint_kinds).items() if p in ports},
                           feedthrough=spec.feedthrough)
 
 
@@ -413,7 +418,7 @@ def plant_parameters_at(experiment: Experiment, model: FMUModel, q: Sequence[flo
     for names, units, values, port in zip(plant.start_names, plant.start_units, (q, qd),
                                           ("q", "qd"), strict=True):
         if names and all(name in model.variables for name in names):
-            si = port_units(plant.joint_types, port)
+            si = port_units(plant.joint_kinds, port)
             for name, unit, v, s in zip(names, units, values, si, strict=True):
                 parameters[name] = _start_value(model, name, float(v), s, unit)
     return parameters
@@ -429,7 +434,7 @@ def _start_value(model: FMUModel, name: str, value: float, si: str, unit: str | 
     except ValueError as err:
         raise ExperimentError(f"plant.start: start value {name!r} of FMU "
                               f"{model.model_name!r}: {err} (the joint's position is in "
-                              f"{si}: plant.joints)") from None
+                              f"{si}: plant.joint_types)") from None
 
 
 def _signals(experiment: Experiment, description: SystemDescription) -> dict[str, str]:

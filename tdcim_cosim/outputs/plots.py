@@ -104,12 +104,12 @@ def _error_deg(run: RunResult) -> np.ndarray:
 
 def _shown_unit(result: ExperimentResult, j: int) -> str:
     """deg, or mm for a prismatic joint."""
-    return shown(result.experiment.plant.joint_types)[0][j]
+    return shown(result.experiment.plant.joint_kinds)[0][j]
 
 
 def _effort_unit(result: ExperimentResult, j: int) -> str:
     """N.m, or N for a prismatic joint."""
-    return effort_units(result.experiment.plant.joint_types)[j]
+    return effort_units(result.experiment.plant.joint_kinds)[j]
 
 
 def _run_label(run: RunResult, j: int) -> str:
@@ -182,7 +182,7 @@ def plot_tracking(result: ExperimentResult, path: Path) -> Path:
     """Desired and measured joint angle [deg], per joint."""
     n = result.experiment.plant.n
     fig, axes = _figure(n, f"Joint angle — {result.experiment.name}\n{_setup_line(result)}")
-    units, factors = shown(result.experiment.plant.joint_types)
+    units, factors = shown(result.experiment.plant.joint_kinds)
     for j, ax in enumerate(axes):
         first = result.runs[0].recording if result.runs else None
         if first is not None:

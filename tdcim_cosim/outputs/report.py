@@ -102,7 +102,7 @@ def _metrics_table(result: ExperimentResult) -> list[str]:
     joints = [""] if n == 1 else [f" j{j + 1}" for j in range(n)]
     errors, efforts = _units(result)
     header = ["run", "controller", "status"]
-    types = result.experiment.plant.joint_types
+    types = result.experiment.plant.joint_kinds
     for m in METRICS.values():
         header += [f"{m.label} [{u}]{j}" for j, u in zip(joints, joint_units(m.name, types),
                                                          strict=True)]
@@ -124,7 +124,7 @@ def _row(run: RunResult) -> list[str]:
 def _units(result: ExperimentResult) -> tuple[list[str], list[str]]:
     """Per joint: the unit of errors (deg, or mm for a prismatic joint) and of torques
     (N.m, or N)."""
-    types = result.experiment.plant.joint_types
+    types = result.experiment.plant.joint_kinds
     return shown(types)[0], effort_units(types)
 
 
