@@ -684,3 +684,12 @@ def test_joints_stated_for_a_unitless_position(tmp_path, paper_dict, slider_link
                              tmp_path / "out")
     assert "'x' has no unit; assumed to be in 'm'" in stderr
     assert summary["runs"][0]["metric_units"]["max_abs_error_deg"] == ["mm"]
+
+
+def test_mapping_of_a_prismatic_joint(slider_link):
+    """No rotary variable: the force, position and velocity are found by quantity, and
+    the start parameters of the same units."""
+    done = cli("inspect", slider_link, "--mapping")
+    plant = yaml.safe_load(done.stdout)["plant"]
+    assert plant["ports"] == {"tau": ["F"], "q": ["x"], "qd": ["v"]}
+    assert plant["start"] == {"q": ["x_start"], "qd": ["v_start"]}

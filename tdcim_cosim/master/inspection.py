@@ -37,6 +37,10 @@ _GUESSES = {
                                                           re.I)),
 }
 _PORT_UNITS = {"tau": "N.m", "q": "rad", "qd": "rad/s", "qdd": "rad/s2"}
+_LINEAR = {"tau": ({"Force"}, "N"), "q": ({"Position", "Length", "Displacement"}, "m"),
+           "qd": ({"Velocity"}, "m/s"), "qdd": ({"Acceleration"}, "m/s2")}
+"""A prismatic joint's quantities and SI unit per port: guessed only when no rotary
+variable is found (an arm's end-effector position is no joint)."""
 _MATRIX_ELEMENT = re.compile(r"\[\s*\d+\s*,\s*\d+\s*\]$")
 """``A[1,1]``: an element of a matrix (a rotation matrix), never a joint signal."""
 _START_NAME = re.compile(r"(start|init|0)(\]|$|[._\[])", re.I)
@@ -136,18 +140,22 @@ def format_info(info: FMUInfo) -> str:
 
 def guess_ports(variables: list[Variable], units: UnitCatalog | None = None
                 ) -> dict[str, list[Variable]]:
-    """Port -> the variables that look like it: by quantity, else by declared unit, else
-    by name; never an element of a matrix (``R[1,1]``)."""
+    """Port -> the variables that look like it: by quantity, else by declared unit (a
+    revolute joint's; failing that a prismatic joint's: Force [N], Position [m], ...),
+    else by name; never an element of a matrix (``R[1,1]``)."""
     units = units or UnitCatalog()
     guesses: dict[str, list[Variable]] = {}
     for port, (causality, quantities, pattern) in _GUESSES.items():
         candidates = [v for v in variables if v.causality == causality and v.kind == "real"
                       and not v.dimensions and not _MATRIX_ELEMENT.search(v.name)]
+        linear_quantities, linear_unit = _LINEAR[port]
         by_quantity = [v for v in candidates if v.quantity in quantities]
         by_unit = [v for v in candidates if _fits(v.unit, _PORT_UNITS[port], units)]
+        linear = ([v for v in candidates if v.quantity in linear_quantities]
+                  or [v for v in candidates if _fits(v.unit, linear_unit, units)])
         by_name = [v for v in candidates if pattern.search(v.name)
                    and (v.unit is None or _fits(v.unit, _PORT_UNITS[port], units))]
-        chosen = by_quantity or by_unit or by_name
+        chosen = by_quantity or by_unit or linear or by_name
         if chosen:
             guesses[port] = chosen
     return guesses
@@ -169,9 +177,10 @@ def start_variables(variables: list[Variable], found: list[Variable], port: str,
                     units: UnitCatalog) -> list[str]:
     """The settable variables (start parameters, or states with ``initial="exact"``) of
     the unit of ``port``, one per variable of ``found``; empty unless there is one each."""
+    fits = [u for u in (found[0].unit,) if u] or [_PORT_UNITS[port]]
     settable = [v for v in variables if v.settable_before_initialization and v.kind == "real"
                 and v.causality != "input" and not v.dimensions
-                and (v.unit is None or _fits(v.unit, _PORT_UNITS[port], units))]
+                and (v.unit is None or _fits(v.unit, _si_name(fits[0], units), units))]
     named = [v for v in settable if _START_NAME.search(v.name)
              and any(_stem(f.name) in v.name for f in found)]
     named = named or [v for v in settable if _START_NAME.search(v.name) and v.unit]
@@ -180,6 +189,15 @@ def start_variables(variables: list[Variable], found: list[Variable], port: str,
         if len(choice) == len(found):
             return [v.name for v in choice]
     return []
+
+
+def _si_name(unit: str, units: UnitCatalog) -> str:
+    """The name in KNOWN_UNITS of the SI unit of ``unit``'s dimension (``m`` for ``mm``)."""
+    found = units.resolve(unit)
+    for name, known in KNOWN_UNITS.items():
+        if found is not None and known.coherent and known.exponents == found.exponents and name:
+            return name
+    return unit
 
 
 def _stem(name: str) -> str:
