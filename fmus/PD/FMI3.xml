@@ -71,7 +71,7 @@
 
   <ModelVariables>
     <Float64 name="time" valueReference="0" causality="independent" variability="continuous" declaredType="Time" description="Simulation time"/>
-    <Int32 name="n" valueReference="1" causality="parameter" variability="fixed" initial="exact" min="1" max="6" start="1" description="Number of joints in use (1 to 6); ports beyond n are ignored / zero"/>
+    <Int32 name="n" valueReference="1" causality="parameter" variability="fixed" initial="exact" min="1" max="8" start="1" description="Number of joints in use (1 to 8); ports beyond n are ignored / zero"/>
     <Float64 name="L" valueReference="2" causality="parameter" variability="fixed" initial="exact" declaredType="Time" min="0" start="1e-3" description="Sample period; doStep takes communication steps of this size"/>
     <Int32 name="acceleration" valueReference="3" causality="parameter" variability="fixed" initial="exact" start="0" description="Estimate of thdd[k-1]: 0 velocity_difference, 1 position_difference, 2 plant (input qdd)"/>
     <Float64 name="filter_time_constant" valueReference="4" causality="parameter" variability="fixed" initial="exact" declaredType="Time" min="0" start="0" description="Low-pass filter on the acceleration estimate (0: off)"/>
@@ -82,105 +82,155 @@
     <Float64 name="Mbar[1,4]" valueReference="9" causality="parameter" variability="fixed" initial="exact" declaredType="MomentOfInertia" start="0" description="Constant inertia matrix Mbar (diagonal or full)"/>
     <Float64 name="Mbar[1,5]" valueReference="10" causality="parameter" variability="fixed" initial="exact" declaredType="MomentOfInertia" start="0" description="Constant inertia matrix Mbar (diagonal or full)"/>
     <Float64 name="Mbar[1,6]" valueReference="11" causality="parameter" variability="fixed" initial="exact" declaredType="MomentOfInertia" start="0" description="Constant inertia matrix Mbar (diagonal or full)"/>
-    <Float64 name="Mbar[2,1]" valueReference="12" causality="parameter" variability="fixed" initial="exact" declaredType="MomentOfInertia" start="0" description="Constant inertia matrix Mbar (diagonal or full)"/>
-    <Float64 name="Mbar[2,2]" valueReference="13" causality="parameter" variability="fixed" initial="exact" declaredType="MomentOfInertia" start="1" description="Constant inertia matrix Mbar (diagonal or full)"/>
-    <Float64 name="Mbar[2,3]" valueReference="14" causality="parameter" variability="fixed" initial="exact" declaredType="MomentOfInertia" start="0" description="Constant inertia matrix Mbar (diagonal or full)"/>
-    <Float64 name="Mbar[2,4]" valueReference="15" causality="parameter" variability="fixed" initial="exact" declaredType="MomentOfInertia" start="0" description="Constant inertia matrix Mbar (diagonal or full)"/>
-    <Float64 name="Mbar[2,5]" valueReference="16" causality="parameter" variability="fixed" initial="exact" declaredType="MomentOfInertia" start="0" description="Constant inertia matrix Mbar (diagonal or full)"/>
-    <Float64 name="Mbar[2,6]" valueReference="17" causality="parameter" variability="fixed" initial="exact" declaredType="MomentOfInertia" start="0" description="Constant inertia matrix Mbar (diagonal or full)"/>
-    <Float64 name="Mbar[3,1]" valueReference="18" causality="parameter" variability="fixed" initial="exact" declaredType="MomentOfInertia" start="0" description="Constant inertia matrix Mbar (diagonal or full)"/>
-    <Float64 name="Mbar[3,2]" valueReference="19" causality="parameter" variability="fixed" initial="exact" declaredType="MomentOfInertia" start="0" description="Constant inertia matrix Mbar (diagonal or full)"/>
-    <Float64 name="Mbar[3,3]" valueReference="20" causality="parameter" variability="fixed" initial="exact" declaredType="MomentOfInertia" start="1" description="Constant inertia matrix Mbar (diagonal or full)"/>
-    <Float64 name="Mbar[3,4]" valueReference="21" causality="parameter" variability="fixed" initial="exact" declaredType="MomentOfInertia" start="0" description="Constant inertia matrix Mbar (diagonal or full)"/>
-    <Float64 name="Mbar[3,5]" valueReference="22" causality="parameter" variability="fixed" initial="exact" declaredType="MomentOfInertia" start="0" description="Constant inertia matrix Mbar (diagonal or full)"/>
-    <Float64 name="Mbar[3,6]" valueReference="23" causality="parameter" variability="fixed" initial="exact" declaredType="MomentOfInertia" start="0" description="Constant inertia matrix Mbar (diagonal or full)"/>
-    <Float64 name="Mbar[4,1]" valueReference="24" causality="parameter" variability="fixed" initial="exact" declaredType="MomentOfInertia" start="0" description="Constant inertia matrix Mbar (diagonal or full)"/>
-    <Float64 name="Mbar[4,2]" valueReference="25" causality="parameter" variability="fixed" initial="exact" declaredType="MomentOfInertia" start="0" description="Constant inertia matrix Mbar (diagonal or full)"/>
-    <Float64 name="Mbar[4,3]" valueReference="26" causality="parameter" variability="fixed" initial="exact" declaredType="MomentOfInertia" start="0" description="Constant inertia matrix Mbar (diagonal or full)"/>
-    <Float64 name="Mbar[4,4]" valueReference="27" causality="parameter" variability="fixed" initial="exact" declaredType="MomentOfInertia" start="1" description="Constant inertia matrix Mbar (diagonal or full)"/>
-    <Float64 name="Mbar[4,5]" valueReference="28" causality="parameter" variability="fixed" initial="exact" declaredType="MomentOfInertia" start="0" description="Constant inertia matrix Mbar (diagonal or full)"/>
-    <Float64 name="Mbar[4,6]" valueReference="29" causality="parameter" variability="fixed" initial="exact" declaredType="MomentOfInertia" start="0" description="Constant inertia matrix Mbar (diagonal or full)"/>
-    <Float64 name="Mbar[5,1]" valueReference="30" causality="parameter" variability="fixed" initial="exact" declaredType="MomentOfInertia" start="0" description="Constant inertia matrix Mbar (diagonal or full)"/>
-    <Float64 name="Mbar[5,2]" valueReference="31" causality="parameter" variability="fixed" initial="exact" declaredType="MomentOfInertia" start="0" description="Constant inertia matrix Mbar (diagonal or full)"/>
-    <Float64 name="Mbar[5,3]" valueReference="32" causality="parameter" variability="fixed" initial="exact" declaredType="MomentOfInertia" start="0" description="Constant inertia matrix Mbar (diagonal or full)"/>
-    <Float64 name="Mbar[5,4]" valueReference="33" causality="parameter" variability="fixed" initial="exact" declaredType="MomentOfInertia" start="0" description="Constant inertia matrix Mbar (diagonal or full)"/>
-    <Float64 name="Mbar[5,5]" valueReference="34" causality="parameter" variability="fixed" initial="exact" declaredType="MomentOfInertia" start="1" description="Constant inertia matrix Mbar (diagonal or full)"/>
-    <Float64 name="Mbar[5,6]" valueReference="35" causality="parameter" variability="fixed" initial="exact" declaredType="MomentOfInertia" start="0" description="Constant inertia matrix Mbar (diagonal or full)"/>
-    <Float64 name="Mbar[6,1]" valueReference="36" causality="parameter" variability="fixed" initial="exact" declaredType="MomentOfInertia" start="0" description="Constant inertia matrix Mbar (diagonal or full)"/>
-    <Float64 name="Mbar[6,2]" valueReference="37" causality="parameter" variability="fixed" initial="exact" declaredType="MomentOfInertia" start="0" description="Constant inertia matrix Mbar (diagonal or full)"/>
-    <Float64 name="Mbar[6,3]" valueReference="38" causality="parameter" variability="fixed" initial="exact" declaredType="MomentOfInertia" start="0" description="Constant inertia matrix Mbar (diagonal or full)"/>
-    <Float64 name="Mbar[6,4]" valueReference="39" causality="parameter" variability="fixed" initial="exact" declaredType="MomentOfInertia" start="0" description="Constant inertia matrix Mbar (diagonal or full)"/>
-    <Float64 name="Mbar[6,5]" valueReference="40" causality="parameter" variability="fixed" initial="exact" declaredType="MomentOfInertia" start="0" description="Constant inertia matrix Mbar (diagonal or full)"/>
-    <Float64 name="Mbar[6,6]" valueReference="41" causality="parameter" variability="fixed" initial="exact" declaredType="MomentOfInertia" start="1" description="Constant inertia matrix Mbar (diagonal or full)"/>
-    <Float64 name="KD[1]" valueReference="42" causality="parameter" variability="fixed" initial="exact" unit="1/s" min="0" start="20" description="Derivative gain of eq. (5)"/>
-    <Float64 name="KD[2]" valueReference="43" causality="parameter" variability="fixed" initial="exact" unit="1/s" min="0" start="20" description="Derivative gain of eq. (5)"/>
-    <Float64 name="KD[3]" valueReference="44" causality="parameter" variability="fixed" initial="exact" unit="1/s" min="0" start="20" description="Derivative gain of eq. (5)"/>
-    <Float64 name="KD[4]" valueReference="45" causality="parameter" variability="fixed" initial="exact" unit="1/s" min="0" start="20" description="Derivative gain of eq. (5)"/>
-    <Float64 name="KD[5]" valueReference="46" causality="parameter" variability="fixed" initial="exact" unit="1/s" min="0" start="20" description="Derivative gain of eq. (5)"/>
-    <Float64 name="KD[6]" valueReference="47" causality="parameter" variability="fixed" initial="exact" unit="1/s" min="0" start="20" description="Derivative gain of eq. (5)"/>
-    <Float64 name="KP[1]" valueReference="48" causality="parameter" variability="fixed" initial="exact" unit="1/s2" min="0" start="100" description="Proportional gain of eq. (5)"/>
-    <Float64 name="KP[2]" valueReference="49" causality="parameter" variability="fixed" initial="exact" unit="1/s2" min="0" start="100" description="Proportional gain of eq. (5)"/>
-    <Float64 name="KP[3]" valueReference="50" causality="parameter" variability="fixed" initial="exact" unit="1/s2" min="0" start="100" description="Proportional gain of eq. (5)"/>
-    <Float64 name="KP[4]" valueReference="51" causality="parameter" variability="fixed" initial="exact" unit="1/s2" min="0" start="100" description="Proportional gain of eq. (5)"/>
-    <Float64 name="KP[5]" valueReference="52" causality="parameter" variability="fixed" initial="exact" unit="1/s2" min="0" start="100" description="Proportional gain of eq. (5)"/>
-    <Float64 name="KP[6]" valueReference="53" causality="parameter" variability="fixed" initial="exact" unit="1/s2" min="0" start="100" description="Proportional gain of eq. (5)"/>
-    <Float64 name="q_d[1]" valueReference="54" causality="input" variability="discrete" declaredType="Angle" start="0" description="Desired joint angle"/>
-    <Float64 name="q_d[2]" valueReference="55" causality="input" variability="discrete" declaredType="Angle" start="0" description="Desired joint angle"/>
-    <Float64 name="q_d[3]" valueReference="56" causality="input" variability="discrete" declaredType="Angle" start="0" description="Desired joint angle"/>
-    <Float64 name="q_d[4]" valueReference="57" causality="input" variability="discrete" declaredType="Angle" start="0" description="Desired joint angle"/>
-    <Float64 name="q_d[5]" valueReference="58" causality="input" variability="discrete" declaredType="Angle" start="0" description="Desired joint angle"/>
-    <Float64 name="q_d[6]" valueReference="59" causality="input" variability="discrete" declaredType="Angle" start="0" description="Desired joint angle"/>
-    <Float64 name="qd_d[1]" valueReference="60" causality="input" variability="discrete" declaredType="AngularVelocity" start="0" description="Desired joint velocity"/>
-    <Float64 name="qd_d[2]" valueReference="61" causality="input" variability="discrete" declaredType="AngularVelocity" start="0" description="Desired joint velocity"/>
-    <Float64 name="qd_d[3]" valueReference="62" causality="input" variability="discrete" declaredType="AngularVelocity" start="0" description="Desired joint velocity"/>
-    <Float64 name="qd_d[4]" valueReference="63" causality="input" variability="discrete" declaredType="AngularVelocity" start="0" description="Desired joint velocity"/>
-    <Float64 name="qd_d[5]" valueReference="64" causality="input" variability="discrete" declaredType="AngularVelocity" start="0" description="Desired joint velocity"/>
-    <Float64 name="qd_d[6]" valueReference="65" causality="input" variability="discrete" declaredType="AngularVelocity" start="0" description="Desired joint velocity"/>
-    <Float64 name="qdd_d[1]" valueReference="66" causality="input" variability="discrete" declaredType="AngularAcceleration" start="0" description="Desired joint acceleration"/>
-    <Float64 name="qdd_d[2]" valueReference="67" causality="input" variability="discrete" declaredType="AngularAcceleration" start="0" description="Desired joint acceleration"/>
-    <Float64 name="qdd_d[3]" valueReference="68" causality="input" variability="discrete" declaredType="AngularAcceleration" start="0" description="Desired joint acceleration"/>
-    <Float64 name="qdd_d[4]" valueReference="69" causality="input" variability="discrete" declaredType="AngularAcceleration" start="0" description="Desired joint acceleration"/>
-    <Float64 name="qdd_d[5]" valueReference="70" causality="input" variability="discrete" declaredType="AngularAcceleration" start="0" description="Desired joint acceleration"/>
-    <Float64 name="qdd_d[6]" valueReference="71" causality="input" variability="discrete" declaredType="AngularAcceleration" start="0" description="Desired joint acceleration"/>
-    <Float64 name="q[1]" valueReference="72" causality="input" variability="discrete" declaredType="Angle" start="0" description="Measured joint angle"/>
-    <Float64 name="q[2]" valueReference="73" causality="input" variability="discrete" declaredType="Angle" start="0" description="Measured joint angle"/>
-    <Float64 name="q[3]" valueReference="74" causality="input" variability="discrete" declaredType="Angle" start="0" description="Measured joint angle"/>
-    <Float64 name="q[4]" valueReference="75" causality="input" variability="discrete" declaredType="Angle" start="0" description="Measured joint angle"/>
-    <Float64 name="q[5]" valueReference="76" causality="input" variability="discrete" declaredType="Angle" start="0" description="Measured joint angle"/>
-    <Float64 name="q[6]" valueReference="77" causality="input" variability="discrete" declaredType="Angle" start="0" description="Measured joint angle"/>
-    <Float64 name="qd[1]" valueReference="78" causality="input" variability="discrete" declaredType="AngularVelocity" start="0" description="Measured joint velocity (used when measured_velocity = 1)"/>
-    <Float64 name="qd[2]" valueReference="79" causality="input" variability="discrete" declaredType="AngularVelocity" start="0" description="Measured joint velocity (used when measured_velocity = 1)"/>
-    <Float64 name="qd[3]" valueReference="80" causality="input" variability="discrete" declaredType="AngularVelocity" start="0" description="Measured joint velocity (used when measured_velocity = 1)"/>
-    <Float64 name="qd[4]" valueReference="81" causality="input" variability="discrete" declaredType="AngularVelocity" start="0" description="Measured joint velocity (used when measured_velocity = 1)"/>
-    <Float64 name="qd[5]" valueReference="82" causality="input" variability="discrete" declaredType="AngularVelocity" start="0" description="Measured joint velocity (used when measured_velocity = 1)"/>
-    <Float64 name="qd[6]" valueReference="83" causality="input" variability="discrete" declaredType="AngularVelocity" start="0" description="Measured joint velocity (used when measured_velocity = 1)"/>
-    <Float64 name="qdd[1]" valueReference="84" causality="input" variability="discrete" declaredType="AngularAcceleration" start="0" description="Measured joint acceleration (used by acceleration = 2, plant)"/>
-    <Float64 name="qdd[2]" valueReference="85" causality="input" variability="discrete" declaredType="AngularAcceleration" start="0" description="Measured joint acceleration (used by acceleration = 2, plant)"/>
-    <Float64 name="qdd[3]" valueReference="86" causality="input" variability="discrete" declaredType="AngularAcceleration" start="0" description="Measured joint acceleration (used by acceleration = 2, plant)"/>
-    <Float64 name="qdd[4]" valueReference="87" causality="input" variability="discrete" declaredType="AngularAcceleration" start="0" description="Measured joint acceleration (used by acceleration = 2, plant)"/>
-    <Float64 name="qdd[5]" valueReference="88" causality="input" variability="discrete" declaredType="AngularAcceleration" start="0" description="Measured joint acceleration (used by acceleration = 2, plant)"/>
-    <Float64 name="qdd[6]" valueReference="89" causality="input" variability="discrete" declaredType="AngularAcceleration" start="0" description="Measured joint acceleration (used by acceleration = 2, plant)"/>
-    <Float64 name="tau[1]" valueReference="90" causality="output" variability="discrete" initial="calculated" declaredType="Torque" description="Joint torque command tau[k], held over the step"/>
-    <Float64 name="tau[2]" valueReference="91" causality="output" variability="discrete" initial="calculated" declaredType="Torque" description="Joint torque command tau[k], held over the step"/>
-    <Float64 name="tau[3]" valueReference="92" causality="output" variability="discrete" initial="calculated" declaredType="Torque" description="Joint torque command tau[k], held over the step"/>
-    <Float64 name="tau[4]" valueReference="93" causality="output" variability="discrete" initial="calculated" declaredType="Torque" description="Joint torque command tau[k], held over the step"/>
-    <Float64 name="tau[5]" valueReference="94" causality="output" variability="discrete" initial="calculated" declaredType="Torque" description="Joint torque command tau[k], held over the step"/>
-    <Float64 name="tau[6]" valueReference="95" causality="output" variability="discrete" initial="calculated" declaredType="Torque" description="Joint torque command tau[k], held over the step"/>
+    <Float64 name="Mbar[1,7]" valueReference="12" causality="parameter" variability="fixed" initial="exact" declaredType="MomentOfInertia" start="0" description="Constant inertia matrix Mbar (diagonal or full)"/>
+    <Float64 name="Mbar[1,8]" valueReference="13" causality="parameter" variability="fixed" initial="exact" declaredType="MomentOfInertia" start="0" description="Constant inertia matrix Mbar (diagonal or full)"/>
+    <Float64 name="Mbar[2,1]" valueReference="14" causality="parameter" variability="fixed" initial="exact" declaredType="MomentOfInertia" start="0" description="Constant inertia matrix Mbar (diagonal or full)"/>
+    <Float64 name="Mbar[2,2]" valueReference="15" causality="parameter" variability="fixed" initial="exact" declaredType="MomentOfInertia" start="1" description="Constant inertia matrix Mbar (diagonal or full)"/>
+    <Float64 name="Mbar[2,3]" valueReference="16" causality="parameter" variability="fixed" initial="exact" declaredType="MomentOfInertia" start="0" description="Constant inertia matrix Mbar (diagonal or full)"/>
+    <Float64 name="Mbar[2,4]" valueReference="17" causality="parameter" variability="fixed" initial="exact" declaredType="MomentOfInertia" start="0" description="Constant inertia matrix Mbar (diagonal or full)"/>
+    <Float64 name="Mbar[2,5]" valueReference="18" causality="parameter" variability="fixed" initial="exact" declaredType="MomentOfInertia" start="0" description="Constant inertia matrix Mbar (diagonal or full)"/>
+    <Float64 name="Mbar[2,6]" valueReference="19" causality="parameter" variability="fixed" initial="exact" declaredType="MomentOfInertia" start="0" description="Constant inertia matrix Mbar (diagonal or full)"/>
+    <Float64 name="Mbar[2,7]" valueReference="20" causality="parameter" variability="fixed" initial="exact" declaredType="MomentOfInertia" start="0" description="Constant inertia matrix Mbar (diagonal or full)"/>
+    <Float64 name="Mbar[2,8]" valueReference="21" causality="parameter" variability="fixed" initial="exact" declaredType="MomentOfInertia" start="0" description="Constant inertia matrix Mbar (diagonal or full)"/>
+    <Float64 name="Mbar[3,1]" valueReference="22" causality="parameter" variability="fixed" initial="exact" declaredType="MomentOfInertia" start="0" description="Constant inertia matrix Mbar (diagonal or full)"/>
+    <Float64 name="Mbar[3,2]" valueReference="23" causality="parameter" variability="fixed" initial="exact" declaredType="MomentOfInertia" start="0" description="Constant inertia matrix Mbar (diagonal or full)"/>
+    <Float64 name="Mbar[3,3]" valueReference="24" causality="parameter" variability="fixed" initial="exact" declaredType="MomentOfInertia" start="1" description="Constant inertia matrix Mbar (diagonal or full)"/>
+    <Float64 name="Mbar[3,4]" valueReference="25" causality="parameter" variability="fixed" initial="exact" declaredType="MomentOfInertia" start="0" description="Constant inertia matrix Mbar (diagonal or full)"/>
+    <Float64 name="Mbar[3,5]" valueReference="26" causality="parameter" variability="fixed" initial="exact" declaredType="MomentOfInertia" start="0" description="Constant inertia matrix Mbar (diagonal or full)"/>
+    <Float64 name="Mbar[3,6]" valueReference="27" causality="parameter" variability="fixed" initial="exact" declaredType="MomentOfInertia" start="0" description="Constant inertia matrix Mbar (diagonal or full)"/>
+    <Float64 name="Mbar[3,7]" valueReference="28" causality="parameter" variability="fixed" initial="exact" declaredType="MomentOfInertia" start="0" description="Constant inertia matrix Mbar (diagonal or full)"/>
+    <Float64 name="Mbar[3,8]" valueReference="29" causality="parameter" variability="fixed" initial="exact" declaredType="MomentOfInertia" start="0" description="Constant inertia matrix Mbar (diagonal or full)"/>
+    <Float64 name="Mbar[4,1]" valueReference="30" causality="parameter" variability="fixed" initial="exact" declaredType="MomentOfInertia" start="0" description="Constant inertia matrix Mbar (diagonal or full)"/>
+    <Float64 name="Mbar[4,2]" valueReference="31" causality="parameter" variability="fixed" initial="exact" declaredType="MomentOfInertia" start="0" description="Constant inertia matrix Mbar (diagonal or full)"/>
+    <Float64 name="Mbar[4,3]" valueReference="32" causality="parameter" variability="fixed" initial="exact" declaredType="MomentOfInertia" start="0" description="Constant inertia matrix Mbar (diagonal or full)"/>
+    <Float64 name="Mbar[4,4]" valueReference="33" causality="parameter" variability="fixed" initial="exact" declaredType="MomentOfInertia" start="1" description="Constant inertia matrix Mbar (diagonal or full)"/>
+    <Float64 name="Mbar[4,5]" valueReference="34" causality="parameter" variability="fixed" initial="exact" declaredType="MomentOfInertia" start="0" description="Constant inertia matrix Mbar (diagonal or full)"/>
+    <Float64 name="Mbar[4,6]" valueReference="35" causality="parameter" variability="fixed" initial="exact" declaredType="MomentOfInertia" start="0" description="Constant inertia matrix Mbar (diagonal or full)"/>
+    <Float64 name="Mbar[4,7]" valueReference="36" causality="parameter" variability="fixed" initial="exact" declaredType="MomentOfInertia" start="0" description="Constant inertia matrix Mbar (diagonal or full)"/>
+    <Float64 name="Mbar[4,8]" valueReference="37" causality="parameter" variability="fixed" initial="exact" declaredType="MomentOfInertia" start="0" description="Constant inertia matrix Mbar (diagonal or full)"/>
+    <Float64 name="Mbar[5,1]" valueReference="38" causality="parameter" variability="fixed" initial="exact" declaredType="MomentOfInertia" start="0" description="Constant inertia matrix Mbar (diagonal or full)"/>
+    <Float64 name="Mbar[5,2]" valueReference="39" causality="parameter" variability="fixed" initial="exact" declaredType="MomentOfInertia" start="0" description="Constant inertia matrix Mbar (diagonal or full)"/>
+    <Float64 name="Mbar[5,3]" valueReference="40" causality="parameter" variability="fixed" initial="exact" declaredType="MomentOfInertia" start="0" description="Constant inertia matrix Mbar (diagonal or full)"/>
+    <Float64 name="Mbar[5,4]" valueReference="41" causality="parameter" variability="fixed" initial="exact" declaredType="MomentOfInertia" start="0" description="Constant inertia matrix Mbar (diagonal or full)"/>
+    <Float64 name="Mbar[5,5]" valueReference="42" causality="parameter" variability="fixed" initial="exact" declaredType="MomentOfInertia" start="1" description="Constant inertia matrix Mbar (diagonal or full)"/>
+    <Float64 name="Mbar[5,6]" valueReference="43" causality="parameter" variability="fixed" initial="exact" declaredType="MomentOfInertia" start="0" description="Constant inertia matrix Mbar (diagonal or full)"/>
+    <Float64 name="Mbar[5,7]" valueReference="44" causality="parameter" variability="fixed" initial="exact" declaredType="MomentOfInertia" start="0" description="Constant inertia matrix Mbar (diagonal or full)"/>
+    <Float64 name="Mbar[5,8]" valueReference="45" causality="parameter" variability="fixed" initial="exact" declaredType="MomentOfInertia" start="0" description="Constant inertia matrix Mbar (diagonal or full)"/>
+    <Float64 name="Mbar[6,1]" valueReference="46" causality="parameter" variability="fixed" initial="exact" declaredType="MomentOfInertia" start="0" description="Constant inertia matrix Mbar (diagonal or full)"/>
+    <Float64 name="Mbar[6,2]" valueReference="47" causality="parameter" variability="fixed" initial="exact" declaredType="MomentOfInertia" start="0" description="Constant inertia matrix Mbar (diagonal or full)"/>
+    <Float64 name="Mbar[6,3]" valueReference="48" causality="parameter" variability="fixed" initial="exact" declaredType="MomentOfInertia" start="0" description="Constant inertia matrix Mbar (diagonal or full)"/>
+    <Float64 name="Mbar[6,4]" valueReference="49" causality="parameter" variability="fixed" initial="exact" declaredType="MomentOfInertia" start="0" description="Constant inertia matrix Mbar (diagonal or full)"/>
+    <Float64 name="Mbar[6,5]" valueReference="50" causality="parameter" variability="fixed" initial="exact" declaredType="MomentOfInertia" start="0" description="Constant inertia matrix Mbar (diagonal or full)"/>
+    <Float64 name="Mbar[6,6]" valueReference="51" causality="parameter" variability="fixed" initial="exact" declaredType="MomentOfInertia" start="1" description="Constant inertia matrix Mbar (diagonal or full)"/>
+    <Float64 name="Mbar[6,7]" valueReference="52" causality="parameter" variability="fixed" initial="exact" declaredType="MomentOfInertia" start="0" description="Constant inertia matrix Mbar (diagonal or full)"/>
+    <Float64 name="Mbar[6,8]" valueReference="53" causality="parameter" variability="fixed" initial="exact" declaredType="MomentOfInertia" start="0" description="Constant inertia matrix Mbar (diagonal or full)"/>
+    <Float64 name="Mbar[7,1]" valueReference="54" causality="parameter" variability="fixed" initial="exact" declaredType="MomentOfInertia" start="0" description="Constant inertia matrix Mbar (diagonal or full)"/>
+    <Float64 name="Mbar[7,2]" valueReference="55" causality="parameter" variability="fixed" initial="exact" declaredType="MomentOfInertia" start="0" description="Constant inertia matrix Mbar (diagonal or full)"/>
+    <Float64 name="Mbar[7,3]" valueReference="56" causality="parameter" variability="fixed" initial="exact" declaredType="MomentOfInertia" start="0" description="Constant inertia matrix Mbar (diagonal or full)"/>
+    <Float64 name="Mbar[7,4]" valueReference="57" causality="parameter" variability="fixed" initial="exact" declaredType="MomentOfInertia" start="0" description="Constant inertia matrix Mbar (diagonal or full)"/>
+    <Float64 name="Mbar[7,5]" valueReference="58" causality="parameter" variability="fixed" initial="exact" declaredType="MomentOfInertia" start="0" description="Constant inertia matrix Mbar (diagonal or full)"/>
+    <Float64 name="Mbar[7,6]" valueReference="59" causality="parameter" variability="fixed" initial="exact" declaredType="MomentOfInertia" start="0" description="Constant inertia matrix Mbar (diagonal or full)"/>
+    <Float64 name="Mbar[7,7]" valueReference="60" causality="parameter" variability="fixed" initial="exact" declaredType="MomentOfInertia" start="1" description="Constant inertia matrix Mbar (diagonal or full)"/>
+    <Float64 name="Mbar[7,8]" valueReference="61" causality="parameter" variability="fixed" initial="exact" declaredType="MomentOfInertia" start="0" description="Constant inertia matrix Mbar (diagonal or full)"/>
+    <Float64 name="Mbar[8,1]" valueReference="62" causality="parameter" variability="fixed" initial="exact" declaredType="MomentOfInertia" start="0" description="Constant inertia matrix Mbar (diagonal or full)"/>
+    <Float64 name="Mbar[8,2]" valueReference="63" causality="parameter" variability="fixed" initial="exact" declaredType="MomentOfInertia" start="0" description="Constant inertia matrix Mbar (diagonal or full)"/>
+    <Float64 name="Mbar[8,3]" valueReference="64" causality="parameter" variability="fixed" initial="exact" declaredType="MomentOfInertia" start="0" description="Constant inertia matrix Mbar (diagonal or full)"/>
+    <Float64 name="Mbar[8,4]" valueReference="65" causality="parameter" variability="fixed" initial="exact" declaredType="MomentOfInertia" start="0" description="Constant inertia matrix Mbar (diagonal or full)"/>
+    <Float64 name="Mbar[8,5]" valueReference="66" causality="parameter" variability="fixed" initial="exact" declaredType="MomentOfInertia" start="0" description="Constant inertia matrix Mbar (diagonal or full)"/>
+    <Float64 name="Mbar[8,6]" valueReference="67" causality="parameter" variability="fixed" initial="exact" declaredType="MomentOfInertia" start="0" description="Constant inertia matrix Mbar (diagonal or full)"/>
+    <Float64 name="Mbar[8,7]" valueReference="68" causality="parameter" variability="fixed" initial="exact" declaredType="MomentOfInertia" start="0" description="Constant inertia matrix Mbar (diagonal or full)"/>
+    <Float64 name="Mbar[8,8]" valueReference="69" causality="parameter" variability="fixed" initial="exact" declaredType="MomentOfInertia" start="1" description="Constant inertia matrix Mbar (diagonal or full)"/>
+    <Float64 name="KD[1]" valueReference="70" causality="parameter" variability="fixed" initial="exact" unit="1/s" min="0" start="20" description="Derivative gain of eq. (5)"/>
+    <Float64 name="KD[2]" valueReference="71" causality="parameter" variability="fixed" initial="exact" unit="1/s" min="0" start="20" description="Derivative gain of eq. (5)"/>
+    <Float64 name="KD[3]" valueReference="72" causality="parameter" variability="fixed" initial="exact" unit="1/s" min="0" start="20" description="Derivative gain of eq. (5)"/>
+    <Float64 name="KD[4]" valueReference="73" causality="parameter" variability="fixed" initial="exact" unit="1/s" min="0" start="20" description="Derivative gain of eq. (5)"/>
+    <Float64 name="KD[5]" valueReference="74" causality="parameter" variability="fixed" initial="exact" unit="1/s" min="0" start="20" description="Derivative gain of eq. (5)"/>
+    <Float64 name="KD[6]" valueReference="75" causality="parameter" variability="fixed" initial="exact" unit="1/s" min="0" start="20" description="Derivative gain of eq. (5)"/>
+    <Float64 name="KD[7]" valueReference="76" causality="parameter" variability="fixed" initial="exact" unit="1/s" min="0" start="20" description="Derivative gain of eq. (5)"/>
+    <Float64 name="KD[8]" valueReference="77" causality="parameter" variability="fixed" initial="exact" unit="1/s" min="0" start="20" description="Derivative gain of eq. (5)"/>
+    <Float64 name="KP[1]" valueReference="78" causality="parameter" variability="fixed" initial="exact" unit="1/s2" min="0" start="100" description="Proportional gain of eq. (5)"/>
+    <Float64 name="KP[2]" valueReference="79" causality="parameter" variability="fixed" initial="exact" unit="1/s2" min="0" start="100" description="Proportional gain of eq. (5)"/>
+    <Float64 name="KP[3]" valueReference="80" causality="parameter" variability="fixed" initial="exact" unit="1/s2" min="0" start="100" description="Proportional gain of eq. (5)"/>
+    <Float64 name="KP[4]" valueReference="81" causality="parameter" variability="fixed" initial="exact" unit="1/s2" min="0" start="100" description="Proportional gain of eq. (5)"/>
+    <Float64 name="KP[5]" valueReference="82" causality="parameter" variability="fixed" initial="exact" unit="1/s2" min="0" start="100" description="Proportional gain of eq. (5)"/>
+    <Float64 name="KP[6]" valueReference="83" causality="parameter" variability="fixed" initial="exact" unit="1/s2" min="0" start="100" description="Proportional gain of eq. (5)"/>
+    <Float64 name="KP[7]" valueReference="84" causality="parameter" variability="fixed" initial="exact" unit="1/s2" min="0" start="100" description="Proportional gain of eq. (5)"/>
+    <Float64 name="KP[8]" valueReference="85" causality="parameter" variability="fixed" initial="exact" unit="1/s2" min="0" start="100" description="Proportional gain of eq. (5)"/>
+    <Float64 name="q_d[1]" valueReference="86" causality="input" variability="discrete" declaredType="Angle" start="0" description="Desired joint angle"/>
+    <Float64 name="q_d[2]" valueReference="87" causality="input" variability="discrete" declaredType="Angle" start="0" description="Desired joint angle"/>
+    <Float64 name="q_d[3]" valueReference="88" causality="input" variability="discrete" declaredType="Angle" start="0" description="Desired joint angle"/>
+    <Float64 name="q_d[4]" valueReference="89" causality="input" variability="discrete" declaredType="Angle" start="0" description="Desired joint angle"/>
+    <Float64 name="q_d[5]" valueReference="90" causality="input" variability="discrete" declaredType="Angle" start="0" description="Desired joint angle"/>
+    <Float64 name="q_d[6]" valueReference="91" causality="input" variability="discrete" declaredType="Angle" start="0" description="Desired joint angle"/>
+    <Float64 name="q_d[7]" valueReference="92" causality="input" variability="discrete" declaredType="Angle" start="0" description="Desired joint angle"/>
+    <Float64 name="q_d[8]" valueReference="93" causality="input" variability="discrete" declaredType="Angle" start="0" description="Desired joint angle"/>
+    <Float64 name="qd_d[1]" valueReference="94" causality="input" variability="discrete" declaredType="AngularVelocity" start="0" description="Desired joint velocity"/>
+    <Float64 name="qd_d[2]" valueReference="95" causality="input" variability="discrete" declaredType="AngularVelocity" start="0" description="Desired joint velocity"/>
+    <Float64 name="qd_d[3]" valueReference="96" causality="input" variability="discrete" declaredType="AngularVelocity" start="0" description="Desired joint velocity"/>
+    <Float64 name="qd_d[4]" valueReference="97" causality="input" variability="discrete" declaredType="AngularVelocity" start="0" description="Desired joint velocity"/>
+    <Float64 name="qd_d[5]" valueReference="98" causality="input" variability="discrete" declaredType="AngularVelocity" start="0" description="Desired joint velocity"/>
+    <Float64 name="qd_d[6]" valueReference="99" causality="input" variability="discrete" declaredType="AngularVelocity" start="0" description="Desired joint velocity"/>
+    <Float64 name="qd_d[7]" valueReference="100" causality="input" variability="discrete" declaredType="AngularVelocity" start="0" description="Desired joint velocity"/>
+    <Float64 name="qd_d[8]" valueReference="101" causality="input" variability="discrete" declaredType="AngularVelocity" start="0" description="Desired joint velocity"/>
+    <Float64 name="qdd_d[1]" valueReference="102" causality="input" variability="discrete" declaredType="AngularAcceleration" start="0" description="Desired joint acceleration"/>
+    <Float64 name="qdd_d[2]" valueReference="103" causality="input" variability="discrete" declaredType="AngularAcceleration" start="0" description="Desired joint acceleration"/>
+    <Float64 name="qdd_d[3]" valueReference="104" causality="input" variability="discrete" declaredType="AngularAcceleration" start="0" description="Desired joint acceleration"/>
+    <Float64 name="qdd_d[4]" valueReference="105" causality="input" variability="discrete" declaredType="AngularAcceleration" start="0" description="Desired joint acceleration"/>
+    <Float64 name="qdd_d[5]" valueReference="106" causality="input" variability="discrete" declaredType="AngularAcceleration" start="0" description="Desired joint acceleration"/>
+    <Float64 name="qdd_d[6]" valueReference="107" causality="input" variability="discrete" declaredType="AngularAcceleration" start="0" description="Desired joint acceleration"/>
+    <Float64 name="qdd_d[7]" valueReference="108" causality="input" variability="discrete" declaredType="AngularAcceleration" start="0" description="Desired joint acceleration"/>
+    <Float64 name="qdd_d[8]" valueReference="109" causality="input" variability="discrete" declaredType="AngularAcceleration" start="0" description="Desired joint acceleration"/>
+    <Float64 name="q[1]" valueReference="110" causality="input" variability="discrete" declaredType="Angle" start="0" description="Measured joint angle"/>
+    <Float64 name="q[2]" valueReference="111" causality="input" variability="discrete" declaredType="Angle" start="0" description="Measured joint angle"/>
+    <Float64 name="q[3]" valueReference="112" causality="input" variability="discrete" declaredType="Angle" start="0" description="Measured joint angle"/>
+    <Float64 name="q[4]" valueReference="113" causality="input" variability="discrete" declaredType="Angle" start="0" description="Measured joint angle"/>
+    <Float64 name="q[5]" valueReference="114" causality="input" variability="discrete" declaredType="Angle" start="0" description="Measured joint angle"/>
+    <Float64 name="q[6]" valueReference="115" causality="input" variability="discrete" declaredType="Angle" start="0" description="Measured joint angle"/>
+    <Float64 name="q[7]" valueReference="116" causality="input" variability="discrete" declaredType="Angle" start="0" description="Measured joint angle"/>
+    <Float64 name="q[8]" valueReference="117" causality="input" variability="discrete" declaredType="Angle" start="0" description="Measured joint angle"/>
+    <Float64 name="qd[1]" valueReference="118" causality="input" variability="discrete" declaredType="AngularVelocity" start="0" description="Measured joint velocity (used when measured_velocity = 1)"/>
+    <Float64 name="qd[2]" valueReference="119" causality="input" variability="discrete" declaredType="AngularVelocity" start="0" description="Measured joint velocity (used when measured_velocity = 1)"/>
+    <Float64 name="qd[3]" valueReference="120" causality="input" variability="discrete" declaredType="AngularVelocity" start="0" description="Measured joint velocity (used when measured_velocity = 1)"/>
+    <Float64 name="qd[4]" valueReference="121" causality="input" variability="discrete" declaredType="AngularVelocity" start="0" description="Measured joint velocity (used when measured_velocity = 1)"/>
+    <Float64 name="qd[5]" valueReference="122" causality="input" variability="discrete" declaredType="AngularVelocity" start="0" description="Measured joint velocity (used when measured_velocity = 1)"/>
+    <Float64 name="qd[6]" valueReference="123" causality="input" variability="discrete" declaredType="AngularVelocity" start="0" description="Measured joint velocity (used when measured_velocity = 1)"/>
+    <Float64 name="qd[7]" valueReference="124" causality="input" variability="discrete" declaredType="AngularVelocity" start="0" description="Measured joint velocity (used when measured_velocity = 1)"/>
+    <Float64 name="qd[8]" valueReference="125" causality="input" variability="discrete" declaredType="AngularVelocity" start="0" description="Measured joint velocity (used when measured_velocity = 1)"/>
+    <Float64 name="qdd[1]" valueReference="126" causality="input" variability="discrete" declaredType="AngularAcceleration" start="0" description="Measured joint acceleration (used by acceleration = 2, plant)"/>
+    <Float64 name="qdd[2]" valueReference="127" causality="input" variability="discrete" declaredType="AngularAcceleration" start="0" description="Measured joint acceleration (used by acceleration = 2, plant)"/>
+    <Float64 name="qdd[3]" valueReference="128" causality="input" variability="discrete" declaredType="AngularAcceleration" start="0" description="Measured joint acceleration (used by acceleration = 2, plant)"/>
+    <Float64 name="qdd[4]" valueReference="129" causality="input" variability="discrete" declaredType="AngularAcceleration" start="0" description="Measured joint acceleration (used by acceleration = 2, plant)"/>
+    <Float64 name="qdd[5]" valueReference="130" causality="input" variability="discrete" declaredType="AngularAcceleration" start="0" description="Measured joint acceleration (used by acceleration = 2, plant)"/>
+    <Float64 name="qdd[6]" valueReference="131" causality="input" variability="discrete" declaredType="AngularAcceleration" start="0" description="Measured joint acceleration (used by acceleration = 2, plant)"/>
+    <Float64 name="qdd[7]" valueReference="132" causality="input" variability="discrete" declaredType="AngularAcceleration" start="0" description="Measured joint acceleration (used by acceleration = 2, plant)"/>
+    <Float64 name="qdd[8]" valueReference="133" causality="input" variability="discrete" declaredType="AngularAcceleration" start="0" description="Measured joint acceleration (used by acceleration = 2, plant)"/>
+    <Float64 name="tau[1]" valueReference="134" causality="output" variability="discrete" initial="calculated" declaredType="Torque" description="Joint torque command tau[k], held over the step"/>
+    <Float64 name="tau[2]" valueReference="135" causality="output" variability="discrete" initial="calculated" declaredType="Torque" description="Joint torque command tau[k], held over the step"/>
+    <Float64 name="tau[3]" valueReference="136" causality="output" variability="discrete" initial="calculated" declaredType="Torque" description="Joint torque command tau[k], held over the step"/>
+    <Float64 name="tau[4]" valueReference="137" causality="output" variability="discrete" initial="calculated" declaredType="Torque" description="Joint torque command tau[k], held over the step"/>
+    <Float64 name="tau[5]" valueReference="138" causality="output" variability="discrete" initial="calculated" declaredType="Torque" description="Joint torque command tau[k], held over the step"/>
+    <Float64 name="tau[6]" valueReference="139" causality="output" variability="discrete" initial="calculated" declaredType="Torque" description="Joint torque command tau[k], held over the step"/>
+    <Float64 name="tau[7]" valueReference="140" causality="output" variability="discrete" initial="calculated" declaredType="Torque" description="Joint torque command tau[k], held over the step"/>
+    <Float64 name="tau[8]" valueReference="141" causality="output" variability="discrete" initial="calculated" declaredType="Torque" description="Joint torque command tau[k], held over the step"/>
   </ModelVariables>
 
   <ModelStructure>
-    <Output valueReference="90" dependencies="54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76 77 78 79 80 81 82 83 84 85 86 87 88 89"/>
-    <Output valueReference="91" dependencies="54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76 77 78 79 80 81 82 83 84 85 86 87 88 89"/>
-    <Output valueReference="92" dependencies="54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76 77 78 79 80 81 82 83 84 85 86 87 88 89"/>
-    <Output valueReference="93" dependencies="54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76 77 78 79 80 81 82 83 84 85 86 87 88 89"/>
-    <Output valueReference="94" dependencies="54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76 77 78 79 80 81 82 83 84 85 86 87 88 89"/>
-    <Output valueReference="95" dependencies="54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76 77 78 79 80 81 82 83 84 85 86 87 88 89"/>
-    <InitialUnknown valueReference="90"/>
-    <InitialUnknown valueReference="91"/>
-    <InitialUnknown valueReference="92"/>
-    <InitialUnknown valueReference="93"/>
-    <InitialUnknown valueReference="94"/>
-    <InitialUnknown valueReference="95"/>
+    <Output valueReference="134" dependencies="86 87 88 89 90 91 92 93 94 95 96 97 98 99 100 101 102 103 104 105 106 107 108 109 110 111 112 113 114 115 116 117 118 119 120 121 122 123 124 125 126 127 128 129 130 131 132 133"/>
+    <Output valueReference="135" dependencies="86 87 88 89 90 91 92 93 94 95 96 97 98 99 100 101 102 103 104 105 106 107 108 109 110 111 112 113 114 115 116 117 118 119 120 121 122 123 124 125 126 127 128 129 130 131 132 133"/>
+    <Output valueReference="136" dependencies="86 87 88 89 90 91 92 93 94 95 96 97 98 99 100 101 102 103 104 105 106 107 108 109 110 111 112 113 114 115 116 117 118 119 120 121 122 123 124 125 126 127 128 129 130 131 132 133"/>
+    <Output valueReference="137" dependencies="86 87 88 89 90 91 92 93 94 95 96 97 98 99 100 101 102 103 104 105 106 107 108 109 110 111 112 113 114 115 116 117 118 119 120 121 122 123 124 125 126 127 128 129 130 131 132 133"/>
+    <Output valueReference="138" dependencies="86 87 88 89 90 91 92 93 94 95 96 97 98 99 100 101 102 103 104 105 106 107 108 109 110 111 112 113 114 115 116 117 118 119 120 121 122 123 124 125 126 127 128 129 130 131 132 133"/>
+    <Output valueReference="139" dependencies="86 87 88 89 90 91 92 93 94 95 96 97 98 99 100 101 102 103 104 105 106 107 108 109 110 111 112 113 114 115 116 117 118 119 120 121 122 123 124 125 126 127 128 129 130 131 132 133"/>
+    <Output valueReference="140" dependencies="86 87 88 89 90 91 92 93 94 95 96 97 98 99 100 101 102 103 104 105 106 107 108 109 110 111 112 113 114 115 116 117 118 119 120 121 122 123 124 125 126 127 128 129 130 131 132 133"/>
+    <Output valueReference="141" dependencies="86 87 88 89 90 91 92 93 94 95 96 97 98 99 100 101 102 103 104 105 106 107 108 109 110 111 112 113 114 115 116 117 118 119 120 121 122 123 124 125 126 127 128 129 130 131 132 133"/>
+    <InitialUnknown valueReference="134"/>
+    <InitialUnknown valueReference="135"/>
+    <InitialUnknown valueReference="136"/>
+    <InitialUnknown valueReference="137"/>
+    <InitialUnknown valueReference="138"/>
+    <InitialUnknown valueReference="139"/>
+    <InitialUnknown valueReference="140"/>
+    <InitialUnknown valueReference="141"/>
   </ModelStructure>
 
 </fmiModelDescription>

@@ -78,8 +78,8 @@
       <Real declaredType="Time"/>
     </ScalarVariable>
     <!-- index 2 -->
-    <ScalarVariable name="n" valueReference="1" causality="parameter" variability="fixed" initial="exact" description="Number of joints in use (1 to 6); ports beyond n are ignored / zero">
-      <Integer start="1" min="1" max="6"/>
+    <ScalarVariable name="n" valueReference="1" causality="parameter" variability="fixed" initial="exact" description="Number of joints in use (1 to 8); ports beyond n are ignored / zero">
+      <Integer start="1" min="1" max="8"/>
     </ScalarVariable>
     <!-- index 3 -->
     <ScalarVariable name="L" valueReference="2" causality="parameter" variability="fixed" initial="exact" description="Sample period; doStep takes communication steps of this size">
@@ -122,383 +122,579 @@
       <Real start="0" declaredType="MomentOfInertia"/>
     </ScalarVariable>
     <!-- index 13 -->
-    <ScalarVariable name="Mbar[2,1]" valueReference="12" causality="parameter" variability="fixed" initial="exact" description="Constant inertia matrix Mbar (diagonal or full)">
+    <ScalarVariable name="Mbar[1,7]" valueReference="12" causality="parameter" variability="fixed" initial="exact" description="Constant inertia matrix Mbar (diagonal or full)">
       <Real start="0" declaredType="MomentOfInertia"/>
     </ScalarVariable>
     <!-- index 14 -->
-    <ScalarVariable name="Mbar[2,2]" valueReference="13" causality="parameter" variability="fixed" initial="exact" description="Constant inertia matrix Mbar (diagonal or full)">
-      <Real start="1" declaredType="MomentOfInertia"/>
+    <ScalarVariable name="Mbar[1,8]" valueReference="13" causality="parameter" variability="fixed" initial="exact" description="Constant inertia matrix Mbar (diagonal or full)">
+      <Real start="0" declaredType="MomentOfInertia"/>
     </ScalarVariable>
     <!-- index 15 -->
-    <ScalarVariable name="Mbar[2,3]" valueReference="14" causality="parameter" variability="fixed" initial="exact" description="Constant inertia matrix Mbar (diagonal or full)">
+    <ScalarVariable name="Mbar[2,1]" valueReference="14" causality="parameter" variability="fixed" initial="exact" description="Constant inertia matrix Mbar (diagonal or full)">
       <Real start="0" declaredType="MomentOfInertia"/>
     </ScalarVariable>
     <!-- index 16 -->
-    <ScalarVariable name="Mbar[2,4]" valueReference="15" causality="parameter" variability="fixed" initial="exact" description="Constant inertia matrix Mbar (diagonal or full)">
-      <Real start="0" declaredType="MomentOfInertia"/>
+    <ScalarVariable name="Mbar[2,2]" valueReference="15" causality="parameter" variability="fixed" initial="exact" description="Constant inertia matrix Mbar (diagonal or full)">
+      <Real start="1" declaredType="MomentOfInertia"/>
     </ScalarVariable>
     <!-- index 17 -->
-    <ScalarVariable name="Mbar[2,5]" valueReference="16" causality="parameter" variability="fixed" initial="exact" description="Constant inertia matrix Mbar (diagonal or full)">
+    <ScalarVariable name="Mbar[2,3]" valueReference="16" causality="parameter" variability="fixed" initial="exact" description="Constant inertia matrix Mbar (diagonal or full)">
       <Real start="0" declaredType="MomentOfInertia"/>
     </ScalarVariable>
     <!-- index 18 -->
-    <ScalarVariable name="Mbar[2,6]" valueReference="17" causality="parameter" variability="fixed" initial="exact" description="Constant inertia matrix Mbar (diagonal or full)">
+    <ScalarVariable name="Mbar[2,4]" valueReference="17" causality="parameter" variability="fixed" initial="exact" description="Constant inertia matrix Mbar (diagonal or full)">
       <Real start="0" declaredType="MomentOfInertia"/>
     </ScalarVariable>
     <!-- index 19 -->
-    <ScalarVariable name="Mbar[3,1]" valueReference="18" causality="parameter" variability="fixed" initial="exact" description="Constant inertia matrix Mbar (diagonal or full)">
+    <ScalarVariable name="Mbar[2,5]" valueReference="18" causality="parameter" variability="fixed" initial="exact" description="Constant inertia matrix Mbar (diagonal or full)">
       <Real start="0" declaredType="MomentOfInertia"/>
     </ScalarVariable>
     <!-- index 20 -->
-    <ScalarVariable name="Mbar[3,2]" valueReference="19" causality="parameter" variability="fixed" initial="exact" description="Constant inertia matrix Mbar (diagonal or full)">
+    <ScalarVariable name="Mbar[2,6]" valueReference="19" causality="parameter" variability="fixed" initial="exact" description="Constant inertia matrix Mbar (diagonal or full)">
       <Real start="0" declaredType="MomentOfInertia"/>
     </ScalarVariable>
     <!-- index 21 -->
-    <ScalarVariable name="Mbar[3,3]" valueReference="20" causality="parameter" variability="fixed" initial="exact" description="Constant inertia matrix Mbar (diagonal or full)">
-      <Real start="1" declaredType="MomentOfInertia"/>
+    <ScalarVariable name="Mbar[2,7]" valueReference="20" causality="parameter" variability="fixed" initial="exact" description="Constant inertia matrix Mbar (diagonal or full)">
+      <Real start="0" declaredType="MomentOfInertia"/>
     </ScalarVariable>
     <!-- index 22 -->
-    <ScalarVariable name="Mbar[3,4]" valueReference="21" causality="parameter" variability="fixed" initial="exact" description="Constant inertia matrix Mbar (diagonal or full)">
+    <ScalarVariable name="Mbar[2,8]" valueReference="21" causality="parameter" variability="fixed" initial="exact" description="Constant inertia matrix Mbar (diagonal or full)">
       <Real start="0" declaredType="MomentOfInertia"/>
     </ScalarVariable>
     <!-- index 23 -->
-    <ScalarVariable name="Mbar[3,5]" valueReference="22" causality="parameter" variability="fixed" initial="exact" description="Constant inertia matrix Mbar (diagonal or full)">
+    <ScalarVariable name="Mbar[3,1]" valueReference="22" causality="parameter" variability="fixed" initial="exact" description="Constant inertia matrix Mbar (diagonal or full)">
       <Real start="0" declaredType="MomentOfInertia"/>
     </ScalarVariable>
     <!-- index 24 -->
-    <ScalarVariable name="Mbar[3,6]" valueReference="23" causality="parameter" variability="fixed" initial="exact" description="Constant inertia matrix Mbar (diagonal or full)">
+    <ScalarVariable name="Mbar[3,2]" valueReference="23" causality="parameter" variability="fixed" initial="exact" description="Constant inertia matrix Mbar (diagonal or full)">
       <Real start="0" declaredType="MomentOfInertia"/>
     </ScalarVariable>
     <!-- index 25 -->
-    <ScalarVariable name="Mbar[4,1]" valueReference="24" causality="parameter" variability="fixed" initial="exact" description="Constant inertia matrix Mbar (diagonal or full)">
-      <Real start="0" declaredType="MomentOfInertia"/>
+    <ScalarVariable name="Mbar[3,3]" valueReference="24" causality="parameter" variability="fixed" initial="exact" description="Constant inertia matrix Mbar (diagonal or full)">
+      <Real start="1" declaredType="MomentOfInertia"/>
     </ScalarVariable>
     <!-- index 26 -->
-    <ScalarVariable name="Mbar[4,2]" valueReference="25" causality="parameter" variability="fixed" initial="exact" description="Constant inertia matrix Mbar (diagonal or full)">
+    <ScalarVariable name="Mbar[3,4]" valueReference="25" causality="parameter" variability="fixed" initial="exact" description="Constant inertia matrix Mbar (diagonal or full)">
       <Real start="0" declaredType="MomentOfInertia"/>
     </ScalarVariable>
     <!-- index 27 -->
-    <ScalarVariable name="Mbar[4,3]" valueReference="26" causality="parameter" variability="fixed" initial="exact" description="Constant inertia matrix Mbar (diagonal or full)">
+    <ScalarVariable name="Mbar[3,5]" valueReference="26" causality="parameter" variability="fixed" initial="exact" description="Constant inertia matrix Mbar (diagonal or full)">
       <Real start="0" declaredType="MomentOfInertia"/>
     </ScalarVariable>
     <!-- index 28 -->
-    <ScalarVariable name="Mbar[4,4]" valueReference="27" causality="parameter" variability="fixed" initial="exact" description="Constant inertia matrix Mbar (diagonal or full)">
-      <Real start="1" declaredType="MomentOfInertia"/>
+    <ScalarVariable name="Mbar[3,6]" valueReference="27" causality="parameter" variability="fixed" initial="exact" description="Constant inertia matrix Mbar (diagonal or full)">
+      <Real start="0" declaredType="MomentOfInertia"/>
     </ScalarVariable>
     <!-- index 29 -->
-    <ScalarVariable name="Mbar[4,5]" valueReference="28" causality="parameter" variability="fixed" initial="exact" description="Constant inertia matrix Mbar (diagonal or full)">
+    <ScalarVariable name="Mbar[3,7]" valueReference="28" causality="parameter" variability="fixed" initial="exact" description="Constant inertia matrix Mbar (diagonal or full)">
       <Real start="0" declaredType="MomentOfInertia"/>
     </ScalarVariable>
     <!-- index 30 -->
-    <ScalarVariable name="Mbar[4,6]" valueReference="29" causality="parameter" variability="fixed" initial="exact" description="Constant inertia matrix Mbar (diagonal or full)">
+    <ScalarVariable name="Mbar[3,8]" valueReference="29" causality="parameter" variability="fixed" initial="exact" description="Constant inertia matrix Mbar (diagonal or full)">
       <Real start="0" declaredType="MomentOfInertia"/>
     </ScalarVariable>
     <!-- index 31 -->
-    <ScalarVariable name="Mbar[5,1]" valueReference="30" causality="parameter" variability="fixed" initial="exact" description="Constant inertia matrix Mbar (diagonal or full)">
+    <ScalarVariable name="Mbar[4,1]" valueReference="30" causality="parameter" variability="fixed" initial="exact" description="Constant inertia matrix Mbar (diagonal or full)">
       <Real start="0" declaredType="MomentOfInertia"/>
     </ScalarVariable>
     <!-- index 32 -->
-    <ScalarVariable name="Mbar[5,2]" valueReference="31" causality="parameter" variability="fixed" initial="exact" description="Constant inertia matrix Mbar (diagonal or full)">
+    <ScalarVariable name="Mbar[4,2]" valueReference="31" causality="parameter" variability="fixed" initial="exact" description="Constant inertia matrix Mbar (diagonal or full)">
       <Real start="0" declaredType="MomentOfInertia"/>
     </ScalarVariable>
     <!-- index 33 -->
-    <ScalarVariable name="Mbar[5,3]" valueReference="32" causality="parameter" variability="fixed" initial="exact" description="Constant inertia matrix Mbar (diagonal or full)">
+    <ScalarVariable name="Mbar[4,3]" valueReference="32" causality="parameter" variability="fixed" initial="exact" description="Constant inertia matrix Mbar (diagonal or full)">
       <Real start="0" declaredType="MomentOfInertia"/>
     </ScalarVariable>
     <!-- index 34 -->
-    <ScalarVariable name="Mbar[5,4]" valueReference="33" causality="parameter" variability="fixed" initial="exact" description="Constant inertia matrix Mbar (diagonal or full)">
-      <Real start="0" declaredType="MomentOfInertia"/>
-    </ScalarVariable>
-    <!-- index 35 -->
-    <ScalarVariable name="Mbar[5,5]" valueReference="34" causality="parameter" variability="fixed" initial="exact" description="Constant inertia matrix Mbar (diagonal or full)">
+    <ScalarVariable name="Mbar[4,4]" valueReference="33" causality="parameter" variability="fixed" initial="exact" description="Constant inertia matrix Mbar (diagonal or full)">
       <Real start="1" declaredType="MomentOfInertia"/>
     </ScalarVariable>
+    <!-- index 35 -->
+    <ScalarVariable name="Mbar[4,5]" valueReference="34" causality="parameter" variability="fixed" initial="exact" description="Constant inertia matrix Mbar (diagonal or full)">
+      <Real start="0" declaredType="MomentOfInertia"/>
+    </ScalarVariable>
     <!-- index 36 -->
-    <ScalarVariable name="Mbar[5,6]" valueReference="35" causality="parameter" variability="fixed" initial="exact" description="Constant inertia matrix Mbar (diagonal or full)">
+    <ScalarVariable name="Mbar[4,6]" valueReference="35" causality="parameter" variability="fixed" initial="exact" description="Constant inertia matrix Mbar (diagonal or full)">
       <Real start="0" declaredType="MomentOfInertia"/>
     </ScalarVariable>
     <!-- index 37 -->
-    <ScalarVariable name="Mbar[6,1]" valueReference="36" causality="parameter" variability="fixed" initial="exact" description="Constant inertia matrix Mbar (diagonal or full)">
+    <ScalarVariable name="Mbar[4,7]" valueReference="36" causality="parameter" variability="fixed" initial="exact" description="Constant inertia matrix Mbar (diagonal or full)">
       <Real start="0" declaredType="MomentOfInertia"/>
     </ScalarVariable>
     <!-- index 38 -->
-    <ScalarVariable name="Mbar[6,2]" valueReference="37" causality="parameter" variability="fixed" initial="exact" description="Constant inertia matrix Mbar (diagonal or full)">
+    <ScalarVariable name="Mbar[4,8]" valueReference="37" causality="parameter" variability="fixed" initial="exact" description="Constant inertia matrix Mbar (diagonal or full)">
       <Real start="0" declaredType="MomentOfInertia"/>
     </ScalarVariable>
     <!-- index 39 -->
-    <ScalarVariable name="Mbar[6,3]" valueReference="38" causality="parameter" variability="fixed" initial="exact" description="Constant inertia matrix Mbar (diagonal or full)">
+    <ScalarVariable name="Mbar[5,1]" valueReference="38" causality="parameter" variability="fixed" initial="exact" description="Constant inertia matrix Mbar (diagonal or full)">
       <Real start="0" declaredType="MomentOfInertia"/>
     </ScalarVariable>
     <!-- index 40 -->
-    <ScalarVariable name="Mbar[6,4]" valueReference="39" causality="parameter" variability="fixed" initial="exact" description="Constant inertia matrix Mbar (diagonal or full)">
+    <ScalarVariable name="Mbar[5,2]" valueReference="39" causality="parameter" variability="fixed" initial="exact" description="Constant inertia matrix Mbar (diagonal or full)">
       <Real start="0" declaredType="MomentOfInertia"/>
     </ScalarVariable>
     <!-- index 41 -->
-    <ScalarVariable name="Mbar[6,5]" valueReference="40" causality="parameter" variability="fixed" initial="exact" description="Constant inertia matrix Mbar (diagonal or full)">
+    <ScalarVariable name="Mbar[5,3]" valueReference="40" causality="parameter" variability="fixed" initial="exact" description="Constant inertia matrix Mbar (diagonal or full)">
       <Real start="0" declaredType="MomentOfInertia"/>
     </ScalarVariable>
     <!-- index 42 -->
-    <ScalarVariable name="Mbar[6,6]" valueReference="41" causality="parameter" variability="fixed" initial="exact" description="Constant inertia matrix Mbar (diagonal or full)">
-      <Real start="1" declaredType="MomentOfInertia"/>
+    <ScalarVariable name="Mbar[5,4]" valueReference="41" causality="parameter" variability="fixed" initial="exact" description="Constant inertia matrix Mbar (diagonal or full)">
+      <Real start="0" declaredType="MomentOfInertia"/>
     </ScalarVariable>
     <!-- index 43 -->
-    <ScalarVariable name="KD[1]" valueReference="42" causality="parameter" variability="fixed" initial="exact" description="Derivative gain of eq. (5)">
-      <Real start="20" unit="1/s" min="0"/>
+    <ScalarVariable name="Mbar[5,5]" valueReference="42" causality="parameter" variability="fixed" initial="exact" description="Constant inertia matrix Mbar (diagonal or full)">
+      <Real start="1" declaredType="MomentOfInertia"/>
     </ScalarVariable>
     <!-- index 44 -->
-    <ScalarVariable name="KD[2]" valueReference="43" causality="parameter" variability="fixed" initial="exact" description="Derivative gain of eq. (5)">
-      <Real start="20" unit="1/s" min="0"/>
+    <ScalarVariable name="Mbar[5,6]" valueReference="43" causality="parameter" variability="fixed" initial="exact" description="Constant inertia matrix Mbar (diagonal or full)">
+      <Real start="0" declaredType="MomentOfInertia"/>
     </ScalarVariable>
     <!-- index 45 -->
-    <ScalarVariable name="KD[3]" valueReference="44" causality="parameter" variability="fixed" initial="exact" description="Derivative gain of eq. (5)">
-      <Real start="20" unit="1/s" min="0"/>
+    <ScalarVariable name="Mbar[5,7]" valueReference="44" causality="parameter" variability="fixed" initial="exact" description="Constant inertia matrix Mbar (diagonal or full)">
+      <Real start="0" declaredType="MomentOfInertia"/>
     </ScalarVariable>
     <!-- index 46 -->
-    <ScalarVariable name="KD[4]" valueReference="45" causality="parameter" variability="fixed" initial="exact" description="Derivative gain of eq. (5)">
-      <Real start="20" unit="1/s" min="0"/>
+    <ScalarVariable name="Mbar[5,8]" valueReference="45" causality="parameter" variability="fixed" initial="exact" description="Constant inertia matrix Mbar (diagonal or full)">
+      <Real start="0" declaredType="MomentOfInertia"/>
     </ScalarVariable>
     <!-- index 47 -->
-    <ScalarVariable name="KD[5]" valueReference="46" causality="parameter" variability="fixed" initial="exact" description="Derivative gain of eq. (5)">
-      <Real start="20" unit="1/s" min="0"/>
+    <ScalarVariable name="Mbar[6,1]" valueReference="46" causality="parameter" variability="fixed" initial="exact" description="Constant inertia matrix Mbar (diagonal or full)">
+      <Real start="0" declaredType="MomentOfInertia"/>
     </ScalarVariable>
     <!-- index 48 -->
-    <ScalarVariable name="KD[6]" valueReference="47" causality="parameter" variability="fixed" initial="exact" description="Derivative gain of eq. (5)">
-      <Real start="20" unit="1/s" min="0"/>
+    <ScalarVariable name="Mbar[6,2]" valueReference="47" causality="parameter" variability="fixed" initial="exact" description="Constant inertia matrix Mbar (diagonal or full)">
+      <Real start="0" declaredType="MomentOfInertia"/>
     </ScalarVariable>
     <!-- index 49 -->
-    <ScalarVariable name="KP[1]" valueReference="48" causality="parameter" variability="fixed" initial="exact" description="Proportional gain of eq. (5)">
-      <Real start="100" unit="1/s2" min="0"/>
+    <ScalarVariable name="Mbar[6,3]" valueReference="48" causality="parameter" variability="fixed" initial="exact" description="Constant inertia matrix Mbar (diagonal or full)">
+      <Real start="0" declaredType="MomentOfInertia"/>
     </ScalarVariable>
     <!-- index 50 -->
-    <ScalarVariable name="KP[2]" valueReference="49" causality="parameter" variability="fixed" initial="exact" description="Proportional gain of eq. (5)">
-      <Real start="100" unit="1/s2" min="0"/>
+    <ScalarVariable name="Mbar[6,4]" valueReference="49" causality="parameter" variability="fixed" initial="exact" description="Constant inertia matrix Mbar (diagonal or full)">
+      <Real start="0" declaredType="MomentOfInertia"/>
     </ScalarVariable>
     <!-- index 51 -->
-    <ScalarVariable name="KP[3]" valueReference="50" causality="parameter" variability="fixed" initial="exact" description="Proportional gain of eq. (5)">
-      <Real start="100" unit="1/s2" min="0"/>
+    <ScalarVariable name="Mbar[6,5]" valueReference="50" causality="parameter" variability="fixed" initial="exact" description="Constant inertia matrix Mbar (diagonal or full)">
+      <Real start="0" declaredType="MomentOfInertia"/>
     </ScalarVariable>
     <!-- index 52 -->
-    <ScalarVariable name="KP[4]" valueReference="51" causality="parameter" variability="fixed" initial="exact" description="Proportional gain of eq. (5)">
-      <Real start="100" unit="1/s2" min="0"/>
+    <ScalarVariable name="Mbar[6,6]" valueReference="51" causality="parameter" variability="fixed" initial="exact" description="Constant inertia matrix Mbar (diagonal or full)">
+      <Real start="1" declaredType="MomentOfInertia"/>
     </ScalarVariable>
     <!-- index 53 -->
-    <ScalarVariable name="KP[5]" valueReference="52" causality="parameter" variability="fixed" initial="exact" description="Proportional gain of eq. (5)">
-      <Real start="100" unit="1/s2" min="0"/>
+    <ScalarVariable name="Mbar[6,7]" valueReference="52" causality="parameter" variability="fixed" initial="exact" description="Constant inertia matrix Mbar (diagonal or full)">
+      <Real start="0" declaredType="MomentOfInertia"/>
     </ScalarVariable>
     <!-- index 54 -->
-    <ScalarVariable name="KP[6]" valueReference="53" causality="parameter" variability="fixed" initial="exact" description="Proportional gain of eq. (5)">
-      <Real start="100" unit="1/s2" min="0"/>
+    <ScalarVariable name="Mbar[6,8]" valueReference="53" causality="parameter" variability="fixed" initial="exact" description="Constant inertia matrix Mbar (diagonal or full)">
+      <Real start="0" declaredType="MomentOfInertia"/>
     </ScalarVariable>
     <!-- index 55 -->
-    <ScalarVariable name="KI[1]" valueReference="54" causality="parameter" variability="fixed" initial="exact" description="Integral gain">
-      <Real start="100" unit="1/s3" min="0"/>
+    <ScalarVariable name="Mbar[7,1]" valueReference="54" causality="parameter" variability="fixed" initial="exact" description="Constant inertia matrix Mbar (diagonal or full)">
+      <Real start="0" declaredType="MomentOfInertia"/>
     </ScalarVariable>
     <!-- index 56 -->
-    <ScalarVariable name="KI[2]" valueReference="55" causality="parameter" variability="fixed" initial="exact" description="Integral gain">
-      <Real start="100" unit="1/s3" min="0"/>
+    <ScalarVariable name="Mbar[7,2]" valueReference="55" causality="parameter" variability="fixed" initial="exact" description="Constant inertia matrix Mbar (diagonal or full)">
+      <Real start="0" declaredType="MomentOfInertia"/>
     </ScalarVariable>
     <!-- index 57 -->
-    <ScalarVariable name="KI[3]" valueReference="56" causality="parameter" variability="fixed" initial="exact" description="Integral gain">
-      <Real start="100" unit="1/s3" min="0"/>
+    <ScalarVariable name="Mbar[7,3]" valueReference="56" causality="parameter" variability="fixed" initial="exact" description="Constant inertia matrix Mbar (diagonal or full)">
+      <Real start="0" declaredType="MomentOfInertia"/>
     </ScalarVariable>
     <!-- index 58 -->
-    <ScalarVariable name="KI[4]" valueReference="57" causality="parameter" variability="fixed" initial="exact" description="Integral gain">
-      <Real start="100" unit="1/s3" min="0"/>
+    <ScalarVariable name="Mbar[7,4]" valueReference="57" causality="parameter" variability="fixed" initial="exact" description="Constant inertia matrix Mbar (diagonal or full)">
+      <Real start="0" declaredType="MomentOfInertia"/>
     </ScalarVariable>
     <!-- index 59 -->
-    <ScalarVariable name="KI[5]" valueReference="58" causality="parameter" variability="fixed" initial="exact" description="Integral gain">
-      <Real start="100" unit="1/s3" min="0"/>
+    <ScalarVariable name="Mbar[7,5]" valueReference="58" causality="parameter" variability="fixed" initial="exact" description="Constant inertia matrix Mbar (diagonal or full)">
+      <Real start="0" declaredType="MomentOfInertia"/>
     </ScalarVariable>
     <!-- index 60 -->
-    <ScalarVariable name="KI[6]" valueReference="59" causality="parameter" variability="fixed" initial="exact" description="Integral gain">
-      <Real start="100" unit="1/s3" min="0"/>
+    <ScalarVariable name="Mbar[7,6]" valueReference="59" causality="parameter" variability="fixed" initial="exact" description="Constant inertia matrix Mbar (diagonal or full)">
+      <Real start="0" declaredType="MomentOfInertia"/>
     </ScalarVariable>
     <!-- index 61 -->
-    <ScalarVariable name="q_d[1]" valueReference="60" causality="input" variability="discrete" description="Desired joint angle">
-      <Real start="0" declaredType="Angle"/>
+    <ScalarVariable name="Mbar[7,7]" valueReference="60" causality="parameter" variability="fixed" initial="exact" description="Constant inertia matrix Mbar (diagonal or full)">
+      <Real start="1" declaredType="MomentOfInertia"/>
     </ScalarVariable>
     <!-- index 62 -->
-    <ScalarVariable name="q_d[2]" valueReference="61" causality="input" variability="discrete" description="Desired joint angle">
-      <Real start="0" declaredType="Angle"/>
+    <ScalarVariable name="Mbar[7,8]" valueReference="61" causality="parameter" variability="fixed" initial="exact" description="Constant inertia matrix Mbar (diagonal or full)">
+      <Real start="0" declaredType="MomentOfInertia"/>
     </ScalarVariable>
     <!-- index 63 -->
-    <ScalarVariable name="q_d[3]" valueReference="62" causality="input" variability="discrete" description="Desired joint angle">
-      <Real start="0" declaredType="Angle"/>
+    <ScalarVariable name="Mbar[8,1]" valueReference="62" causality="parameter" variability="fixed" initial="exact" description="Constant inertia matrix Mbar (diagonal or full)">
+      <Real start="0" declaredType="MomentOfInertia"/>
     </ScalarVariable>
     <!-- index 64 -->
-    <ScalarVariable name="q_d[4]" valueReference="63" causality="input" variability="discrete" description="Desired joint angle">
-      <Real start="0" declaredType="Angle"/>
+    <ScalarVariable name="Mbar[8,2]" valueReference="63" causality="parameter" variability="fixed" initial="exact" description="Constant inertia matrix Mbar (diagonal or full)">
+      <Real start="0" declaredType="MomentOfInertia"/>
     </ScalarVariable>
     <!-- index 65 -->
-    <ScalarVariable name="q_d[5]" valueReference="64" causality="input" variability="discrete" description="Desired joint angle">
-      <Real start="0" declaredType="Angle"/>
+    <ScalarVariable name="Mbar[8,3]" valueReference="64" causality="parameter" variability="fixed" initial="exact" description="Constant inertia matrix Mbar (diagonal or full)">
+      <Real start="0" declaredType="MomentOfInertia"/>
     </ScalarVariable>
     <!-- index 66 -->
-    <ScalarVariable name="q_d[6]" valueReference="65" causality="input" variability="discrete" description="Desired joint angle">
-      <Real start="0" declaredType="Angle"/>
+    <ScalarVariable name="Mbar[8,4]" valueReference="65" causality="parameter" variability="fixed" initial="exact" description="Constant inertia matrix Mbar (diagonal or full)">
+      <Real start="0" declaredType="MomentOfInertia"/>
     </ScalarVariable>
     <!-- index 67 -->
-    <ScalarVariable name="qd_d[1]" valueReference="66" causality="input" variability="discrete" description="Desired joint velocity">
-      <Real start="0" declaredType="AngularVelocity"/>
+    <ScalarVariable name="Mbar[8,5]" valueReference="66" causality="parameter" variability="fixed" initial="exact" description="Constant inertia matrix Mbar (diagonal or full)">
+      <Real start="0" declaredType="MomentOfInertia"/>
     </ScalarVariable>
     <!-- index 68 -->
-    <ScalarVariable name="qd_d[2]" valueReference="67" causality="input" variability="discrete" description="Desired joint velocity">
-      <Real start="0" declaredType="AngularVelocity"/>
+    <ScalarVariable name="Mbar[8,6]" valueReference="67" causality="parameter" variability="fixed" initial="exact" description="Constant inertia matrix Mbar (diagonal or full)">
+      <Real start="0" declaredType="MomentOfInertia"/>
     </ScalarVariable>
     <!-- index 69 -->
-    <ScalarVariable name="qd_d[3]" valueReference="68" causality="input" variability="discrete" description="Desired joint velocity">
-      <Real start="0" declaredType="AngularVelocity"/>
+    <ScalarVariable name="Mbar[8,7]" valueReference="68" causality="parameter" variability="fixed" initial="exact" description="Constant inertia matrix Mbar (diagonal or full)">
+      <Real start="0" declaredType="MomentOfInertia"/>
     </ScalarVariable>
     <!-- index 70 -->
-    <ScalarVariable name="qd_d[4]" valueReference="69" causality="input" variability="discrete" description="Desired joint velocity">
-      <Real start="0" declaredType="AngularVelocity"/>
+    <ScalarVariable name="Mbar[8,8]" valueReference="69" causality="parameter" variability="fixed" initial="exact" description="Constant inertia matrix Mbar (diagonal or full)">
+      <Real start="1" declaredType="MomentOfInertia"/>
     </ScalarVariable>
     <!-- index 71 -->
-    <ScalarVariable name="qd_d[5]" valueReference="70" causality="input" variability="discrete" description="Desired joint velocity">
-      <Real start="0" declaredType="AngularVelocity"/>
+    <ScalarVariable name="KD[1]" valueReference="70" causality="parameter" variability="fixed" initial="exact" description="Derivative gain of eq. (5)">
+      <Real start="20" unit="1/s" min="0"/>
     </ScalarVariable>
     <!-- index 72 -->
-    <ScalarVariable name="qd_d[6]" valueReference="71" causality="input" variability="discrete" description="Desired joint velocity">
-      <Real start="0" declaredType="AngularVelocity"/>
+    <ScalarVariable name="KD[2]" valueReference="71" causality="parameter" variability="fixed" initial="exact" description="Derivative gain of eq. (5)">
+      <Real start="20" unit="1/s" min="0"/>
     </ScalarVariable>
     <!-- index 73 -->
-    <ScalarVariable name="qdd_d[1]" valueReference="72" causality="input" variability="discrete" description="Desired joint acceleration">
-      <Real start="0" declaredType="AngularAcceleration"/>
+    <ScalarVariable name="KD[3]" valueReference="72" causality="parameter" variability="fixed" initial="exact" description="Derivative gain of eq. (5)">
+      <Real start="20" unit="1/s" min="0"/>
     </ScalarVariable>
     <!-- index 74 -->
-    <ScalarVariable name="qdd_d[2]" valueReference="73" causality="input" variability="discrete" description="Desired joint acceleration">
-      <Real start="0" declaredType="AngularAcceleration"/>
+    <ScalarVariable name="KD[4]" valueReference="73" causality="parameter" variability="fixed" initial="exact" description="Derivative gain of eq. (5)">
+      <Real start="20" unit="1/s" min="0"/>
     </ScalarVariable>
     <!-- index 75 -->
-    <ScalarVariable name="qdd_d[3]" valueReference="74" causality="input" variability="discrete" description="Desired joint acceleration">
-      <Real start="0" declaredType="AngularAcceleration"/>
+    <ScalarVariable name="KD[5]" valueReference="74" causality="parameter" variability="fixed" initial="exact" description="Derivative gain of eq. (5)">
+      <Real start="20" unit="1/s" min="0"/>
     </ScalarVariable>
     <!-- index 76 -->
-    <ScalarVariable name="qdd_d[4]" valueReference="75" causality="input" variability="discrete" description="Desired joint acceleration">
-      <Real start="0" declaredType="AngularAcceleration"/>
+    <ScalarVariable name="KD[6]" valueReference="75" causality="parameter" variability="fixed" initial="exact" description="Derivative gain of eq. (5)">
+      <Real start="20" unit="1/s" min="0"/>
     </ScalarVariable>
     <!-- index 77 -->
-    <ScalarVariable name="qdd_d[5]" valueReference="76" causality="input" variability="discrete" description="Desired joint acceleration">
-      <Real start="0" declaredType="AngularAcceleration"/>
+    <ScalarVariable name="KD[7]" valueReference="76" causality="parameter" variability="fixed" initial="exact" description="Derivative gain of eq. (5)">
+      <Real start="20" unit="1/s" min="0"/>
     </ScalarVariable>
     <!-- index 78 -->
-    <ScalarVariable name="qdd_d[6]" valueReference="77" causality="input" variability="discrete" description="Desired joint acceleration">
-      <Real start="0" declaredType="AngularAcceleration"/>
+    <ScalarVariable name="KD[8]" valueReference="77" causality="parameter" variability="fixed" initial="exact" description="Derivative gain of eq. (5)">
+      <Real start="20" unit="1/s" min="0"/>
     </ScalarVariable>
     <!-- index 79 -->
-    <ScalarVariable name="q[1]" valueReference="78" causality="input" variability="discrete" description="Measured joint angle">
-      <Real start="0" declaredType="Angle"/>
+    <ScalarVariable name="KP[1]" valueReference="78" causality="parameter" variability="fixed" initial="exact" description="Proportional gain of eq. (5)">
+      <Real start="100" unit="1/s2" min="0"/>
     </ScalarVariable>
     <!-- index 80 -->
-    <ScalarVariable name="q[2]" valueReference="79" causality="input" variability="discrete" description="Measured joint angle">
-      <Real start="0" declaredType="Angle"/>
+    <ScalarVariable name="KP[2]" valueReference="79" causality="parameter" variability="fixed" initial="exact" description="Proportional gain of eq. (5)">
+      <Real start="100" unit="1/s2" min="0"/>
     </ScalarVariable>
     <!-- index 81 -->
-    <ScalarVariable name="q[3]" valueReference="80" causality="input" variability="discrete" description="Measured joint angle">
-      <Real start="0" declaredType="Angle"/>
+    <ScalarVariable name="KP[3]" valueReference="80" causality="parameter" variability="fixed" initial="exact" description="Proportional gain of eq. (5)">
+      <Real start="100" unit="1/s2" min="0"/>
     </ScalarVariable>
     <!-- index 82 -->
-    <ScalarVariable name="q[4]" valueReference="81" causality="input" variability="discrete" description="Measured joint angle">
-      <Real start="0" declaredType="Angle"/>
+    <ScalarVariable name="KP[4]" valueReference="81" causality="parameter" variability="fixed" initial="exact" description="Proportional gain of eq. (5)">
+      <Real start="100" unit="1/s2" min="0"/>
     </ScalarVariable>
     <!-- index 83 -->
-    <ScalarVariable name="q[5]" valueReference="82" causality="input" variability="discrete" description="Measured joint angle">
-      <Real start="0" declaredType="Angle"/>
+    <ScalarVariable name="KP[5]" valueReference="82" causality="parameter" variability="fixed" initial="exact" description="Proportional gain of eq. (5)">
+      <Real start="100" unit="1/s2" min="0"/>
     </ScalarVariable>
     <!-- index 84 -->
-    <ScalarVariable name="q[6]" valueReference="83" causality="input" variability="discrete" description="Measured joint angle">
-      <Real start="0" declaredType="Angle"/>
+    <ScalarVariable name="KP[6]" valueReference="83" causality="parameter" variability="fixed" initial="exact" description="Proportional gain of eq. (5)">
+      <Real start="100" unit="1/s2" min="0"/>
     </ScalarVariable>
     <!-- index 85 -->
-    <ScalarVariable name="qd[1]" valueReference="84" causality="input" variability="discrete" description="Measured joint velocity (used when measured_velocity = 1)">
-      <Real start="0" declaredType="AngularVelocity"/>
+    <ScalarVariable name="KP[7]" valueReference="84" causality="parameter" variability="fixed" initial="exact" description="Proportional gain of eq. (5)">
+      <Real start="100" unit="1/s2" min="0"/>
     </ScalarVariable>
     <!-- index 86 -->
-    <ScalarVariable name="qd[2]" valueReference="85" causality="input" variability="discrete" description="Measured joint velocity (used when measured_velocity = 1)">
-      <Real start="0" declaredType="AngularVelocity"/>
+    <ScalarVariable name="KP[8]" valueReference="85" causality="parameter" variability="fixed" initial="exact" description="Proportional gain of eq. (5)">
+      <Real start="100" unit="1/s2" min="0"/>
     </ScalarVariable>
     <!-- index 87 -->
-    <ScalarVariable name="qd[3]" valueReference="86" causality="input" variability="discrete" description="Measured joint velocity (used when measured_velocity = 1)">
-      <Real start="0" declaredType="AngularVelocity"/>
+    <ScalarVariable name="KI[1]" valueReference="86" causality="parameter" variability="fixed" initial="exact" description="Integral gain">
+      <Real start="100" unit="1/s3" min="0"/>
     </ScalarVariable>
     <!-- index 88 -->
-    <ScalarVariable name="qd[4]" valueReference="87" causality="input" variability="discrete" description="Measured joint velocity (used when measured_velocity = 1)">
-      <Real start="0" declaredType="AngularVelocity"/>
+    <ScalarVariable name="KI[2]" valueReference="87" causality="parameter" variability="fixed" initial="exact" description="Integral gain">
+      <Real start="100" unit="1/s3" min="0"/>
     </ScalarVariable>
     <!-- index 89 -->
-    <ScalarVariable name="qd[5]" valueReference="88" causality="input" variability="discrete" description="Measured joint velocity (used when measured_velocity = 1)">
-      <Real start="0" declaredType="AngularVelocity"/>
+    <ScalarVariable name="KI[3]" valueReference="88" causality="parameter" variability="fixed" initial="exact" description="Integral gain">
+      <Real start="100" unit="1/s3" min="0"/>
     </ScalarVariable>
     <!-- index 90 -->
-    <ScalarVariable name="qd[6]" valueReference="89" causality="input" variability="discrete" description="Measured joint velocity (used when measured_velocity = 1)">
-      <Real start="0" declaredType="AngularVelocity"/>
+    <ScalarVariable name="KI[4]" valueReference="89" causality="parameter" variability="fixed" initial="exact" description="Integral gain">
+      <Real start="100" unit="1/s3" min="0"/>
     </ScalarVariable>
     <!-- index 91 -->
-    <ScalarVariable name="qdd[1]" valueReference="90" causality="input" variability="discrete" description="Measured joint acceleration (used by acceleration = 2, plant)">
-      <Real start="0" declaredType="AngularAcceleration"/>
+    <ScalarVariable name="KI[5]" valueReference="90" causality="parameter" variability="fixed" initial="exact" description="Integral gain">
+      <Real start="100" unit="1/s3" min="0"/>
     </ScalarVariable>
     <!-- index 92 -->
-    <ScalarVariable name="qdd[2]" valueReference="91" causality="input" variability="discrete" description="Measured joint acceleration (used by acceleration = 2, plant)">
-      <Real start="0" declaredType="AngularAcceleration"/>
+    <ScalarVariable name="KI[6]" valueReference="91" causality="parameter" variability="fixed" initial="exact" description="Integral gain">
+      <Real start="100" unit="1/s3" min="0"/>
     </ScalarVariable>
     <!-- index 93 -->
-    <ScalarVariable name="qdd[3]" valueReference="92" causality="input" variability="discrete" description="Measured joint acceleration (used by acceleration = 2, plant)">
-      <Real start="0" declaredType="AngularAcceleration"/>
+    <ScalarVariable name="KI[7]" valueReference="92" causality="parameter" variability="fixed" initial="exact" description="Integral gain">
+      <Real start="100" unit="1/s3" min="0"/>
     </ScalarVariable>
     <!-- index 94 -->
-    <ScalarVariable name="qdd[4]" valueReference="93" causality="input" variability="discrete" description="Measured joint acceleration (used by acceleration = 2, plant)">
-      <Real start="0" declaredType="AngularAcceleration"/>
+    <ScalarVariable name="KI[8]" valueReference="93" causality="parameter" variability="fixed" initial="exact" description="Integral gain">
+      <Real start="100" unit="1/s3" min="0"/>
     </ScalarVariable>
     <!-- index 95 -->
-    <ScalarVariable name="qdd[5]" valueReference="94" causality="input" variability="discrete" description="Measured joint acceleration (used by acceleration = 2, plant)">
-      <Real start="0" declaredType="AngularAcceleration"/>
+    <ScalarVariable name="q_d[1]" valueReference="94" causality="input" variability="discrete" description="Desired joint angle">
+      <Real start="0" declaredType="Angle"/>
     </ScalarVariable>
     <!-- index 96 -->
-    <ScalarVariable name="qdd[6]" valueReference="95" causality="input" variability="discrete" description="Measured joint acceleration (used by acceleration = 2, plant)">
-      <Real start="0" declaredType="AngularAcceleration"/>
+    <ScalarVariable name="q_d[2]" valueReference="95" causality="input" variability="discrete" description="Desired joint angle">
+      <Real start="0" declaredType="Angle"/>
     </ScalarVariable>
     <!-- index 97 -->
-    <ScalarVariable name="tau[1]" valueReference="96" causality="output" variability="discrete" initial="calculated" description="Joint torque command tau[k], held over the step">
-      <Real declaredType="Torque"/>
+    <ScalarVariable name="q_d[3]" valueReference="96" causality="input" variability="discrete" description="Desired joint angle">
+      <Real start="0" declaredType="Angle"/>
     </ScalarVariable>
     <!-- index 98 -->
-    <ScalarVariable name="tau[2]" valueReference="97" causality="output" variability="discrete" initial="calculated" description="Joint torque command tau[k], held over the step">
-      <Real declaredType="Torque"/>
+    <ScalarVariable name="q_d[4]" valueReference="97" causality="input" variability="discrete" description="Desired joint angle">
+      <Real start="0" declaredType="Angle"/>
     </ScalarVariable>
     <!-- index 99 -->
-    <ScalarVariable name="tau[3]" valueReference="98" causality="output" variability="discrete" initial="calculated" description="Joint torque command tau[k], held over the step">
-      <Real declaredType="Torque"/>
+    <ScalarVariable name="q_d[5]" valueReference="98" causality="input" variability="discrete" description="Desired joint angle">
+      <Real start="0" declaredType="Angle"/>
     </ScalarVariable>
     <!-- index 100 -->
-    <ScalarVariable name="tau[4]" valueReference="99" causality="output" variability="discrete" initial="calculated" description="Joint torque command tau[k], held over the step">
-      <Real declaredType="Torque"/>
+    <ScalarVariable name="q_d[6]" valueReference="99" causality="input" variability="discrete" description="Desired joint angle">
+      <Real start="0" declaredType="Angle"/>
     </ScalarVariable>
     <!-- index 101 -->
-    <ScalarVariable name="tau[5]" valueReference="100" causality="output" variability="discrete" initial="calculated" description="Joint torque command tau[k], held over the step">
-      <Real declaredType="Torque"/>
+    <ScalarVariable name="q_d[7]" valueReference="100" causality="input" variability="discrete" description="Desired joint angle">
+      <Real start="0" declaredType="Angle"/>
     </ScalarVariable>
     <!-- index 102 -->
-    <ScalarVariable name="tau[6]" valueReference="101" causality="output" variability="discrete" initial="calculated" description="Joint torque command tau[k], held over the step">
+    <ScalarVariable name="q_d[8]" valueReference="101" causality="input" variability="discrete" description="Desired joint angle">
+      <Real start="0" declaredType="Angle"/>
+    </ScalarVariable>
+    <!-- index 103 -->
+    <ScalarVariable name="qd_d[1]" valueReference="102" causality="input" variability="discrete" description="Desired joint velocity">
+      <Real start="0" declaredType="AngularVelocity"/>
+    </ScalarVariable>
+    <!-- index 104 -->
+    <ScalarVariable name="qd_d[2]" valueReference="103" causality="input" variability="discrete" description="Desired joint velocity">
+      <Real start="0" declaredType="AngularVelocity"/>
+    </ScalarVariable>
+    <!-- index 105 -->
+    <ScalarVariable name="qd_d[3]" valueReference="104" causality="input" variability="discrete" description="Desired joint velocity">
+      <Real start="0" declaredType="AngularVelocity"/>
+    </ScalarVariable>
+    <!-- index 106 -->
+    <ScalarVariable name="qd_d[4]" valueReference="105" causality="input" variability="discrete" description="Desired joint velocity">
+      <Real start="0" declaredType="AngularVelocity"/>
+    </ScalarVariable>
+    <!-- index 107 -->
+    <ScalarVariable name="qd_d[5]" valueReference="106" causality="input" variability="discrete" description="Desired joint velocity">
+      <Real start="0" declaredType="AngularVelocity"/>
+    </ScalarVariable>
+    <!-- index 108 -->
+    <ScalarVariable name="qd_d[6]" valueReference="107" causality="input" variability="discrete" description="Desired joint velocity">
+      <Real start="0" declaredType="AngularVelocity"/>
+    </ScalarVariable>
+    <!-- index 109 -->
+    <ScalarVariable name="qd_d[7]" valueReference="108" causality="input" variability="discrete" description="Desired joint velocity">
+      <Real start="0" declaredType="AngularVelocity"/>
+    </ScalarVariable>
+    <!-- index 110 -->
+    <ScalarVariable name="qd_d[8]" valueReference="109" causality="input" variability="discrete" description="Desired joint velocity">
+      <Real start="0" declaredType="AngularVelocity"/>
+    </ScalarVariable>
+    <!-- index 111 -->
+    <ScalarVariable name="qdd_d[1]" valueReference="110" causality="input" variability="discrete" description="Desired joint acceleration">
+      <Real start="0" declaredType="AngularAcceleration"/>
+    </ScalarVariable>
+    <!-- index 112 -->
+    <ScalarVariable name="qdd_d[2]" valueReference="111" causality="input" variability="discrete" description="Desired joint acceleration">
+      <Real start="0" declaredType="AngularAcceleration"/>
+    </ScalarVariable>
+    <!-- index 113 -->
+    <ScalarVariable name="qdd_d[3]" valueReference="112" causality="input" variability="discrete" description="Desired joint acceleration">
+      <Real start="0" declaredType="AngularAcceleration"/>
+    </ScalarVariable>
+    <!-- index 114 -->
+    <ScalarVariable name="qdd_d[4]" valueReference="113" causality="input" variability="discrete" description="Desired joint acceleration">
+      <Real start="0" declaredType="AngularAcceleration"/>
+    </ScalarVariable>
+    <!-- index 115 -->
+    <ScalarVariable name="qdd_d[5]" valueReference="114" causality="input" variability="discrete" description="Desired joint acceleration">
+      <Real start="0" declaredType="AngularAcceleration"/>
+    </ScalarVariable>
+    <!-- index 116 -->
+    <ScalarVariable name="qdd_d[6]" valueReference="115" causality="input" variability="discrete" description="Desired joint acceleration">
+      <Real start="0" declaredType="AngularAcceleration"/>
+    </ScalarVariable>
+    <!-- index 117 -->
+    <ScalarVariable name="qdd_d[7]" valueReference="116" causality="input" variability="discrete" description="Desired joint acceleration">
+      <Real start="0" declaredType="AngularAcceleration"/>
+    </ScalarVariable>
+    <!-- index 118 -->
+    <ScalarVariable name="qdd_d[8]" valueReference="117" causality="input" variability="discrete" description="Desired joint acceleration">
+      <Real start="0" declaredType="AngularAcceleration"/>
+    </ScalarVariable>
+    <!-- index 119 -->
+    <ScalarVariable name="q[1]" valueReference="118" causality="input" variability="discrete" description="Measured joint angle">
+      <Real start="0" declaredType="Angle"/>
+    </ScalarVariable>
+    <!-- index 120 -->
+    <ScalarVariable name="q[2]" valueReference="119" causality="input" variability="discrete" description="Measured joint angle">
+      <Real start="0" declaredType="Angle"/>
+    </ScalarVariable>
+    <!-- index 121 -->
+    <ScalarVariable name="q[3]" valueReference="120" causality="input" variability="discrete" description="Measured joint angle">
+      <Real start="0" declaredType="Angle"/>
+    </ScalarVariable>
+    <!-- index 122 -->
+    <ScalarVariable name="q[4]" valueReference="121" causality="input" variability="discrete" description="Measured joint angle">
+      <Real start="0" declaredType="Angle"/>
+    </ScalarVariable>
+    <!-- index 123 -->
+    <ScalarVariable name="q[5]" valueReference="122" causality="input" variability="discrete" description="Measured joint angle">
+      <Real start="0" declaredType="Angle"/>
+    </ScalarVariable>
+    <!-- index 124 -->
+    <ScalarVariable name="q[6]" valueReference="123" causality="input" variability="discrete" description="Measured joint angle">
+      <Real start="0" declaredType="Angle"/>
+    </ScalarVariable>
+    <!-- index 125 -->
+    <ScalarVariable name="q[7]" valueReference="124" causality="input" variability="discrete" description="Measured joint angle">
+      <Real start="0" declaredType="Angle"/>
+    </ScalarVariable>
+    <!-- index 126 -->
+    <ScalarVariable name="q[8]" valueReference="125" causality="input" variability="discrete" description="Measured joint angle">
+      <Real start="0" declaredType="Angle"/>
+    </ScalarVariable>
+    <!-- index 127 -->
+    <ScalarVariable name="qd[1]" valueReference="126" causality="input" variability="discrete" description="Measured joint velocity (used when measured_velocity = 1)">
+      <Real start="0" declaredType="AngularVelocity"/>
+    </ScalarVariable>
+    <!-- index 128 -->
+    <ScalarVariable name="qd[2]" valueReference="127" causality="input" variability="discrete" description="Measured joint velocity (used when measured_velocity = 1)">
+      <Real start="0" declaredType="AngularVelocity"/>
+    </ScalarVariable>
+    <!-- index 129 -->
+    <ScalarVariable name="qd[3]" valueReference="128" causality="input" variability="discrete" description="Measured joint velocity (used when measured_velocity = 1)">
+      <Real start="0" declaredType="AngularVelocity"/>
+    </ScalarVariable>
+    <!-- index 130 -->
+    <ScalarVariable name="qd[4]" valueReference="129" causality="input" variability="discrete" description="Measured joint velocity (used when measured_velocity = 1)">
+      <Real start="0" declaredType="AngularVelocity"/>
+    </ScalarVariable>
+    <!-- index 131 -->
+    <ScalarVariable name="qd[5]" valueReference="130" causality="input" variability="discrete" description="Measured joint velocity (used when measured_velocity = 1)">
+      <Real start="0" declaredType="AngularVelocity"/>
+    </ScalarVariable>
+    <!-- index 132 -->
+    <ScalarVariable name="qd[6]" valueReference="131" causality="input" variability="discrete" description="Measured joint velocity (used when measured_velocity = 1)">
+      <Real start="0" declaredType="AngularVelocity"/>
+    </ScalarVariable>
+    <!-- index 133 -->
+    <ScalarVariable name="qd[7]" valueReference="132" causality="input" variability="discrete" description="Measured joint velocity (used when measured_velocity = 1)">
+      <Real start="0" declaredType="AngularVelocity"/>
+    </ScalarVariable>
+    <!-- index 134 -->
+    <ScalarVariable name="qd[8]" valueReference="133" causality="input" variability="discrete" description="Measured joint velocity (used when measured_velocity = 1)">
+      <Real start="0" declaredType="AngularVelocity"/>
+    </ScalarVariable>
+    <!-- index 135 -->
+    <ScalarVariable name="qdd[1]" valueReference="134" causality="input" variability="discrete" description="Measured joint acceleration (used by acceleration = 2, plant)">
+      <Real start="0" declaredType="AngularAcceleration"/>
+    </ScalarVariable>
+    <!-- index 136 -->
+    <ScalarVariable name="qdd[2]" valueReference="135" causality="input" variability="discrete" description="Measured joint acceleration (used by acceleration = 2, plant)">
+      <Real start="0" declaredType="AngularAcceleration"/>
+    </ScalarVariable>
+    <!-- index 137 -->
+    <ScalarVariable name="qdd[3]" valueReference="136" causality="input" variability="discrete" description="Measured joint acceleration (used by acceleration = 2, plant)">
+      <Real start="0" declaredType="AngularAcceleration"/>
+    </ScalarVariable>
+    <!-- index 138 -->
+    <ScalarVariable name="qdd[4]" valueReference="137" causality="input" variability="discrete" description="Measured joint acceleration (used by acceleration = 2, plant)">
+      <Real start="0" declaredType="AngularAcceleration"/>
+    </ScalarVariable>
+    <!-- index 139 -->
+    <ScalarVariable name="qdd[5]" valueReference="138" causality="input" variability="discrete" description="Measured joint acceleration (used by acceleration = 2, plant)">
+      <Real start="0" declaredType="AngularAcceleration"/>
+    </ScalarVariable>
+    <!-- index 140 -->
+    <ScalarVariable name="qdd[6]" valueReference="139" causality="input" variability="discrete" description="Measured joint acceleration (used by acceleration = 2, plant)">
+      <Real start="0" declaredType="AngularAcceleration"/>
+    </ScalarVariable>
+    <!-- index 141 -->
+    <ScalarVariable name="qdd[7]" valueReference="140" causality="input" variability="discrete" description="Measured joint acceleration (used by acceleration = 2, plant)">
+      <Real start="0" declaredType="AngularAcceleration"/>
+    </ScalarVariable>
+    <!-- index 142 -->
+    <ScalarVariable name="qdd[8]" valueReference="141" causality="input" variability="discrete" description="Measured joint acceleration (used by acceleration = 2, plant)">
+      <Real start="0" declaredType="AngularAcceleration"/>
+    </ScalarVariable>
+    <!-- index 143 -->
+    <ScalarVariable name="tau[1]" valueReference="142" causality="output" variability="discrete" initial="calculated" description="Joint torque command tau[k], held over the step">
+      <Real declaredType="Torque"/>
+    </ScalarVariable>
+    <!-- index 144 -->
+    <ScalarVariable name="tau[2]" valueReference="143" causality="output" variability="discrete" initial="calculated" description="Joint torque command tau[k], held over the step">
+      <Real declaredType="Torque"/>
+    </ScalarVariable>
+    <!-- index 145 -->
+    <ScalarVariable name="tau[3]" valueReference="144" causality="output" variability="discrete" initial="calculated" description="Joint torque command tau[k], held over the step">
+      <Real declaredType="Torque"/>
+    </ScalarVariable>
+    <!-- index 146 -->
+    <ScalarVariable name="tau[4]" valueReference="145" causality="output" variability="discrete" initial="calculated" description="Joint torque command tau[k], held over the step">
+      <Real declaredType="Torque"/>
+    </ScalarVariable>
+    <!-- index 147 -->
+    <ScalarVariable name="tau[5]" valueReference="146" causality="output" variability="discrete" initial="calculated" description="Joint torque command tau[k], held over the step">
+      <Real declaredType="Torque"/>
+    </ScalarVariable>
+    <!-- index 148 -->
+    <ScalarVariable name="tau[6]" valueReference="147" causality="output" variability="discrete" initial="calculated" description="Joint torque command tau[k], held over the step">
+      <Real declaredType="Torque"/>
+    </ScalarVariable>
+    <!-- index 149 -->
+    <ScalarVariable name="tau[7]" valueReference="148" causality="output" variability="discrete" initial="calculated" description="Joint torque command tau[k], held over the step">
+      <Real declaredType="Torque"/>
+    </ScalarVariable>
+    <!-- index 150 -->
+    <ScalarVariable name="tau[8]" valueReference="149" causality="output" variability="discrete" initial="calculated" description="Joint torque command tau[k], held over the step">
       <Real declaredType="Torque"/>
     </ScalarVariable>
   </ModelVariables>
 
   <ModelStructure>
     <Outputs>
-      <Unknown index="97" dependencies="61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76 77 78 79 80 81 82 83 84 85 86 87 88 89 90 91 92 93 94 95 96"/>
-      <Unknown index="98" dependencies="61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76 77 78 79 80 81 82 83 84 85 86 87 88 89 90 91 92 93 94 95 96"/>
-      <Unknown index="99" dependencies="61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76 77 78 79 80 81 82 83 84 85 86 87 88 89 90 91 92 93 94 95 96"/>
-      <Unknown index="100" dependencies="61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76 77 78 79 80 81 82 83 84 85 86 87 88 89 90 91 92 93 94 95 96"/>
-      <Unknown index="101" dependencies="61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76 77 78 79 80 81 82 83 84 85 86 87 88 89 90 91 92 93 94 95 96"/>
-      <Unknown index="102" dependencies="61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76 77 78 79 80 81 82 83 84 85 86 87 88 89 90 91 92 93 94 95 96"/>
+      <Unknown index="143" dependencies="95 96 97 98 99 100 101 102 103 104 105 106 107 108 109 110 111 112 113 114 115 116 117 118 119 120 121 122 123 124 125 126 127 128 129 130 131 132 133 134 135 136 137 138 139 140 141 142"/>
+      <Unknown index="144" dependencies="95 96 97 98 99 100 101 102 103 104 105 106 107 108 109 110 111 112 113 114 115 116 117 118 119 120 121 122 123 124 125 126 127 128 129 130 131 132 133 134 135 136 137 138 139 140 141 142"/>
+      <Unknown index="145" dependencies="95 96 97 98 99 100 101 102 103 104 105 106 107 108 109 110 111 112 113 114 115 116 117 118 119 120 121 122 123 124 125 126 127 128 129 130 131 132 133 134 135 136 137 138 139 140 141 142"/>
+      <Unknown index="146" dependencies="95 96 97 98 99 100 101 102 103 104 105 106 107 108 109 110 111 112 113 114 115 116 117 118 119 120 121 122 123 124 125 126 127 128 129 130 131 132 133 134 135 136 137 138 139 140 141 142"/>
+      <Unknown index="147" dependencies="95 96 97 98 99 100 101 102 103 104 105 106 107 108 109 110 111 112 113 114 115 116 117 118 119 120 121 122 123 124 125 126 127 128 129 130 131 132 133 134 135 136 137 138 139 140 141 142"/>
+      <Unknown index="148" dependencies="95 96 97 98 99 100 101 102 103 104 105 106 107 108 109 110 111 112 113 114 115 116 117 118 119 120 121 122 123 124 125 126 127 128 129 130 131 132 133 134 135 136 137 138 139 140 141 142"/>
+      <Unknown index="149" dependencies="95 96 97 98 99 100 101 102 103 104 105 106 107 108 109 110 111 112 113 114 115 116 117 118 119 120 121 122 123 124 125 126 127 128 129 130 131 132 133 134 135 136 137 138 139 140 141 142"/>
+      <Unknown index="150" dependencies="95 96 97 98 99 100 101 102 103 104 105 106 107 108 109 110 111 112 113 114 115 116 117 118 119 120 121 122 123 124 125 126 127 128 129 130 131 132 133 134 135 136 137 138 139 140 141 142"/>
     </Outputs>
     <InitialUnknowns>
-      <Unknown index="97"/>
-      <Unknown index="98"/>
-      <Unknown index="99"/>
-      <Unknown index="100"/>
-      <Unknown index="101"/>
-      <Unknown index="102"/>
+      <Unknown index="143"/>
+      <Unknown index="144"/>
+      <Unknown index="145"/>
+      <Unknown index="146"/>
+      <Unknown index="147"/>
+      <Unknown index="148"/>
+      <Unknown index="149"/>
+      <Unknown index="150"/>
     </InitialUnknowns>
   </ModelStructure>
 
