@@ -277,11 +277,14 @@ class DaskBackend(Backend):
                 self._count_workers()
 
     def _done(self, i: int, future) -> Done:
+        from distributed.comm.core import CommClosedError
         from distributed.scheduler import KilledWorker
 
         if future.status == "finished":
             try:
                 return Done(i, future.result())
+            except (CommClosedError, OSError):  # computed, but the scheduler went away
+                return Done(i, None, self._lost())
             except Exception as err:  # noqa: BLE001 -- lost on the way: say how
                 return Done(i, None, _describe(err))
         if future.status == "error":
@@ -289,9 +292,12 @@ class DaskBackend(Backend):
             if isinstance(err, KilledWorker):
                 return Done(i, None, _killed(err))
             return Done(i, None, _describe(err))
-        return Done(i, None, f"SchedulerLost: the point was not computed: the Dask "
-                    f"scheduler {self.address or '(local cluster)'} was lost (client "
-                    f"{self._client.status}); rerun to compute it")
+        return Done(i, None, self._lost())
+
+    def _lost(self) -> str:
+        return (f"SchedulerLost: the point was not computed: the Dask scheduler "
+                f"{self.address or '(local cluster)'} was lost (client "
+                f"{self._client.status}); rerun to compute it")
 
     def _ship(self, client, bundle: FileBundle) -> None:
         """Register the bundle's plugin (once) and check the controller modules."""
