@@ -32,7 +32,8 @@ def test_run_writes_all_results(paper_run):
     proc, out = paper_run
     assert proc.returncode == 0, proc.stderr
     assert sorted(p.name for p in out.iterdir()) == [
-        "TDC.csv", "TDCIM.csv", "error.png", "report.md", "summary.json", "torque.png"]
+        ".tdcim-cosim", "TDC.csv", "TDCIM.csv", "error.png", "report.md", "summary.json",
+        "torque.png"]
     assert not [p for p in out.parent.iterdir() if p.name.startswith(".")]  # no temp left
     assert "TDC" in proc.stdout and f"results: {out}" in proc.stdout
 
@@ -180,7 +181,8 @@ def test_list():
 
 
 def test_force_replaces_the_folder(tmp_path):
-    """In-process: write_results with force replaces an existing folder; without, refuses."""
+    """In-process: write_results with force replaces an existing folder of ours; without,
+    refuses (see test_output_folders.py for the folders it never replaces)."""
     from tdcim_cosim.errors import UserError
     from tdcim_cosim.experiment.runner import run_experiment
     from tdcim_cosim.experiment.schema import experiment_from_dict
@@ -190,11 +192,13 @@ def test_force_replaces_the_folder(tmp_path):
     experiment = experiment_from_dict(data)
     out = tmp_path / "out"
     out.mkdir()
+    (out / ".tdcim-cosim").write_text("{}")
     (out / "stale.txt").write_text("old")
     with pytest.raises(UserError, match="already exists"):
         run_experiment(experiment, out)
-    assert [p.name for p in out.iterdir()] == ["stale.txt"]
+    assert sorted(p.name for p in out.iterdir()) == [".tdcim-cosim", "stale.txt"]
     result = run_experiment(experiment, out, force=True)
     assert result.outdir == out
-    assert sorted(p.name for p in out.iterdir()) == ["TDC.csv", "TDCIM.csv", "summary.json"]
+    assert sorted(p.name for p in out.iterdir()) == [".tdcim-cosim", "TDC.csv", "TDCIM.csv",
+                                                     "summary.json"]
     assert [p.name for p in tmp_path.iterdir()] == ["out"]

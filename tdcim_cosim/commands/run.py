@@ -10,7 +10,6 @@ from tqdm import tqdm
 
 from tdcim_cosim.experiment.runner import ExperimentResult, run_experiment
 from tdcim_cosim.experiment.schema import load_experiment
-from tdcim_cosim.outputs.results import check_outdir
 
 NAME = "run"
 HELP = ("run an experiment (every controller on the plant) and write CSVs, summary.json, "
@@ -23,7 +22,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("-o", "--outdir", type=Path, metavar="OUTDIR",
                         help="results folder (default: results/<experiment name>)")
     parser.add_argument("--force", action="store_true",
-                        help="replace the results folder if it exists")
+                        help="replace the results folder if it exists (only a folder written by "
+                             "tdcim-cosim)")
     parser.add_argument("-q", "--quiet", action="store_true",
                         help="no progress bar and no per-run lines")
 
@@ -31,7 +31,6 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 def run(args: argparse.Namespace) -> int:
     experiment = load_experiment(args.experiment)
     outdir = args.outdir or Path("results") / experiment.name
-    check_outdir(outdir, force=args.force)  # refuse before spending time on the runs
     total = experiment.n_steps * len(experiment.controllers)
     with tqdm(total=total, unit="step", desc=experiment.name, file=sys.stderr, leave=False,
               disable=args.quiet or not sys.stderr.isatty()) as bar:

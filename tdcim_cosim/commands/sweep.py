@@ -10,6 +10,7 @@ from pathlib import Path
 
 from tdcim_cosim import __version__
 from tdcim_cosim.errors import UserError
+from tdcim_cosim.outputs.folders import OutdirLock
 from tdcim_cosim.sweep.backends import Backend, DaskBackend, LocalBackend
 from tdcim_cosim.sweep.engine import PointResult, evaluate
 from tdcim_cosim.sweep.outputs import write_outputs
@@ -30,7 +31,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                              "rerunning into it computes only the missing points")
     add_backend_arguments(parser)
     parser.add_argument("--force", action="store_true",
-                        help="empty OUTDIR first if it holds anything but this sweep")
+                        help="empty OUTDIR first if it holds anything but this sweep (only a "
+                             "folder written by tdcim-cosim)")
     parser.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
 
 
@@ -65,15 +67,16 @@ def run(args: argparse.Namespace) -> int:
     outdir = args.outdir or Path("results") / f"{experiment.name}-sweep"
     identity = {"id": sweep_id(experiment, spec), "experiment": experiment.name,
                 "source": str(args.experiment), "points": len(points), "version": __version__}
-    resumed = claim_outdir(outdir, identity, force=args.force)
-    if resumed and not args.quiet:
-        print(f"sweep: resuming {outdir}", file=sys.stderr)
-    start = time.perf_counter()
-    with make_backend(args) as backend:
-        results = evaluate(experiment, points, backend=backend, store=outdir,
-                           progress=not args.quiet)
-        where = repr(backend)
-    outputs = write_outputs(outdir, experiment, spec, results, backend=where)
+    with OutdirLock(outdir, "sweep"):
+        resumed = claim_outdir(outdir, identity, force=args.force, keep=(args.experiment,))
+        if resumed and not args.quiet:
+            print(f"sweep: resuming {outdir}", file=sys.stderr)
+        start = time.perf_counter()
+        with make_backend(args) as backend:
+            results = evaluate(experiment, points, backend=backend, store=outdir,
+                               progress=not args.quiet)
+            where = repr(backend)
+        outputs = write_outputs(outdir, experiment, spec, results, backend=where)
     if not args.quiet:
         _print_summary(results, time.perf_counter() - start, outdir)
         for lim in outputs.limits:

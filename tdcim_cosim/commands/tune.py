@@ -12,6 +12,7 @@ from tdcim_cosim.analysis.tuning_outputs import rounded, write_tune_outputs, wri
 from tdcim_cosim.commands.sweep import add_backend_arguments, make_backend
 from tdcim_cosim.errors import UserError
 from tdcim_cosim.experiment.schema import load_experiment
+from tdcim_cosim.outputs.folders import OutdirLock
 from tdcim_cosim.sweep.points import point_key
 from tdcim_cosim.sweep.store import claim_outdir
 
@@ -57,13 +58,14 @@ def run(args: argparse.Namespace) -> int:
                 "max_chattering": args.max_chattering, "controllers": args.controllers}
     identity = {"id": f"tune-{point_key(experiment)}", "experiment": experiment.name,
                 "source": str(args.experiment), "version": __version__}
-    claim_outdir(outdir, identity, force=args.force)
-    with make_backend(args) as backend:
-        results = tune(experiment, labels=args.controllers, grid=args.grid,
-                       span=tuple(args.span), refine=not args.no_refine,
-                       max_chattering=args.max_chattering, backend=backend, store=outdir,
-                       progress=not args.quiet)
-    write_tune_outputs(outdir, experiment, results, settings=settings)
+    with OutdirLock(outdir, "tune"):
+        claim_outdir(outdir, identity, force=args.force, kind="tune", keep=(args.experiment,))
+        with make_backend(args) as backend:
+            results = tune(experiment, labels=args.controllers, grid=args.grid,
+                           span=tuple(args.span), refine=not args.no_refine,
+                           max_chattering=args.max_chattering, backend=backend,
+                           store=outdir, progress=not args.quiet)
+        write_tune_outputs(outdir, experiment, results, settings=settings)
     for r in results:
         print(f"{r.label:>12}  best Mbar = {rounded(r.best_Mbar)}  "
               f"sum of max |e| = {r.best_objective:.4g} deg  (start {r.start_Mbar.tolist()})")

@@ -125,7 +125,7 @@ def run_experiment(experiment: Experiment, outdir: str | Path | None = None, *,
     outdir : path-like, optional
         results folder; None writes nothing
     force : bool
-        replace an existing ``outdir``
+        replace an existing ``outdir`` (only one written by tdcim-cosim)
     progress : callable, optional
         called with the number of steps just done (e.g. ``tqdm.update``)
 
@@ -133,7 +133,23 @@ def run_experiment(experiment: Experiment, outdir: str | Path | None = None, *,
     ------
     ExperimentError, FMUError, BuildError
         when the plant cannot be provided or does not match the experiment
+    UserError
+        when ``outdir`` may not be (re)placed, is locked by another command or cannot be
+        written (see :func:`tdcim_cosim.outputs.results.write_results`)
     """
+    if outdir is None:
+        return _run_all(experiment, progress)
+    from tdcim_cosim.outputs.folders import OutdirLock
+    from tdcim_cosim.outputs.results import check_outdir, write_results
+
+    outdir = Path(outdir)
+    check_outdir(outdir, force=force, experiment_file=experiment.source)
+    with OutdirLock(outdir, "run"):
+        result = _run_all(experiment, progress)
+        return replace(result, outdir=write_results(result, outdir, force=force))
+
+
+def _run_all(experiment: Experiment, progress: Progress | None) -> ExperimentResult:
     runs: list[RunResult] = []
     with plant_model(experiment) as model, component_models(experiment) as components:
         for index in range(len(experiment.controllers)):
@@ -144,12 +160,7 @@ def run_experiment(experiment: Experiment, outdir: str | Path | None = None, *,
                 break
     t_end = experiment.start_time + experiment.duration
     events = experiment.trajectory.build().events(t_end)
-    result = ExperimentResult(experiment, runs, events=events)
-    if outdir is not None:
-        from tdcim_cosim.outputs.results import write_results
-
-        result = replace(result, outdir=write_results(result, Path(outdir), force=force))
-    return result
+    return ExperimentResult(experiment, runs, events=events)
 
 
 @contextmanager

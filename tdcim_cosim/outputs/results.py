@@ -2,8 +2,10 @@
 
 The folder is written under a temporary name next to its destination and renamed at the
 end, so that an interrupted write never leaves a folder that looks complete. An existing
-folder is replaced only with ``force``. Runs that failed are written too (what was
-recorded up to the failure), and ``summary.json`` says so.
+folder is replaced only with ``force``, and only when it is ours
+(:mod:`tdcim_cosim.outputs.folders`). A folder that cannot be written does not lose the
+runs: they go to a folder in the temporary directory, and the error says where. Runs that
+failed are written too (what was recorded up to the failure), and ``summary.json`` says so.
 """
 
 from __future__ import annotations
@@ -20,43 +22,80 @@ import numpy as np
 
 from tdcim_cosim.errors import UserError
 from tdcim_cosim.experiment.runner import ExperimentResult, RunResult
+from tdcim_cosim.interrupts import deferred_interrupt
+from tdcim_cosim.outputs import folders
 
 SIGNAL_UNITS = {"q_d": "rad", "qd_d": "rad/s", "q": "rad", "qd": "rad/s", "tau": "N.m",
                 "tau_f": "N.m", "mode": "-"}
 
 
-def check_outdir(outdir: Path, *, force: bool = False) -> None:
-    """Raise UserError when ``outdir`` exists and ``force`` is not set."""
-    if outdir.exists() and not force:
-        raise UserError(f"results folder {str(outdir)!r} already exists; use --force to "
-                        "replace it, or -o to choose another folder")
+def check_outdir(outdir: Path, *, force: bool = False, experiment_file: Path | None = None
+                 ) -> None:
+    """Raise UserError when ``outdir`` exists and ``force`` is not set, or when ``force``
+    may not replace it (see :func:`tdcim_cosim.outputs.folders.check_replaceable`)."""
+    keep = (experiment_file,) if experiment_file is not None else ()
+    folders.check_outdir(outdir, force=force, keep=keep)
 
 
 def write_results(result: ExperimentResult, outdir: Path, *, force: bool = False) -> Path:
     """Write all outputs of ``result`` into ``outdir`` (atomically); returns ``outdir``.
 
+    The CSVs and summary.json are written even through Ctrl-C (which is raised after
+    them, with the folder in place); plots and the report are left out when interrupted.
+
     Raises
     ------
     UserError
-        when ``outdir`` exists and ``force`` is not set
+        when ``outdir`` exists and ``force`` is not set or may not replace it, or when it
+        cannot be written (the runs are then written to a folder in the temporary
+        directory, which the message names)
     """
-    check_outdir(outdir, force=force)
-    outdir.parent.mkdir(parents=True, exist_ok=True)
-    tmp = Path(tempfile.mkdtemp(prefix=f".{outdir.name}.partial-", dir=outdir.parent))
+    check_outdir(outdir, force=force, experiment_file=result.experiment.source)
+    try:
+        outdir.parent.mkdir(parents=True, exist_ok=True)
+        tmp = Path(tempfile.mkdtemp(prefix=f".{outdir.name}.partial-", dir=outdir.parent))
+    except OSError as err:
+        _rescue(result, outdir, err)
+    interrupted = None
     try:
         tmp.chmod(0o777 & ~_umask())
-        _write_all(result, tmp)
-        _replace(tmp, outdir)
+        with deferred_interrupt():
+            _write_data(result, tmp)
+        try:
+            _write_documents(result, tmp)
+        except KeyboardInterrupt as err:  # keep the data written so far, then stop
+            interrupted = err
+        with deferred_interrupt():
+            _replace(tmp, outdir, keep=(result.experiment.source,) if
+                     result.experiment.source is not None else ())
+    except OSError as err:
+        shutil.rmtree(tmp, ignore_errors=True)
+        _rescue(result, outdir, err)
     except BaseException:
         shutil.rmtree(tmp, ignore_errors=True)
         raise
+    if interrupted is not None:
+        raise interrupted
     return outdir
 
 
-def _write_all(result: ExperimentResult, folder: Path) -> None:
-    from tdcim_cosim.outputs.plots import write_plots
-    from tdcim_cosim.outputs.report import render_report
+def _rescue(result: ExperimentResult, outdir: Path, err: OSError) -> None:
+    """Write the data of ``result`` to a new folder in the temporary directory, then
+    raise the UserError saying why ``outdir`` could not be written and where they are."""
+    why = f"cannot write results folder {str(outdir)!r}: {err.strerror or err}"
+    try:
+        rescue = Path(tempfile.mkdtemp(prefix=f"tdcim-cosim-{outdir.name}-"))
+        _write_data(result, rescue)
+    except OSError as again:
+        raise UserError(f"{why}; nor into the temporary directory "
+                        f"({again.strerror or again}): the computed runs are lost") from None
+    raise UserError(f"{why}; the computed runs (CSVs, summary.json) were written to "
+                    f"{rescue} instead") from None
 
+
+def _write_data(result: ExperimentResult, folder: Path) -> None:
+    """The marker, the CSVs and summary.json."""
+    folders.mark(folder, "run")
     outputs = result.experiment.outputs
     csv_names = _csv_names(result.runs)
     if outputs.csv:
@@ -64,16 +103,26 @@ def _write_all(result: ExperimentResult, folder: Path) -> None:
             write_csv(run, folder / name)
     summary = summary_dict(result, csv_names if outputs.csv else None)
     (folder / "summary.json").write_text(json.dumps(summary, indent=2) + "\n", encoding="utf-8")
+
+
+def _write_documents(result: ExperimentResult, folder: Path) -> None:
+    """The plots and report.md."""
+    from tdcim_cosim.outputs.plots import write_plots
+    from tdcim_cosim.outputs.report import render_report
+
+    outputs = result.experiment.outputs
+    csv_names = _csv_names(result.runs)
     plots = write_plots(result, folder, outputs.plots) if result.runs else []
     if outputs.report:
         text = render_report(result, plots=plots, csv_files=csv_names if outputs.csv else ())
         (folder / "report.md").write_text(text, encoding="utf-8")
 
 
-def _replace(tmp: Path, outdir: Path) -> None:
+def _replace(tmp: Path, outdir: Path, *, keep: tuple[Path, ...] = ()) -> None:
     if not outdir.exists():
         tmp.rename(outdir)
         return
+    folders.check_replaceable(outdir, keep=keep)  # checked again: time has passed
     old = outdir.with_name(f".{outdir.name}.old-{os.getpid()}")
     outdir.rename(old)
     tmp.rename(outdir)

@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import json
 import os
-import shutil
 import tempfile
 from pathlib import Path
 from typing import Any
@@ -70,11 +69,15 @@ def _complete(record: Any, key: str) -> bool:
 MANIFEST = "sweep.json"
 
 
-def claim_outdir(outdir: Path, identity: dict[str, Any], *, force: bool = False) -> bool:
+def claim_outdir(outdir: Path, identity: dict[str, Any], *, force: bool = False,
+                 kind: str = "sweep", keep: tuple[Path, ...] = ()) -> bool:
     """Make ``outdir`` the folder of the sweep described by ``identity`` (with key ``id``).
 
     An existing folder of the same sweep is kept (the sweep resumes); a folder of another
-    sweep, or any other non-empty folder, is refused unless ``force``, which empties it.
+    sweep, or any other non-empty folder, is refused unless ``force``, which empties it
+    if it was written by tdcim-cosim (see :mod:`tdcim_cosim.outputs.folders`). The
+    working or home folder, a root and a folder holding a file of ``keep`` (the
+    experiment file) are always refused.
 
     Returns
     -------
@@ -84,20 +87,27 @@ def claim_outdir(outdir: Path, identity: dict[str, Any], *, force: bool = False)
     Raises
     ------
     UserError
-        when the folder belongs to something else and ``force`` is not set
+        when the folder belongs to something else and ``force`` is not set, or ``force``
+        may not replace it
     """
     from tdcim_cosim.errors import UserError
+    from tdcim_cosim.outputs import folders
 
+    reason = folders.protected_reason(outdir, keep=keep)
+    if reason is not None:
+        raise UserError(f"will not write into {str(outdir)!r}: {reason}")
     manifest = outdir / MANIFEST
-    if outdir.exists() and not force and any(outdir.iterdir()):
+    if outdir.exists() and not force and (not outdir.is_dir() or any(outdir.iterdir())):
         if _read_id(manifest) == identity["id"]:
+            folders.mark(outdir, kind)
             return True
         what = "another sweep" if manifest.is_file() else "something that is not a sweep"
         raise UserError(f"folder {str(outdir)!r} holds {what}; use --force to replace it, "
                         "or -o to choose another folder")
     if force and outdir.exists():
-        shutil.rmtree(outdir)
+        folders.remove_ours(outdir, keep=keep)
     outdir.mkdir(parents=True, exist_ok=True)
+    folders.mark(outdir, kind)
     write_atomic(manifest, json.dumps(identity, indent=2, sort_keys=True) + "\n")
     return False
 
