@@ -15,6 +15,7 @@ import sys
 
 from tdcim_cosim import __version__, commands
 from tdcim_cosim.errors import UserError
+from tdcim_cosim.interrupts import terminate_as_interrupt
 
 
 def _command_modules() -> list:
@@ -39,6 +40,7 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
+    terminate_as_interrupt()  # SIGTERM stops a command as Ctrl-C does: clean, exit 130
     try:
         return int(args._run(args) or 0)
     except UserError as err:

@@ -9,7 +9,7 @@ from pathlib import Path
 from tqdm import tqdm
 
 from tdcim_cosim.experiment.runner import ExperimentResult, run_experiment
-from tdcim_cosim.experiment.schema import load_experiment
+from tdcim_cosim.experiment.schema import Experiment, load_experiment
 
 NAME = "run"
 HELP = ("run an experiment (every controller on the plant) and write CSVs, summary.json, "
@@ -24,12 +24,52 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--force", action="store_true",
                         help="replace the results folder if it exists (only a folder written by "
                              "tdcim-cosim)")
+    add_process_arguments(parser)
     parser.add_argument("-q", "--quiet", action="store_true",
                         help="no progress bar and no per-run lines")
 
 
+def add_process_arguments(parser: argparse.ArgumentParser) -> None:
+    """The options that override the experiment's ``process`` section."""
+    parser.add_argument("--timeout", type=_seconds, metavar="S",
+                        help="wall-clock limit of each run [s] (experiment: process.timeout)")
+    parser.add_argument("--call-timeout", type=_seconds, metavar="S",
+                        help="limit of a single FMI call [s] (default 30; experiment: "
+                             "process.call_timeout)")
+    parser.add_argument("--no-isolation", action="store_true",
+                        help="run the FMUs in this process (no crash containment, limits "
+                             "or hard Ctrl-C; for debuggers and profilers)")
+
+
+def _seconds(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        value = float("nan")
+    if not 0 < value < float("inf"):
+        raise argparse.ArgumentTypeError(f"expected a positive number of seconds, got {text!r}")
+    return value
+
+
+def with_process_options(experiment: Experiment, args: argparse.Namespace) -> Experiment:
+    """``experiment`` with its ``process`` section changed as the options say."""
+    changes = {}
+    if args.timeout is not None:
+        changes["timeout"] = args.timeout
+    if args.call_timeout is not None:
+        changes["call_timeout"] = args.call_timeout
+    if args.no_isolation:
+        changes["isolated"] = False
+    if not changes:
+        return experiment
+    changed = experiment.model_copy(update={
+        "process": experiment.process.model_copy(update=changes)})
+    changed._source = experiment.source
+    return changed
+
+
 def run(args: argparse.Namespace) -> int:
-    experiment = load_experiment(args.experiment)
+    experiment = with_process_options(load_experiment(args.experiment), args)
     outdir = args.outdir or Path("results") / experiment.name
     total = experiment.n_steps * len(experiment.controllers)
     with tqdm(total=total, unit="step", desc=experiment.name, file=sys.stderr, leave=False,

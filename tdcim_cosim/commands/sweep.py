@@ -9,6 +9,7 @@ import time
 from pathlib import Path
 
 from tdcim_cosim import __version__
+from tdcim_cosim.commands.run import add_process_arguments, with_process_options
 from tdcim_cosim.errors import UserError
 from tdcim_cosim.outputs.folders import OutdirLock
 from tdcim_cosim.sweep.backends import Backend, DaskBackend, LocalBackend
@@ -30,6 +31,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="sweep folder (default: results/<experiment name>-sweep); "
                              "rerunning into it computes only the missing points")
     add_backend_arguments(parser)
+    add_process_arguments(parser)
     parser.add_argument("--force", action="store_true",
                         help="empty OUTDIR first if it holds anything but this sweep (only a "
                              "folder written by tdcim-cosim)")
@@ -63,6 +65,7 @@ def make_backend(args: argparse.Namespace) -> Backend:
 
 def run(args: argparse.Namespace) -> int:
     experiment, spec = load_sweep(args.experiment)
+    experiment = with_process_options(experiment, args)
     points = expand(spec)
     outdir = args.outdir or Path("results") / f"{experiment.name}-sweep"
     identity = {"id": sweep_id(experiment, spec), "experiment": experiment.name,

@@ -9,6 +9,7 @@ from pathlib import Path
 from tdcim_cosim import __version__
 from tdcim_cosim.analysis.tuning import tune
 from tdcim_cosim.analysis.tuning_outputs import rounded, write_tune_outputs, write_tuned_experiment
+from tdcim_cosim.commands.run import add_process_arguments, with_process_options
 from tdcim_cosim.commands.sweep import add_backend_arguments, make_backend
 from tdcim_cosim.errors import UserError
 from tdcim_cosim.experiment.schema import load_experiment
@@ -43,6 +44,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--write-experiment", type=Path, metavar="NEW.yaml",
                         help="write a copy of the experiment with the tuned Mbar")
     add_backend_arguments(parser)
+    add_process_arguments(parser)
     parser.add_argument("--force", action="store_true",
                         help="start afresh (empties OUTDIR, even of this tuning) and "
                              "replace NEW.yaml")
@@ -52,7 +54,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 def run(args: argparse.Namespace) -> int:
     if args.write_experiment is not None and args.write_experiment.exists() and not args.force:
         raise UserError(f"{args.write_experiment} exists; use --force to replace it")
-    experiment = load_experiment(args.experiment)
+    experiment = with_process_options(load_experiment(args.experiment), args)
     outdir = args.outdir or Path("results") / f"{experiment.name}-tune"
     settings = {"grid": args.grid, "span": list(args.span), "refine": not args.no_refine,
                 "max_chattering": args.max_chattering, "controllers": args.controllers}

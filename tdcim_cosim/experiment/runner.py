@@ -42,7 +42,7 @@ from tdcim_cosim.experiment.schema import (
 from tdcim_cosim.experiment.trajectories import Trajectory
 from tdcim_cosim.master.blocks import ControllerBlock, TrajectoryBlock
 from tdcim_cosim.master.execution import Execution, Failure, Status
-from tdcim_cosim.master.observers import Bound, DivergenceGuard, Recorder, Recording
+from tdcim_cosim.master.observers import Bound, DivergenceGuard, Recorder, Recording, Storage
 from tdcim_cosim.master.portunits import parameter_value
 from tdcim_cosim.master.slave import FMUModel
 from tdcim_cosim.master.system import Connection, System, SystemDescription
@@ -207,6 +207,11 @@ def run_controller(experiment: Experiment, index: int, *, model: FMUModel | None
                    progress: Progress | None = None) -> RunResult:
     """Run controller ``experiment.controllers[index]`` on a fresh plant instance.
 
+    With ``experiment.process.isolated`` (the default) the run executes in a child
+    process (:mod:`tdcim_cosim.experiment.isolation`): a crash or hang of an FMU, a
+    limit of ``experiment.process`` or Ctrl-C ends it as ``failed``/``interrupted`` with
+    what it recorded, and the caller goes on.
+
     Parameters
     ----------
     experiment : Experiment
@@ -228,6 +233,40 @@ def run_controller(experiment: Experiment, index: int, *, model: FMUModel | None
         with component_models(experiment) as c:
             return run_controller(experiment, index, model=model, components=c,
                                   progress=progress)
+    if not experiment.process.isolated:
+        return run_in_process(experiment, index, model=model, components=components,
+                              progress=progress)
+    return _run_isolated(experiment, index, model, components or {}, progress)
+
+
+def _run_isolated(experiment: Experiment, index: int, model: FMUModel,
+                  components: dict[str, FMUModel], progress: Progress | None) -> RunResult:
+    from tdcim_cosim.experiment.isolation import Limits, run_isolated
+
+    for m in (model, *components.values()):
+        m.unzip_dir  # noqa: B018 -- extracted here, once, not in each child
+    spec = experiment.controllers[index]
+    p = experiment.process
+    n = experiment.plant.n
+
+    def child_run(storage, child_progress):
+        return run_in_process(experiment, index, model=model, components=components,
+                              progress=child_progress, storage=storage)
+
+    def stopped(status, failure, recording):
+        return _result(spec, status, failure, recording, _extra_units(experiment, model))
+
+    return run_isolated(child_run, limits=Limits(p.timeout, p.call_timeout, p.memory),
+                        progress=progress, stopped=stopped,
+                        empty_signals={"q_d": n, "qd_d": n, "q": n, "tau": n})
+
+
+def run_in_process(experiment: Experiment, index: int, *, model: FMUModel,
+                   components: dict[str, FMUModel] | None = None,
+                   progress: Progress | None = None, storage: Storage | None = None
+                   ) -> RunResult:
+    """:func:`run_controller` in this process, the FMUs loaded; ``storage`` for the
+    recorder (see :class:`~tdcim_cosim.master.observers.Recorder`)."""
     spec = experiment.controllers[index]
     trajectory = experiment.trajectory.build()
     description = describe_system(experiment, model, trajectory, spec.make(experiment.plant.n),
@@ -241,7 +280,7 @@ def run_controller(experiment: Experiment, index: int, *, model: FMUModel | None
         return _result(spec, "failed", Failure(experiment.start_time, err.cause),
                        _empty_recording(signals, description), _extra_units(experiment, model))
     with system:
-        recorder = Recorder(system, signals)
+        recorder = Recorder(system, signals, storage=storage)
         execution = Execution(system, step=experiment.step, start_time=experiment.start_time,
                               observers=[recorder, _guard(experiment, system, recorder)],
                               progress=progress)

@@ -61,6 +61,12 @@ Example (all keys; defaults where marked)::
       plots: [error, torque]            # also: friction, tracking
       csv: true
       report: true
+    process:                            # how each run executes (docs/reliability.md)
+      isolated: true                    # in a child process: an FMU crash, exit or hang
+                                        # fails only its run (false: in this process)
+      timeout: null                     # [s] wall clock per run; null = none
+      call_timeout: 30                  # [s] one FMI call (doStep, get, ...); null = none
+      memory: null                      # [MB] memory of a run; null = no limit
 """
 
 from __future__ import annotations
@@ -422,6 +428,16 @@ class Outputs(_Strict):
     report: bool = True
 
 
+class Process(_Strict):
+    """How each run executes (docs/reliability.md): in a child process by default, so
+    that an FMU crash or hang fails only that run; limits end a run as failed."""
+
+    isolated: bool = True
+    timeout: PositiveFloat | None = None
+    call_timeout: PositiveFloat | None = 30.0
+    memory: PositiveFloat | None = None
+
+
 class Experiment(_Strict):
     """A validated experiment (see the module docstring for the YAML form)."""
 
@@ -435,6 +451,7 @@ class Experiment(_Strict):
     duration: PositiveFloat
     divergence: Divergence = Field(default_factory=Divergence)
     outputs: Outputs = Field(default_factory=Outputs)
+    process: Process = Field(default_factory=Process)
     # Validated by tdcim_cosim.sweep.spec when the experiment is swept; ignored by `run`.
     sweep: dict[str, Any] | None = None
     components: list[Component] = Field(default_factory=list)

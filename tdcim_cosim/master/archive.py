@@ -10,6 +10,7 @@ for this platform and, when there is none, says how to build one from the source
 
 from __future__ import annotations
 
+import shutil
 import stat
 import zipfile
 from dataclasses import dataclass
@@ -93,17 +94,47 @@ def open_archive(path: str | Path) -> Archive:
     return Archive(path, names)
 
 
-def extract_archive(archive: Archive, folder: Path) -> Path:
-    """Extract the checked ``archive`` into ``folder``; returns ``folder``."""
+MAX_EXTRACTED_BYTES = 4 * 1024**3
+"""Largest total size of an FMU's members that is extracted (a ZIP bomb is refused)."""
+
+
+def extract_archive(archive: Archive, folder: Path, *,
+                    max_bytes: int = MAX_EXTRACTED_BYTES) -> Path:
+    """Extract the checked ``archive`` into ``folder``; returns ``folder``.
+
+    Raises
+    ------
+    FMUError
+        when its members would take more than ``max_bytes`` or than the free space
+        (ZIP bomb, full disk), or a member leaves the folder
+    """
     root = folder.resolve()
+    where = f"FMU {str(archive.path)!r}"
     with zipfile.ZipFile(archive.path) as zf:
-        for info in zf.infolist():
+        infos = zf.infolist()
+        for info in infos:
             target = (root / info.filename).resolve()
             if target != root and root not in target.parents:  # belt and braces
-                raise FMUError(f"FMU {str(archive.path)!r}: refused: archive member "
-                               f"{info.filename!r} leaves the extraction folder")
-        zf.extractall(root)
+                raise FMUError(f"{where}: refused: archive member {info.filename!r} "
+                               "leaves the extraction folder")
+        size = sum(i.file_size for i in infos)  # zipfile never extracts more than this
+        if size > max_bytes:
+            raise FMUError(f"{where}: refused: its members would take {_size(size)} "
+                           f"extracted, more than the limit of {_size(max_bytes)}")
+        free = shutil.disk_usage(root).free
+        if size > free:
+            raise FMUError(f"{where}: cannot extract: it needs {_size(size)} and {root} "
+                           f"has {_size(free)} free")
+        try:
+            zf.extractall(root)
+        except (OSError, zipfile.BadZipFile) as err:
+            raise FMUError(f"{where}: cannot extract into {root}: "
+                           f"{getattr(err, 'strerror', None) or err}") from None
     return root
+
+
+def _size(n: int) -> str:
+    return f"{n / 1024**2:.1f} MB" if n < 1024**3 else f"{n / 1024**3:.2f} GB"
 
 
 def platform_folder(fmi_version: int) -> str:

@@ -13,7 +13,7 @@ over [t_k, t_k+1).
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from typing import Protocol
 
@@ -62,9 +62,15 @@ class Recorder:
         the running system
     signals : mapping of str to str
         signal name -> port (``{"q": "plant.q", "tau": "ctrl.tau"}``)
+    storage : callable, optional
+        ``storage(n_points, n_columns, columns)`` -> (time array, shape (n_points,); table,
+        shape (n_points, n_columns); an int64 slot counting the recorded rows): where the
+        recording is kept, e.g. memory another process can read after this one died
+        (:mod:`tdcim_cosim.experiment.isolation`); default: private arrays
     """
 
-    def __init__(self, system: System, signals: Mapping[str, str]) -> None:
+    def __init__(self, system: System, signals: Mapping[str, str], *,
+                 storage: Storage | None = None) -> None:
         # Ports are often views of a few shared buffers (a slave's outputs of one type,
         # the reference's three outputs): the row holds each such buffer whole, so that a
         # point costs one copy per buffer; a signal's columns are where its port lies.
@@ -86,20 +92,22 @@ class Recorder:
         self._time = np.zeros(0)
         self._table = np.zeros((0, start))
         self._n = 0
+        self._storage = storage or _private_storage
+        self._rows = memoryview(bytearray(8)).cast("q")
 
     def columns(self, ref: str) -> slice | None:
         """The columns of a row that hold port ``ref`` (``"plant.q"``), None if not recorded."""
         return self._port_columns.get(ref)
 
     def start(self, n_points: int) -> None:
-        self._time = np.full(n_points, np.nan)
-        self._table = np.full((n_points, self._table.shape[1]), np.nan)
-        self._n = 0
+        self._time, self._table, self._rows = self._storage(n_points, self._table.shape[1],
+                                                            dict(self._columns))
+        self._n = self._rows[0] = 0
 
     def observe(self, k: int, t: float) -> None:
-        self._time[k] = t
         np.concatenate(self._sources, out=self._table[k])  # one row, one call
-        self._n = k + 1
+        self._time[k] = t
+        self._n = self._rows[0] = k + 1  # last: a row counts once it is complete
 
 
     def recording(self) -> Recording:
@@ -108,6 +116,17 @@ class Recorder:
         return Recording(self._time[:n].copy(),
                          {name: self._table[:n, cols].copy()
                           for name, cols in self._columns.items()})
+
+
+Storage = Callable[[int, int, dict[str, slice]],
+                   tuple[NDArray[np.float64], NDArray[np.float64], memoryview]]
+"""Where a :class:`Recorder` keeps its table (see its ``storage`` parameter)."""
+
+
+def _private_storage(n_points: int, n_columns: int, columns: dict[str, slice]
+                     ) -> tuple[NDArray[np.float64], NDArray[np.float64], memoryview]:
+    return (np.full(n_points, np.nan), np.full((n_points, n_columns), np.nan),
+            memoryview(bytearray(8)).cast("q"))
 
 
 class DivergenceError(SimulationError):

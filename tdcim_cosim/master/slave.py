@@ -18,7 +18,6 @@ from __future__ import annotations
 
 import ctypes
 import shutil
-import tempfile
 import warnings
 from collections import deque
 from collections.abc import Callable, Mapping, Sequence
@@ -42,8 +41,10 @@ from fmpy.logging import addLoggerProxy  # formats the printf-style FMI 2 log me
 from numpy.typing import NDArray
 
 from tdcim_cosim.errors import FMUError, SimulationError
+from tdcim_cosim.master import calls
 from tdcim_cosim.master.archive import Archive, binary_member, extract_archive, open_archive
 from tdcim_cosim.master.units import UnitCatalog
+from tdcim_cosim.tempdirs import make_temp_dir
 
 Interface = Literal["auto", "co-simulation", "model-exchange"]
 Conversion = tuple[NDArray[np.float64], NDArray[np.float64]]
@@ -168,8 +169,12 @@ class FMUModel:
     def unzip_dir(self) -> Path:
         """The folder the FMU was extracted into (extracted on first use)."""
         if self._unzip_dir is None:
-            folder = Path(tempfile.mkdtemp(prefix="fmu-"))
-            self._unzip_dir = extract_archive(self.archive, folder)
+            folder = make_temp_dir("fmu")
+            try:
+                self._unzip_dir = extract_archive(self.archive, folder)
+            except BaseException:
+                shutil.rmtree(folder, ignore_errors=True)
+                raise
         return self._unzip_dir
 
     def instantiate(self, instance_name: str, *, logging_on: bool = False) -> Slave:
@@ -285,13 +290,17 @@ class OutputPort:
         self.names = tuple(names)
         self.slave = slave
         self._call, self._function, self._raw = slave._bind("get", names, kind)
+        self._board, self._code = slave._board.ints, slave._code(self._function)
         self._conversion = _nontrivial(conversion, len(names))
         zero_copy = kind == "real" and self._conversion is None
         self.values = self._raw if zero_copy else np.zeros(len(names))
 
     def read(self) -> NDArray[np.float64]:
         """Get the variables from the FMU into :attr:`values` and return it."""
+        board = self._board
+        board[0] = self._code  # the call in progress, for a crash report (master.calls)
         status = self._call()
+        board[0] = 0
         if status > 1:
             self.slave._fail(self._function, status)
         if self._conversion is not None:
@@ -385,6 +394,7 @@ class InputPort:
         self.names = tuple(names)
         self.slave = slave
         self._call, self._function, self._raw = slave._bind("set", names, kind)
+        self._board, self._code = slave._board.ints, slave._code(self._function)
         conv = _nontrivial(conversion, len(names))
         self._conversion = None if conv is None else (1.0 / conv[0], conv[1])
         self.values = self._raw if conv is None else np.zeros(len(names))
@@ -397,7 +407,10 @@ class InputPort:
             inverse_scale, offset = self._conversion
             np.subtract(self.values, offset, out=self._raw)
             np.multiply(self._raw, inverse_scale, out=self._raw)
+        board = self._board
+        board[0] = self._code
         status = self._call()
+        board[0] = 0
         if status > 1:
             self.slave._fail(self._function, status)
 
@@ -429,12 +442,17 @@ class Slave:
         self.messages: deque[str] = deque(maxlen=20)
         self._failed = False
         self._freed = False
+        self._board = calls.BOARD
+        prefix = "fmi2" if model.fmi_version == 2 else "fmi3"
         try:
-            self._fmi = adapter_cls(model, name, self._log, logging_on)
+            with self._board.calling(self._code(f"{prefix}Instantiate (loading the library)")):
+                self._fmi = adapter_cls(model, name, self._log, logging_on)
         except Exception as err:  # fmpy: bare Exception when loading or instantiating fails
             raise FMUError(f"FMU {model.model_name!r} ({model.path}): cannot instantiate "
                            f"{name!r}: {err}{self._last_messages()}") from None
         self._do_step = self._fmi.do_step
+        self._step_code = self._code(self._fmi.do_step_name)
+        self._board_ints, self._board_time = self._board.ints, self._board.time
 
     # -- setup -----------------------------------------------------------------------
 
@@ -452,8 +470,11 @@ class Slave:
         self.time = start_time
         for name, value in (parameters or {}).items():
             self.set_value(name, value)
+        self._board.time[0] = start_time
         for function, call in self._fmi.initialization(start_time, stop_time):
-            self._check(call(), function)
+            with self._board.calling(self._code(function)):
+                status = call()
+            self._check(status, function)
 
     def set_value(self, name: str, value: float | int | bool) -> None:
         """Set one variable (parameter or start value) by name; not for the stepping loop."""
@@ -463,7 +484,9 @@ class Slave:
                            f"({var.variability}) and cannot be set")
         call, function, buf = self._bind("set", [name], var.kind)
         buf[0] = value
-        self._check(call(), function)
+        with self._board.calling(self._code(function)):
+            status = call()
+        self._check(status, function)
 
     def variable(self, name: str) -> Variable:
         """The FMU variable called ``name``; FMUError naming the FMU if there is none."""
@@ -511,10 +534,14 @@ class Slave:
 
     def do_step(self, t: float, h: float) -> None:
         """Advance the slave from communication point ``t`` [s] by ``h`` [s] (doStep)."""
+        board, board_time = self._board_ints, self._board_time
+        board[0] = self._step_code  # the call in progress and its time (master.calls)
+        board_time[0] = t
         status = self._do_step(t, h)
+        board[0] = 0
         if status > 1:
             self._fail(self._fmi.do_step_name, status)
-        self.time = t + h
+        self.time = board_time[0] = t + h
 
     # -- status and log --------------------------------------------------------------
 
@@ -531,10 +558,15 @@ class Slave:
         raise FMUCallError(f"FMU {self.model.model_name!r} (instance {self.name!r}): {cause}",
                            time=self.time, cause=f"FMU {self.name!r}: {cause}")
 
+    def _code(self, function: str) -> int:
+        """The call board's code of ``function`` of this slave (see master.calls)."""
+        return self._board.code(self.name, self.model.model_name, function)
+
     def _log(self, status: int, category: bytes | None, message: bytes | None) -> None:
         text = (message or b"").decode("utf-8", "replace")
         cat = (category or b"").decode("utf-8", "replace")
         self.messages.append(f"[{STATUS_NAMES.get(status, status)}] {cat}: {text}".rstrip())
+        self._board.log(self.messages[-1])
 
     def _last_messages(self) -> str:
         if not self.messages:
@@ -548,7 +580,10 @@ class Slave:
         if self._freed:
             return
         self._freed = True
-        self._fmi.close(terminate=not self._failed)
+        with self._board.calling(self._code("fmi2Terminate/fmi2FreeInstance"
+                                            if self.model.fmi_version == 2 else
+                                            "fmi3Terminate/fmi3FreeInstance")):
+            self._fmi.close(terminate=not self._failed)
 
     def __repr__(self) -> str:
         return f"Slave({self.name!r} of {self.model!r}, t = {self.time})"

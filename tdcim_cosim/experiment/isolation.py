@@ -1,0 +1,412 @@
+"""One run in a child process: an FMU that crashes, exits or hangs fails only its run.
+
+:func:`run_isolated` forks a child that runs :func:`tdcim_cosim.experiment.runner.run_in_process`
+with the FMUs the parent has loaded (fork: copy-on-write, a few milliseconds). Nothing
+passes between the two processes per step. The child records into a memory-mapped file
+in a temporary folder and keeps the state of its FMI calls on a shared
+:class:`~tdcim_cosim.master.calls.CallBoard`; the parent waits, reading only that board
+(every :data:`POLL` s) for the progress bar and the limits, and reads the recording from
+the file once the child has ended — however it ended:
+
+* normally: the child leaves its result (without the recording) in ``result.pickle``;
+* killed by a signal or ``exit()`` inside an FMU: the run is ``failed``, the cause names
+  the FMU, the FMI function, the time, the signal or exit code and the FMU's last log
+  messages and output lines; what was recorded up to then is kept;
+* a limit reached (:class:`~tdcim_cosim.experiment.schema.Process`): wall-clock
+  ``timeout`` of the run, ``call_timeout`` of one FMI call, ``memory`` of the child: the
+  parent kills it, the run is ``failed`` and says which limit;
+* Ctrl-C/SIGTERM in the parent: the child is asked to stop (SIGINT: it ends its run as
+  ``interrupted`` with its data), and killed if it has not within :data:`GRACE` s (an FMU
+  stuck in C code); the run is ``interrupted``.
+
+The child dies with its parent (``PR_SET_PDEATHSIG``) and runs in its own process group,
+so that a Ctrl-C at the terminal reaches the parent, which decides. What the child
+printed (warnings, an FMU's own output) is passed on to the parent's stdout/stderr.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import ctypes
+import json
+import mmap
+import os
+import pickle
+import select
+import shutil
+import signal
+import sys
+import time
+import warnings
+from collections.abc import Callable
+from dataclasses import dataclass, replace
+from pathlib import Path
+
+import numpy as np
+
+from tdcim_cosim.master import calls
+from tdcim_cosim.master.calls import CallBoard
+from tdcim_cosim.master.execution import Failure
+from tdcim_cosim.master.observers import Recording
+from tdcim_cosim.tempdirs import make_temp_dir
+
+POLL = 0.1
+"""Seconds between two looks of the parent at the board (limits, progress)."""
+GRACE = 0.5
+"""Seconds a child gets to end its run cleanly after Ctrl-C before it is killed."""
+OUTPUT_LINES = 3
+"""Last lines of the child's output quoted in the cause of a crash."""
+
+
+@dataclass(frozen=True)
+class Limits:
+    """Limits of one run in a child process.
+
+    Attributes
+    ----------
+    timeout : float or None
+        wall-clock time of the whole run [s]
+    call_timeout : float or None
+        time a single FMI call may take [s]
+    memory : float or None
+        memory of the child [MB] (resident set)
+    """
+
+    timeout: float | None = None
+    call_timeout: float | None = None
+    memory: float | None = None
+
+
+@dataclass
+class _Ending:
+    """How the child ended, as the parent saw it."""
+
+    wait_status: int = 0
+    killed_for: str | None = None  # the limit that made the parent kill it
+    interrupted: bool = False
+
+
+def run_isolated(child_run: Callable, *, limits: Limits, progress: Callable | None,
+                 stopped: Callable, empty_signals: dict[str, int]):
+    """Run ``child_run(storage, progress)`` (which returns a RunResult) in a child.
+
+    Parameters
+    ----------
+    child_run : callable
+        ``child_run(storage, progress)`` -> RunResult, with ``storage`` for its
+        :class:`~tdcim_cosim.master.observers.Recorder`; called in the child
+    limits : Limits
+    progress : callable or None
+        called in the parent with the steps done since the last call
+    stopped : callable
+        ``stopped(status, failure, recording)`` -> the RunResult of a child that did not
+        end normally
+    empty_signals : dict of str to int
+        signal -> width of the recording to return when the child recorded nothing
+
+    Returns
+    -------
+    RunResult
+        the child's, or one made by the parent (status failed/interrupted) when the child
+        did not end normally
+    """
+    folder = make_temp_dir("run")
+    board = CallBoard(shared=True)
+    try:
+        for stream in (sys.stdout, sys.stderr):
+            with contextlib.suppress(Exception):
+                stream.flush()
+        read_end, write_end = os.pipe()
+        pid = os.fork()
+        if pid == 0:  # the child: never returns
+            os.close(read_end)
+            _child(child_run, folder, board, os.getppid())
+        os.close(write_end)
+        try:
+            ending = _supervise(pid, read_end, board, limits, progress)
+        finally:
+            os.close(read_end)
+        _pass_on_output(folder)
+        return _result(folder, board, ending, empty_signals, stopped)
+    finally:
+        shutil.rmtree(folder, ignore_errors=True)
+
+
+# -- the child ---------------------------------------------------------------------------
+
+
+def _child(child_run: Callable, folder: Path, board: CallBoard, parent: int) -> None:
+    code = 70
+    try:
+        _die_with(parent)
+        os.setpgid(0, 0)
+        signal.signal(signal.SIGINT, signal.default_int_handler)
+        signal.signal(signal.SIGTERM, signal.default_int_handler)
+        _redirect_output(folder)
+        calls.attach(board)
+        with warnings.catch_warnings(record=True) as caught:
+            try:
+                result = child_run(_file_storage(folder, board), board.add_steps)
+                outcome = ("result", replace(result, recording=None))
+            except BaseException as err:  # noqa: BLE001 -- everything goes to the parent
+                outcome = ("error", err)
+        (folder / "result.pickle").write_bytes(_pickled(outcome, caught))
+        code = 0
+    finally:
+        with contextlib.suppress(BaseException):
+            sys.stdout.flush()
+            sys.stderr.flush()
+        os._exit(code)
+
+
+def _die_with(parent: int) -> None:
+    """Have the kernel kill this process when its parent ends (Linux)."""
+    with contextlib.suppress(Exception):
+        libc = ctypes.CDLL(None, use_errno=True)
+        libc.prctl(1, signal.SIGKILL)  # PR_SET_PDEATHSIG
+    if os.getppid() != parent:  # the parent ended before that
+        os._exit(70)
+
+
+def _redirect_output(folder: Path) -> None:
+    for fd, name in ((1, "stdout"), (2, "stderr")):
+        target = os.open(folder / name, os.O_WRONLY | os.O_CREAT | os.O_TRUNC, 0o600)
+        os.dup2(target, fd)
+        os.close(target)
+
+
+def _pickled(outcome: tuple, caught: list[warnings.WarningMessage]) -> bytes:
+    """(kind, value, warnings) pickled; an exception or warning that does not pickle is
+    sent as its text."""
+    found = [(w.message, w.category) for w in caught]
+    try:
+        data = pickle.dumps((*outcome, found))
+        pickle.loads(data)
+        return data
+    except Exception:  # noqa: BLE001 -- something that does not pickle
+        kind, value = outcome
+        if kind == "error":
+            value = RuntimeError(f"{type(value).__name__}: {value}")
+        return pickle.dumps((kind, value, [(str(m), UserWarning) for m, _ in found]))
+
+
+def _file_storage(folder: Path, board: CallBoard):
+    """The Recorder storage of the child: a memory-mapped file the parent reads after."""
+
+    def storage(n_points: int, n_columns: int, columns: dict[str, slice]):
+        layout = {"points": n_points, "columns": n_columns,
+                  "signals": {k: [c.start, c.stop] for k, c in columns.items()}}
+        (folder / "layout.json").write_text(json.dumps(layout))
+        size = 8 * n_points * (1 + n_columns)
+        with open(folder / "recording", "w+b") as f:
+            f.truncate(max(size, 8))
+            memory = mmap.mmap(f.fileno(), max(size, 8))
+        time_ = np.frombuffer(memory, dtype=np.float64, count=n_points)
+        table = np.frombuffer(memory, dtype=np.float64, count=n_points * n_columns,
+                              offset=8 * n_points).reshape(n_points, n_columns)
+        return time_, table, board.rows
+
+    return storage
+
+
+# -- the parent --------------------------------------------------------------------------
+
+
+def _supervise(pid: int, pipe: int, board: CallBoard, limits: Limits,
+               progress: Callable | None) -> _Ending:
+    """Wait for the child (its end closes ``pipe``), watching the limits."""
+    ending = _Ending()
+    start = time.monotonic()
+    reported = 0
+    watched = (0, 0.0, start)  # (call code, time, since when)
+    try:
+        while not select.select([pipe], [], [], POLL)[0]:
+            now = time.monotonic()
+            if progress is not None and board.steps > reported:
+                progress(board.steps - reported)
+                reported = board.steps
+            watched = _same_call(board, watched, now)
+            reason = _limit_reached(pid, board, limits, now - start, now - watched[2],
+                                    watched)
+            if reason is not None:
+                ending.killed_for = reason
+                _kill(pid)
+                break
+    except KeyboardInterrupt:
+        ending.interrupted = True
+        _stop(pid, pipe)
+    ending.wait_status = _reap(pid)
+    if progress is not None and board.steps > reported:
+        progress(board.steps - reported)
+    return ending
+
+
+def _same_call(board: CallBoard, watched: tuple[int, float, float], now: float
+               ) -> tuple[int, float, float]:
+    """(code, time, since) of the call in progress, ``since`` kept while it is the same."""
+    code, t = board.current_code, board.time[0]
+    if code != 0 and (code, t) == watched[:2]:
+        return watched
+    return code, t, now
+
+
+def _limit_reached(pid: int, board: CallBoard, limits: Limits, elapsed: float,
+                   in_call: float, watched: tuple[int, float, float]) -> str | None:
+    if limits.timeout is not None and elapsed > limits.timeout:
+        return f"did not finish within the timeout of {limits.timeout:g} s (wall clock)"
+    if limits.call_timeout is not None and watched[0] != 0 and in_call > limits.call_timeout:
+        call = board.calls().get(watched[0])
+        what = call.function if call else "an FMI call"
+        return f"{what} did not return within {limits.call_timeout:g} s"
+    if limits.memory is not None:
+        used = _resident_mb(pid)
+        if used > limits.memory:
+            return (f"used {used:.0f} MB of memory, more than the limit of "
+                    f"{limits.memory:g} MB")
+    return None
+
+
+def _resident_mb(pid: int) -> float:
+    try:
+        with open(f"/proc/{pid}/statm") as f:
+            pages = int(f.read().split()[1])
+    except (OSError, ValueError, IndexError):
+        return 0.0
+    return pages * os.sysconf("SC_PAGE_SIZE") / 1024**2
+
+
+def _stop(pid: int, pipe: int) -> None:
+    """Ask the child to end its run (SIGINT), kill it after GRACE s; a second Ctrl-C
+    kills it at once."""
+    try:
+        with contextlib.suppress(ProcessLookupError):
+            os.kill(pid, signal.SIGINT)
+        if not select.select([pipe], [], [], GRACE)[0]:
+            _kill(pid)
+    except KeyboardInterrupt:
+        _kill(pid)
+
+
+def _kill(pid: int) -> None:
+    with contextlib.suppress(ProcessLookupError):
+        os.kill(pid, signal.SIGKILL)
+
+
+def _reap(pid: int) -> int:
+    while True:
+        try:
+            return os.waitpid(pid, 0)[1]
+        except InterruptedError:
+            continue
+        except KeyboardInterrupt:  # while reaping: kill and reap
+            _kill(pid)
+        except ChildProcessError:
+            return 0
+
+
+def _pass_on_output(folder: Path) -> None:
+    """Write what the child printed to this process's stdout and stderr."""
+    for name, stream in (("stdout", sys.stdout), ("stderr", sys.stderr)):
+        text = _tail(folder / name, 65536)
+        if text:
+            with contextlib.suppress(Exception):
+                stream.write(text)
+                stream.flush()
+
+
+def _tail(path: Path, size: int) -> str:
+    try:
+        with open(path, "rb") as f:
+            f.seek(max(0, os.fstat(f.fileno()).st_size - size))
+            return f.read().decode("utf-8", "replace")
+    except OSError:
+        return ""
+
+
+def _result(folder: Path, board: CallBoard, ending: _Ending, empty_signals: dict[str, int],
+            stopped: Callable):
+    recording = _recording(folder, board, empty_signals)
+    outcome = _child_outcome(folder)
+    if outcome is not None and ending.killed_for is None:
+        kind, value, caught = outcome
+        for message, category in caught:  # the child's warnings, issued here
+            warnings.warn(message, category, stacklevel=3)
+        if kind == "error":
+            raise value
+        return replace(value, recording=recording)
+    status = "interrupted" if ending.interrupted and ending.killed_for is None else "failed"
+    failure = Failure(_time(board, recording), _cause(folder, board, ending, recording))
+    return stopped(status, failure, recording)
+
+
+def _child_outcome(folder: Path):
+    try:
+        return pickle.loads((folder / "result.pickle").read_bytes())
+    except (OSError, pickle.UnpicklingError, EOFError):
+        return None
+
+
+def _recording(folder: Path, board: CallBoard, empty_signals: dict[str, int]) -> Recording:
+    """What the child recorded (the complete rows)."""
+    try:
+        layout = json.loads((folder / "layout.json").read_text())
+        data = np.fromfile(folder / "recording", dtype=np.float64)
+    except (OSError, ValueError):
+        return Recording(np.zeros(0), {k: np.zeros((0, n)) for k, n in empty_signals.items()})
+    n_points, n_columns = layout["points"], layout["columns"]
+    rows = min(board.rows[0], n_points)
+    table = data[n_points:n_points * (1 + n_columns)].reshape(n_points, n_columns)
+    return Recording(data[:rows].copy(), {k: table[:rows, a:b].copy()
+                                          for k, (a, b) in layout["signals"].items()})
+
+
+def _time(board: CallBoard, recording: Recording) -> float:
+    """Simulation time of the end [s]: the time of the call in progress (the slave's)."""
+    t = float(board.time[0])
+    if board.current is None and len(recording):
+        t = float(recording.time[-1])
+    return t
+
+
+def _cause(folder: Path, board: CallBoard, ending: _Ending, recording: Recording) -> str:
+    """One line: what ended the child, in which FMU call, with the FMU's last words."""
+    call = board.current
+    t = _time(board, recording)
+    where = (f"FMU {call.instance!r} ({call.model}): " if call else "")
+    in_call = f" in {call.function}" if call else ""
+    if ending.killed_for is not None:
+        what = ending.killed_for
+        in_call = "" if "did not return" in what else in_call
+        cause = f"{where}{what}{in_call} at t = {t:.6g} s; the run was stopped"
+    elif ending.interrupted:
+        cause = f"{where}interrupted by the user{in_call} at t = {t:.6g} s"
+    else:
+        cause = f"{where}{_death(ending.wait_status)}{in_call} at t = {t:.6g} s"
+    return cause + _last_words(folder, board)
+
+
+def _death(status: int) -> str:
+    if os.WIFSIGNALED(status):
+        sig = os.WTERMSIG(status)
+        name = signal.Signals(sig).name if sig in signal.Signals._value2member_map_ else sig
+        return f"the process crashed with signal {name} ({signal.strsignal(sig)})"
+    if os.WIFEXITED(status):
+        return f"the process exited with code {os.WEXITSTATUS(status)} (exit() called)"
+    return f"the process ended (wait status {status})"
+
+
+def _last_words(folder: Path, board: CallBoard) -> str:
+    parts = []
+    messages = board.messages()[-OUTPUT_LINES:]
+    if messages:
+        parts.append("FMU log: " + " | ".join(_short(m) for m in messages))
+    lines = [line for line in _tail(folder / "stderr", 4096).splitlines() if line.strip()]
+    lines += [line for line in _tail(folder / "stdout", 4096).splitlines() if line.strip()]
+    if lines:
+        parts.append("output: " + " | ".join(_short(x) for x in lines[-OUTPUT_LINES:]))
+    return "".join(f"; {p}" for p in parts)
+
+
+def _short(text: str, limit: int = 200) -> str:
+    text = " ".join(text.split())
+    return text if len(text) <= limit else text[:limit - 3] + "..."
