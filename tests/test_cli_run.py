@@ -168,7 +168,7 @@ def test_bad_experiment_is_one_line(tmp_path):
     assert proc.stderr == (f"tdcim-cosim run: error: {path}: stepp: unknown key 'stepp'; "
                            "did you mean 'step'? (expected one of: name, description, plant, "
                            "controllers, trajectory, step, start_time, duration, divergence, "
-                           "outputs, sweep, components, connections, algorithm)\n")
+                           "outputs, process, sweep, components, connections, algorithm)\n")
     assert not (tmp_path / "out").exists()
 
 
