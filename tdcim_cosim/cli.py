@@ -40,9 +40,9 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
-    terminate_as_interrupt()  # SIGTERM stops a command as Ctrl-C does: clean, exit 130
     try:
-        return int(args._run(args) or 0)
+        with terminate_as_interrupt():  # SIGTERM stops a command as Ctrl-C does
+            return int(args._run(args) or 0)
     except UserError as err:
         print(f"tdcim-cosim {args.command}: error: {err}", file=sys.stderr)
         return 2

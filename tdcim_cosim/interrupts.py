@@ -20,10 +20,20 @@ def _raise_interrupt(signum: int, frame: object) -> None:
     raise KeyboardInterrupt(f"signal {signal.Signals(signum).name}")
 
 
-def terminate_as_interrupt() -> None:
-    """Make SIGTERM raise KeyboardInterrupt in the main thread, as Ctrl-C does."""
-    if threading.current_thread() is threading.main_thread():
-        signal.signal(signal.SIGTERM, _raise_interrupt)
+@contextmanager
+def terminate_as_interrupt() -> Iterator[None]:
+    """In the block, SIGTERM raises KeyboardInterrupt in the main thread as Ctrl-C does
+    (and Ctrl-C does, even if the shell started the process with it ignored)."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    previous = {signal.SIGTERM: signal.signal(signal.SIGTERM, _raise_interrupt),
+                signal.SIGINT: signal.signal(signal.SIGINT, signal.default_int_handler)}
+    try:
+        yield
+    finally:
+        for s, handler in previous.items():
+            signal.signal(s, handler)
 
 
 @contextmanager

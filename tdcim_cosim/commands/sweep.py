@@ -11,9 +11,10 @@ from pathlib import Path
 from tdcim_cosim import __version__
 from tdcim_cosim.commands.run import add_process_arguments, with_process_options
 from tdcim_cosim.errors import UserError
+from tdcim_cosim.interrupts import deferred_interrupt
 from tdcim_cosim.outputs.folders import OutdirLock
 from tdcim_cosim.sweep.backends import Backend, DaskBackend, LocalBackend
-from tdcim_cosim.sweep.engine import PointResult, evaluate
+from tdcim_cosim.sweep.engine import EvaluationInterrupted, PointResult, evaluate
 from tdcim_cosim.sweep.outputs import write_outputs
 from tdcim_cosim.sweep.points import expand, sweep_id
 from tdcim_cosim.sweep.spec import load_sweep
@@ -75,18 +76,41 @@ def run(args: argparse.Namespace) -> int:
         if resumed and not args.quiet:
             print(f"sweep: resuming {outdir}", file=sys.stderr)
         start = time.perf_counter()
+        interrupted = False
         with make_backend(args) as backend:
-            results = evaluate(experiment, points, backend=backend, store=outdir,
-                               progress=not args.quiet)
+            try:
+                results = evaluate(experiment, points, backend=backend, store=outdir,
+                                   progress=not args.quiet)
+            except EvaluationInterrupted as stop:  # write what was computed, then stop
+                results, interrupted = stop.results, True
             where = repr(backend)
-        outputs = write_outputs(outdir, experiment, spec, results, backend=where)
+        with deferred_interrupt():
+            outputs = write_outputs(outdir, experiment, spec, results, backend=where)
+    _print_problems(results)
     if not args.quiet:
         _print_summary(results, time.perf_counter() - start, outdir)
         for lim in outputs.limits:
             print(f"  {lim.label:>8} {lim.acceleration:<20} {_group(lim.group)}bounded up to "
                   f"{_num(lim.bounded)}, unbounded from {_num(lim.unbounded)} "
                   f"(theory {_num(lim.theory)})")
+    if interrupted:
+        done = sum(not r.interrupted for r in results)
+        print(f"tdcim-cosim sweep: interrupted; {done} of {len(results)} points done, "
+              f"written to {outdir} (rerun to compute the others)", file=sys.stderr)
+        return 130
     return 1 if any(r.status == "error" for r in results) else 0
+
+
+def _print_problems(results: list[PointResult]) -> None:
+    """On stderr: the points in error and those whose FMU crashed or hit a limit."""
+    for r in results:
+        if r.status == "error" and not r.interrupted:
+            print(f"  error at {r.overrides}: {r.error}", file=sys.stderr)
+        for run in r.runs if r.contained else ():
+            failure = run.get("failure") or {}
+            if failure.get("contained"):
+                print(f"  run {run['label']!r} failed at {r.overrides}: {failure['cause']}",
+                      file=sys.stderr)
 
 
 def _print_summary(results: list[PointResult], seconds: float, outdir: Path) -> None:
@@ -95,9 +119,6 @@ def _print_summary(results: list[PointResult], seconds: float, outdir: Path) -> 
     print(f"{len(results)} points ({reused} reused, {len(results) - reused} computed) in "
           f"{seconds:.1f} s: {counts['ok']} ok, {counts['failed']} with a failed run, "
           f"{counts['error']} in error")
-    for r in results:
-        if r.status == "error":
-            print(f"  error at {r.overrides}: {r.error}", file=sys.stderr)
     print(f"results: {outdir}")
 
 

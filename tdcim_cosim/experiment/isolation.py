@@ -335,7 +335,8 @@ def _result(folder: Path, board: CallBoard, ending: _Ending, empty_signals: dict
             raise value
         return replace(value, recording=recording)
     status = "interrupted" if ending.interrupted and ending.killed_for is None else "failed"
-    failure = Failure(_time(board, recording), _cause(folder, board, ending, recording))
+    failure = Failure(_time(board, recording), _cause(folder, board, ending, recording),
+                      contained=status == "failed")
     return stopped(status, failure, recording)
 
 
@@ -361,11 +362,11 @@ def _recording(folder: Path, board: CallBoard, empty_signals: dict[str, int]) ->
 
 
 def _time(board: CallBoard, recording: Recording) -> float:
-    """Simulation time of the end [s]: the time of the call in progress (the slave's)."""
-    t = float(board.time[0])
-    if board.current is None and len(recording):
-        t = float(recording.time[-1])
-    return t
+    """Simulation time of the end [s]: the time of the slaves (that of the call in
+    progress, else of the communication point reached), else the last recorded."""
+    if board.calls() or not len(recording):
+        return float(board.time[0])
+    return float(recording.time[-1])
 
 
 def _cause(folder: Path, board: CallBoard, ending: _Ending, recording: Recording) -> str:

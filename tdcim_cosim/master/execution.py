@@ -57,10 +57,15 @@ class Failure:
         simulation time [s] of the last communication point reached
     cause : str
         one line
+    contained : bool
+        the run's process crashed or was stopped by a limit (a fault of the FMU or of
+        the machine, caught by isolation; see tdcim_cosim.experiment.isolation), not a
+        failure of the simulation itself
     """
 
     time: float
     cause: str
+    contained: bool = False
 
 
 @dataclass(frozen=True)

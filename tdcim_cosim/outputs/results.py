@@ -189,6 +189,8 @@ def summary_dict(result: ExperimentResult, csv_names: list[str] | None = None) -
                                  **run.metrics.as_dict(), "points": len(run.recording)}
         if run.failure is not None:
             entry["failure"] = {"time": run.failure.time, "cause": run.failure.cause}
+            if run.failure.contained:
+                entry["failure"]["contained"] = True
         if csv_names is not None:
             entry["csv"] = csv_names[i]
         runs.append(entry)

@@ -10,15 +10,20 @@ tuning loop) reuse them. ``fn`` must be a module-level function, items picklable
 
 from __future__ import annotations
 
+import contextlib
 import logging
 import multiprocessing
 import os
+import shutil
 from abc import ABC, abstractmethod
 from collections.abc import Callable, Iterable, Iterator
-from concurrent.futures import Future, ProcessPoolExecutor, as_completed
+from concurrent.futures import ProcessPoolExecutor, as_completed
 from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Any
+
+from tdcim_cosim.tempdirs import make_temp_dir
 
 
 @dataclass(frozen=True)
@@ -71,6 +76,13 @@ class LocalBackend(Backend):
     """A pool of ``workers`` local processes (``forkserver`` start where available, else
     ``spawn``: a clean interpreter per worker, each with its own FMU instance).
 
+    A worker that dies (a point that kills its process) is replaced: the pool is made
+    anew and the calls that had not ended are submitted again — those that were not
+    running when it died as before, those that were (the suspects) afterwards, one at a
+    time, so that the one that kills its worker again is the only call in error ("its
+    worker process died") and every other call is computed. When the consumer stops
+    early (Ctrl-C), the workers are killed at once rather than waited for.
+
     Parameters
     ----------
     workers : int
@@ -96,22 +108,59 @@ class LocalBackend(Backend):
         return self._pool
 
     def map(self, fn: Callable[[Any], Any], items: Iterable[Any]) -> Iterator[Done]:
-        pool = self._executor()
-        futures: dict[Future, int] = {pool.submit(fn, item): i for i, item in enumerate(items)}
-        broken = False
+        items = list(items)
+        started = make_temp_dir("sweep")  # a file per call that has started
+        queue, suspects = list(range(len(items))), []
+        finished = False
         try:
-            for future in as_completed(futures):
-                err = future.exception()
-                if isinstance(err, BrokenProcessPool):
-                    broken = True
-                    err = RuntimeError(f"a worker process died ({err})")
-                yield Done(futures[future], None if err else future.result(),
-                           None if err is None else _describe(err))
+            while queue or suspects:
+                if queue:
+                    batch, queue, alone = queue, [], False
+                else:
+                    batch, alone = [suspects.pop(0)], True
+                lost = yield from self._run(fn, items, batch, started)
+                if alone and lost:  # it killed its worker again, computed alone
+                    yield Done(lost[0], None, "RuntimeError: its worker process died while "
+                               "computing it")
+                    continue
+                running = [i for i in lost if (started / str(i)).exists()] or lost
+                queue += [i for i in lost if i not in running]
+                suspects += running
+                for i in running:
+                    (started / str(i)).unlink(missing_ok=True)
+            finished = True
         finally:
-            for future in futures:
-                future.cancel()
-            if broken:
-                self.close()
+            if not finished:
+                self._kill()
+            shutil.rmtree(started, ignore_errors=True)
+
+    def _run(self, fn: Callable[[Any], Any], items: list[Any], batch: list[int],
+             started: Path) -> Iterator[Done]:
+        """Submit ``batch``; yield its calls as they end; return those lost to a dead
+        worker (the pool is then closed)."""
+        pool = self._executor()
+        futures = {pool.submit(_tracked, fn, items[i], started / str(i)): i for i in batch}
+        lost = []
+        for future in as_completed(futures):
+            err = future.exception()
+            if isinstance(err, BrokenProcessPool):
+                lost.append(futures[future])
+                continue
+            yield Done(futures[future], None if err else future.result(),
+                       None if err is None else _describe(err))
+        if lost:
+            self._kill()
+        return lost
+
+    def _kill(self) -> None:
+        """Stop the workers now (SIGKILL), without waiting for their calls."""
+        pool, self._pool = self._pool, None
+        if pool is None:
+            return
+        for process in list(getattr(pool, "_processes", {}).values()):
+            with contextlib.suppress(Exception):
+                process.kill()
+        pool.shutdown(wait=True, cancel_futures=True)
 
     def close(self) -> None:
         if self._pool is not None:
@@ -120,6 +169,15 @@ class LocalBackend(Backend):
 
     def __repr__(self) -> str:
         return f"LocalBackend(workers={self._workers})"
+
+
+def _tracked(fn: Callable[[Any], Any], item: Any, flag: Path) -> Any:
+    """``fn(item)``, with ``flag`` created while it runs (to tell the calls in progress
+    when a worker dies)."""
+    flag.touch()
+    result = fn(item)
+    flag.unlink(missing_ok=True)
+    return result
 
 
 class DaskBackend(Backend):

@@ -4,7 +4,11 @@
 takes what the store already holds, runs the rest on a backend and stores each result
 as it arrives. Points that diverge or fail are results like any other; a point whose
 configuration is invalid, or whose worker crashed, gets status ``error`` and is not
-stored, so a rerun tries it again.
+stored, so a rerun tries it again. Nor is a point stored whose run was ended by a crash
+of its FMU or by a limit (a ``contained`` failure: it is ``failed`` with the cause, and a
+rerun tries it again). Ctrl-C (KeyboardInterrupt) ends the evaluation with
+:class:`EvaluationInterrupted`, which holds the results: the points done so far, and the
+others as ``error`` "not computed: interrupted" (:attr:`PointResult.interrupted`).
 """
 
 from __future__ import annotations
@@ -26,6 +30,7 @@ from tdcim_cosim.sweep.store import PointStore
 from tdcim_cosim.sweep.worker import run_point
 
 PointStatus = Literal["ok", "failed", "error"]
+NOT_COMPUTED = "not computed: interrupted"
 
 
 @dataclass(frozen=True)
@@ -57,6 +62,16 @@ class PointResult:
     runs: list[dict[str, Any]] = field(default_factory=list)
     error: str | None = None
     reused: bool = False
+
+    @property
+    def contained(self) -> bool:
+        """A run of the point was ended by a crash of its FMU or a limit."""
+        return any((r.get("failure") or {}).get("contained") for r in self.runs)
+
+    @property
+    def interrupted(self) -> bool:
+        """The point was not computed because the evaluation was interrupted."""
+        return self.status == "error" and self.error == NOT_COMPUTED
 
 
 def evaluate(base: Experiment, points: Sequence[Mapping[str, Any]], *,
@@ -92,8 +107,30 @@ def evaluate(base: Experiment, points: Sequence[Mapping[str, Any]], *,
         print(f"sweep: {len(found) + len(todo)} distinct points: {reused} reused from "
               f"{point_store.folder}, {len(todo)} to compute", file=sys.stderr)
     if todo:
-        found.update(_compute(todo, backend, point_store, progress, done=len(found)))
-    return [replace(found[p.key], overrides=p.overrides) for p in prepared]
+        computed: dict[str, PointResult] = {}
+        try:
+            _compute(todo, backend, point_store, progress, done=len(found), results=computed)
+        except KeyboardInterrupt:
+            found.update(computed)
+            raise EvaluationInterrupted(_in_order(prepared, found)) from None
+        found.update(computed)
+    return _in_order(prepared, found)
+
+
+class EvaluationInterrupted(KeyboardInterrupt):
+    """Ctrl-C during :func:`evaluate`; ``results`` as evaluate returns them, the points
+    not computed in error :data:`NOT_COMPUTED`."""
+
+    def __init__(self, results: list[PointResult]) -> None:
+        super().__init__("interrupted")
+        self.results = results
+
+
+def _in_order(prepared: list[PreparedPoint], found: dict[str, PointResult]
+              ) -> list[PointResult]:
+    missing = PointResult({}, "", "error", [], NOT_COMPUTED)
+    return [replace(found.get(p.key, replace(missing, key=p.key)), overrides=p.overrides)
+            for p in prepared]
 
 
 def _known_results(prepared: list[PreparedPoint], store: PointStore | None
@@ -112,24 +149,23 @@ def _known_results(prepared: list[PreparedPoint], store: PointStore | None
 
 
 def _compute(todo: list[PreparedPoint], backend: Backend | None, store: PointStore | None,
-             progress: bool, *, done: int) -> dict[str, PointResult]:
+             progress: bool, *, done: int, results: dict[str, PointResult]) -> None:
+    """Run the points, adding each result to ``results`` as it arrives."""
     own = backend is None
     if backend is None:
         backend = LocalBackend(min(os.cpu_count() or 1, len(todo)))
-    results: dict[str, PointResult] = {}
     try:
         with _Progress(done + len(todo), done, enabled=progress) as bar:
             for outcome in backend.map(run_point, [p.experiment for p in todo]):
                 point = todo[outcome.index]
                 result = _result(point, outcome)
-                if store is not None and result.status != "error":
+                if store is not None and result.status != "error" and not result.contained:
                     store.save(point.key, _record(point, result))
                 results[point.key] = result
                 bar.add(result)
     finally:
         if own:
             backend.close()
-    return results
 
 
 def _result(point: PreparedPoint, outcome: Done) -> PointResult:
@@ -138,7 +174,7 @@ def _result(point: PreparedPoint, outcome: Done) -> PointResult:
     runs = outcome.value
     statuses = {r["status"] for r in runs}
     if "interrupted" in statuses:
-        return PointResult(point.overrides, point.key, "error", runs, "interrupted")
+        return PointResult(point.overrides, point.key, "error", runs, NOT_COMPUTED)
     return PointResult(point.overrides, point.key, "failed" if statuses - {"ok"} else "ok",
                        runs)
 

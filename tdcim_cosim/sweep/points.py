@@ -28,7 +28,7 @@ from tdcim_cosim.experiment.schema import Experiment, check_plant_variables
 from tdcim_cosim.sweep.overrides import SELECT, apply_overrides, experiment_data
 from tdcim_cosim.sweep.spec import SweepSpec, axis_values
 
-_NOT_RESULTS = ("name", "description", "outputs", "sweep")
+_NOT_RESULTS = ("name", "description", "outputs", "sweep", "process")
 
 
 @dataclass(frozen=True)

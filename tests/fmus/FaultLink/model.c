@@ -22,6 +22,7 @@ const VariableInfo model_variables[N_VARIABLES] = {
 };
 
 static int instances_in_process = 0;
+static void *kept = NULL; /* the blocks of FAULT_MEMORY, a linked list */
 
 /* The number of this instance: from the counter file if FAULTLINK_COUNTER names one. */
 static int next_instance_number(void)
@@ -100,7 +101,11 @@ static void misbehave(const ModelData *d)
         for (;;) nanosleep(&pause, NULL);
     case FAULT_MEMORY: {
         char *block = malloc(16u << 20); /* 16 MB per step, touched, never freed */
-        if (block) memset(block, 1, 16u << 20);
+        if (block) {
+            memset(block, 1, 16u << 20);
+            *(void **)(void *)block = kept; /* kept reachable: not optimised away */
+            kept = block;
+        }
         break;
     }
     default:

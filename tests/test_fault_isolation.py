@@ -1,0 +1,289 @@
+"""FMU faults are contained: a crash, ``exit()``, ``abort()``, hang or memory growth of a
+third-party FMU, and a user controller that sleeps, fail only their own run; Ctrl-C and
+SIGTERM end a command within about a second even with an FMU stuck in C code.
+
+The FMU is tests/fmus/FaultLink (built with the project's C layer). Every case runs the
+CLI as a subprocess and checks the exit code, the one-line message, what is on disk
+(finished runs, partial data) and that no process or temporary folder is left behind.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+import uuid
+from pathlib import Path
+
+import pytest
+import yaml
+from foreign_fmus import shared_layer_fmu
+
+from tdcim_cosim.paths import PROJECT_ROOT
+
+SEGFAULT, EXIT, ABORT, HANG, MEMORY = 1, 2, 3, 4, 5
+CONTROLLERS = [{"label": "TDC", "class": "tdc", "params": {"Mbar": 1.0}},
+               {"label": "TDCIM", "class": "tdcim", "params": {"Mbar": 0.5}},
+               {"label": "LAST", "class": "tdc", "params": {"Mbar": 0.8}}]
+
+
+@pytest.fixture(scope="module")
+def fault_fmu(tmp_path_factory) -> Path:
+    return shared_layer_fmu("FaultLink", 2, tmp_path_factory.mktemp("faultlink"))
+
+
+def experiment(folder: Path, fmu: Path, *, name: str = "faulty", duration: float = 0.05,
+               controllers: list | None = None, **parameters) -> Path:
+    """An experiment on FaultLink with ``parameters`` (fault, fault_at, fault_from)."""
+    data = {"name": name,
+            "plant": {"fmu": str(fmu), "ports": {"tau": ["tau"], "q": ["q"], "qd": ["qd"]},
+                      "parameters": parameters},
+            "controllers": controllers or CONTROLLERS,
+            "trajectory": {"type": "paper_ramp", "acceleration": 1.0, "t_cross": 1.0},
+            "duration": duration, "outputs": {"plots": [], "report": False}}
+    path = folder / f"{name}.yaml"
+    path.write_text(yaml.safe_dump(data))
+    return path
+
+
+class Command:
+    """``tdcim-cosim ARGS`` as a subprocess, tagged so that every process it started can
+    be found afterwards, with its own temporary directory and instance counter."""
+
+    def __init__(self, tmp_path: Path, *args: object) -> None:
+        self.tag = uuid.uuid4().hex
+        self.tmp = tmp_path / "tmp"
+        self.tmp.mkdir(exist_ok=True)
+        env = {**os.environ, "TDCIM_TEST_TAG": self.tag, "TMPDIR": str(self.tmp),
+               "FAULTLINK_COUNTER": str(tmp_path / "instances"),
+               "PYTHONPATH": os.pathsep.join([str(tmp_path), os.environ.get("PYTHONPATH", "")])}
+        self.proc = subprocess.Popen([sys.executable, "-m", "tdcim_cosim.cli", *map(str, args)],
+                                     cwd=tmp_path, env=env, stdout=subprocess.PIPE,
+                                     stderr=subprocess.PIPE, text=True)
+
+    def wait(self, timeout: float = 120) -> tuple[int, str, str]:
+        out, err = self.proc.communicate(timeout=timeout)
+        return self.proc.returncode, out, err
+
+    def signal_after(self, seconds: float, sig: int, timeout: float = 30) -> tuple[int, str, float]:
+        """Send ``sig`` after ``seconds``; (exit code, stderr, seconds until it ended)."""
+        time.sleep(seconds)
+        assert self.proc.poll() is None, "the command ended before the signal"
+        self.proc.send_signal(sig)
+        start = time.monotonic()
+        _, err = self.proc.communicate(timeout=timeout)
+        return self.proc.returncode, err, time.monotonic() - start
+
+    def leftovers(self) -> tuple[list[int], list[str]]:
+        """(pids of processes still running with the tag, temporary folders left)."""
+        time.sleep(0.2)  # a killed child is reaped by the kernel asynchronously
+        pids = []
+        for entry in Path("/proc").iterdir():
+            if entry.name.isdigit():
+                try:
+                    if self.tag.encode() in (entry / "environ").read_bytes():
+                        pids.append(int(entry.name))
+                except OSError:
+                    pass
+        return pids, sorted(p.name for p in self.tmp.iterdir())
+
+
+def summary_runs(out: Path) -> dict[str, dict]:
+    return {r["label"]: r for r in json.loads((out / "summary.json").read_text())["runs"]}
+
+
+def csv_rows(path: Path) -> int:
+    return len(path.read_text().splitlines()) - 1
+
+
+@pytest.mark.parametrize("fault, death", [
+    (SEGFAULT, "the process crashed with signal SIGSEGV (Segmentation fault)"),
+    (EXIT, "the process exited with code 3 (exit() called)"),
+    (ABORT, "the process crashed with signal SIGABRT (Aborted)"),
+], ids=["segfault", "exit", "abort"])
+def test_a_crashing_fmu_fails_only_its_runs(tmp_path, fault_fmu, fault, death):
+    """From its second instance on, the FMU crashes in doStep at t = 0.02 s: the first
+    run is complete, the others are failed with the cause and their data up to 0.02 s."""
+    path = experiment(tmp_path, fault_fmu, fault=fault, fault_at=0.02, fault_from=2)
+    cmd = Command(tmp_path, "run", path, "-o", tmp_path / "out")
+    code, out, err = cmd.wait()
+    assert code == 1
+    assert err.count("\n") == 1 and "Traceback" not in err
+    assert err.startswith("tdcim-cosim run: run 'TDCIM' failed at t = 0.02 s: FMU 'plant' "
+                          f"(FaultLink): {death} in fmi2DoStep at t = 0.02 s; FMU log: "
+                          "[Warning] logStatusWarning: FaultLink: fault ")
+    assert f"fault {fault} at t = 0.02 s (instance 2)" in err
+    runs = summary_runs(tmp_path / "out")
+    assert runs["TDC"]["status"] == "ok" and runs["TDC"]["points"] == 51
+    for label, instance in (("TDCIM", 2), ("LAST", 3)):
+        failure = runs[label]["failure"]
+        assert runs[label]["status"] == "failed" and runs[label]["points"] == 21
+        assert failure["time"] == pytest.approx(0.02) and failure["contained"] is True
+        assert death in failure["cause"] and f"(instance {instance})" in failure["cause"]
+    assert csv_rows(tmp_path / "out" / "TDC.csv") == 51
+    assert csv_rows(tmp_path / "out" / "TDCIM.csv") == 21
+    assert cmd.leftovers() == ([], [])
+
+
+def test_a_hanging_fmi_call_is_stopped_by_the_call_timeout(tmp_path, fault_fmu):
+    path = experiment(tmp_path, fault_fmu, fault=HANG, fault_at=0.02, fault_from=2,
+                      controllers=CONTROLLERS[:2])
+    cmd = Command(tmp_path, "run", path, "-o", tmp_path / "out", "--call-timeout", "0.5")
+    code, _, err = cmd.wait()
+    assert code == 1 and err.count("\n") == 1
+    assert ("failed at t = 0.02 s: FMU 'plant' (FaultLink): fmi2DoStep did not return "
+            "within 0.5 s at t = 0.02 s; the run was stopped") in err
+    runs = summary_runs(tmp_path / "out")
+    assert runs["TDC"]["points"] == 51 and runs["TDCIM"]["points"] == 21
+    assert cmd.leftovers() == ([], [])
+
+
+def test_memory_growth_is_stopped_by_the_memory_limit(tmp_path, fault_fmu):
+    """16 MB more per step from t = 0.01 s: stopped at the 300 MB limit of process.memory."""
+    path = experiment(tmp_path, fault_fmu, fault=MEMORY, fault_at=0.01, duration=1.0,
+                      controllers=CONTROLLERS[:1])
+    data = yaml.safe_load(path.read_text())
+    data["process"] = {"memory": 300}
+    path.write_text(yaml.safe_dump(data))
+    cmd = Command(tmp_path, "run", path, "-o", tmp_path / "out")
+    code, _, err = cmd.wait()
+    assert code == 1 and err.count("\n") == 1
+    assert "MB of memory, more than the limit of 300 MB" in err
+    run = summary_runs(tmp_path / "out")["TDC"]
+    assert run["status"] == "failed" and 11 <= run["points"] < 1001
+    assert cmd.leftovers() == ([], [])
+
+
+SLEEPY = """
+import time
+import numpy as np
+from tdcim_cosim.controllers.base import DiscreteController
+
+class Sleepy(DiscreteController):
+    def reset(self):
+        pass
+
+    def step(self, sample):
+        if sample.t >= 0.01:
+            time.sleep(3600)
+        return np.zeros(self.n)
+"""
+
+
+def test_a_sleeping_controller_is_stopped_by_the_run_timeout(tmp_path, fault_fmu):
+    (tmp_path / "sleepy.py").write_text(SLEEPY)
+    path = experiment(tmp_path, fault_fmu, controllers=[
+        {"label": "SLEEPY", "class": "sleepy:Sleepy"}, CONTROLLERS[0]])
+    cmd = Command(tmp_path, "run", path, "-o", tmp_path / "out", "--timeout", "1")
+    code, _, err = cmd.wait()
+    assert code == 1 and err.count("\n") == 1
+    assert ("run 'SLEEPY' failed at t = 0.01 s: did not finish within the timeout of 1 s "
+            "(wall clock) at t = 0.01 s") in err
+    runs = summary_runs(tmp_path / "out")
+    assert runs["SLEEPY"]["points"] == 10 and runs["TDC"]["status"] == "ok"
+    assert cmd.leftovers() == ([], [])
+
+
+@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM], ids=["ctrl-c", "sigterm"])
+def test_a_signal_ends_a_run_stuck_in_the_fmu_within_a_second(tmp_path, fault_fmu, sig):
+    path = experiment(tmp_path, fault_fmu, fault=HANG, fault_at=0.02, fault_from=2)
+    cmd = Command(tmp_path, "run", path, "-o", tmp_path / "out")
+    code, err, seconds = cmd.signal_after(3.0, sig)
+    assert code == 130 and seconds < 1.5, (code, seconds, err)
+    assert err.count("\n") == 1
+    assert "run 'TDCIM' interrupted at t = 0.02 s: FMU 'plant' (FaultLink): interrupted" in err
+    runs = summary_runs(tmp_path / "out")
+    assert list(runs) == ["TDC", "TDCIM"]  # LAST was not started
+    assert runs["TDC"]["points"] == 51 and runs["TDCIM"]["status"] == "interrupted"
+    assert csv_rows(tmp_path / "out" / "TDCIM.csv") == 21
+    assert cmd.leftovers() == ([], [])
+
+
+def sweep_experiment(folder: Path, fmu: Path, fault: int, **sweep_zip) -> Path:
+    """Ten points of Mbar; the fourth with fault_at = 0.05 s."""
+    mbar = [0.5, 0.6, 0.7, 0.8, 0.9, 1.0, 1.1, 1.2, 1.3, 1.4]
+    path = experiment(folder, fmu, name="faultsweep", duration=0.2, fault=fault,
+                      fault_at=-1, controllers=CONTROLLERS[:1])
+    data = yaml.safe_load(path.read_text())
+    data["sweep"] = {"zip": {"controllers[*].params.Mbar": mbar,
+                             "plant.parameters.fault_at": [-1, -1, -1, 0.05] + [-1] * 6,
+                             **sweep_zip}}
+    path.write_text(yaml.safe_dump(data))
+    return path
+
+
+def point_statuses(out: Path) -> dict[str, tuple[str, str]]:
+    import csv
+
+    with open(out / "points.csv", newline="") as f:
+        return {r["controllers[*].params.Mbar"]: (r["status"], r["failure_cause"])
+                for r in csv.DictReader(f)}
+
+
+@pytest.mark.parametrize("backend", [["--workers", "2"], ["--dask-local", "2"]],
+                         ids=["local", "dask"])
+def test_a_crashing_sweep_point_fails_only_itself(tmp_path, fault_fmu, backend):
+    cmd = Command(tmp_path, "sweep", sweep_experiment(tmp_path, fault_fmu, SEGFAULT), "-o",
+                  tmp_path / "out", "-q", *backend)
+    code, _, err = cmd.wait()
+    assert code == 0, err
+    statuses = point_statuses(tmp_path / "out")
+    status, cause = statuses.pop("0.8")
+    assert status == "failed" and cause.startswith(
+        "FMU 'plant' (FaultLink): the process crashed with signal SIGSEGV (Segmentation "
+        "fault) in fmi2DoStep at t = 0.05 s; FMU log: [Warning] logStatusWarning: "
+        "FaultLink: fault 1 at t = 0.05 s (instance ")
+    assert {s for s, _ in statuses.values()} == {"ok"} and len(statuses) == 9
+    assert ("run 'TDC' failed at {'controllers[*].params.Mbar': 0.8, "
+            "'plant.parameters.fault_at': 0.05}: FMU 'plant' (FaultLink): the process crashed"
+            in err)
+    assert cmd.leftovers()[0] == []
+
+
+def test_a_point_that_kills_its_worker_is_the_only_error(tmp_path, fault_fmu):
+    """Without isolation the segfault kills the worker process: it is replaced and every
+    other point is computed in the same invocation."""
+    cmd = Command(tmp_path, "sweep", sweep_experiment(tmp_path, fault_fmu, SEGFAULT), "-o",
+                  tmp_path / "out", "-q", "--workers", "2", "--no-isolation")
+    code, _, err = cmd.wait()
+    assert code == 1
+    statuses = point_statuses(tmp_path / "out")
+    assert statuses.pop("0.8") == ("error", "RuntimeError: its worker process died while "
+                                            "computing it")
+    assert {s for s, _ in statuses.values()} == {"ok"} and len(statuses) == 9
+    assert ("error at {'controllers[*].params.Mbar': 0.8, 'plant.parameters.fault_at': "
+            "0.05}: RuntimeError: its worker process died") in err
+    assert cmd.leftovers()[0] == []
+
+
+@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM], ids=["ctrl-c", "sigterm"])
+def test_a_signal_ends_a_sweep_with_stuck_points_and_keeps_the_finished_ones(
+        tmp_path, fault_fmu, sig):
+    path = sweep_experiment(tmp_path, fault_fmu, HANG)  # the fourth point hangs for ever
+    cmd = Command(tmp_path, "sweep", path, "-o", tmp_path / "out", "-q", "--workers", "2")
+    code, err, seconds = cmd.signal_after(6.0, sig)
+    assert code == 130 and seconds < 2.0, (code, seconds, err)
+    assert "tdcim-cosim sweep: interrupted; 9 of 10 points done" in err
+    statuses = point_statuses(tmp_path / "out")
+    assert statuses.pop("0.8") == ("error", "not computed: interrupted")
+    assert {s for s, _ in statuses.values()} == {"ok"}
+    assert len(list((tmp_path / "out" / "points").glob("*.json"))) == 9  # a rerun reuses
+    assert cmd.leftovers()[0] == []  # no worker, forkserver or child left
+
+
+def test_isolation_keeps_the_paper_figures(tmp_path):
+    """The shipped experiment isolated (the default) and in-process give the same numbers."""
+    from tdcim_cosim.experiment.runner import run_experiment
+    from tdcim_cosim.experiment.schema import load_experiment
+
+    paper = load_experiment(PROJECT_ROOT / "experiments" / "paper_1dof_coulomb.yaml")
+    inline = paper.model_copy(update={"process": paper.process.model_copy(
+        update={"isolated": False})})
+    a, b = run_experiment(paper), run_experiment(inline)
+    for x, y in zip(a.runs, b.runs, strict=True):
+        assert x.metrics.max_abs_error_deg == y.metrics.max_abs_error_deg
+        assert (x.recording.signals["q"] == y.recording.signals["q"]).all()
+    assert [round(r.metrics.max_abs_error_deg[0], 6) for r in a.runs] == [0.021136, 0.001221]
