@@ -39,7 +39,11 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
-    args = build_parser().parse_args(argv)
+    try:
+        args = build_parser().parse_args(argv)
+    except KeyboardInterrupt:  # while importing the commands
+        print("tdcim-cosim: interrupted", file=sys.stderr)
+        return 130
     try:
         with terminate_as_interrupt():  # SIGTERM stops a command as Ctrl-C does
             return int(args._run(args) or 0)

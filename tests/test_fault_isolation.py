@@ -16,6 +16,7 @@ import subprocess
 import sys
 import time
 import uuid
+from collections.abc import Callable
 from pathlib import Path
 
 import pytest
@@ -68,9 +69,14 @@ class Command:
         out, err = self.proc.communicate(timeout=timeout)
         return self.proc.returncode, out, err
 
-    def signal_after(self, seconds: float, sig: int, timeout: float = 30) -> tuple[int, str, float]:
-        """Send ``sig`` after ``seconds``; (exit code, stderr, seconds until it ended)."""
-        time.sleep(seconds)
+    def signal_when(self, ready: Callable[[], bool], sig: int, timeout: float = 30
+                    ) -> tuple[int, str, float]:
+        """Send ``sig`` once ``ready()`` (polled); (exit code, stderr, seconds until the
+        command ended)."""
+        deadline = time.monotonic() + 120
+        while not ready() and self.proc.poll() is None and time.monotonic() < deadline:
+            time.sleep(0.05)
+        time.sleep(0.5)
         assert self.proc.poll() is None, "the command ended before the signal"
         self.proc.send_signal(sig)
         start = time.monotonic()
@@ -89,6 +95,14 @@ class Command:
                 except OSError:
                     pass
         return pids, sorted(p.name for p in self.tmp.iterdir())
+
+
+def instances(folder: Path) -> int:
+    """FaultLink instances made so far by a Command in ``folder``."""
+    try:
+        return int((folder / "instances").read_text())
+    except (OSError, ValueError):
+        return 0
 
 
 def summary_runs(out: Path) -> dict[str, dict]:
@@ -191,7 +205,7 @@ def test_a_sleeping_controller_is_stopped_by_the_run_timeout(tmp_path, fault_fmu
 def test_a_signal_ends_a_run_stuck_in_the_fmu_within_a_second(tmp_path, fault_fmu, sig):
     path = experiment(tmp_path, fault_fmu, fault=HANG, fault_at=0.02, fault_from=2)
     cmd = Command(tmp_path, "run", path, "-o", tmp_path / "out")
-    code, err, seconds = cmd.signal_after(3.0, sig)
+    code, err, seconds = cmd.signal_when(lambda: instances(tmp_path) >= 2, sig)  # hangs
     assert code == 130 and seconds < 1.5, (code, seconds, err)
     assert err.count("\n") == 1
     assert "run 'TDCIM' interrupted at t = 0.02 s: FMU 'plant' (FaultLink): interrupted" in err
@@ -264,7 +278,8 @@ def test_a_signal_ends_a_sweep_with_stuck_points_and_keeps_the_finished_ones(
         tmp_path, fault_fmu, sig):
     path = sweep_experiment(tmp_path, fault_fmu, HANG)  # the fourth point hangs for ever
     cmd = Command(tmp_path, "sweep", path, "-o", tmp_path / "out", "-q", "--workers", "2")
-    code, err, seconds = cmd.signal_after(6.0, sig)
+    code, err, seconds = cmd.signal_when(
+        lambda: len(list((tmp_path / "out" / "points").glob("*.json"))) >= 9, sig)
     assert code == 130 and seconds < 2.0, (code, seconds, err)
     assert "tdcim-cosim sweep: interrupted; 9 of 10 points done" in err
     statuses = point_statuses(tmp_path / "out")

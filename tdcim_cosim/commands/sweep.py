@@ -16,9 +16,9 @@ from tdcim_cosim.outputs.folders import OutdirLock
 from tdcim_cosim.sweep.backends import Backend, DaskBackend, LocalBackend
 from tdcim_cosim.sweep.engine import EvaluationInterrupted, PointResult, evaluate
 from tdcim_cosim.sweep.outputs import write_outputs
-from tdcim_cosim.sweep.points import expand, sweep_id
-from tdcim_cosim.sweep.spec import load_sweep
+from tdcim_cosim.sweep.points import expand, load_sweep, sweep_id
 from tdcim_cosim.sweep.store import claim_outdir
+from tdcim_cosim.sweep.table import point_rows, write_csv
 
 NAME = "sweep"
 HELP = ("run an experiment over the grid/zip/random points of its 'sweep' section (resumable) "
@@ -85,9 +85,12 @@ def run(args: argparse.Namespace) -> int:
                 results, interrupted = stop.results, True
             where = repr(backend)
         with deferred_interrupt():
-            outputs = write_outputs(outdir, experiment, spec, results, backend=where)
+            if interrupted:  # the table only: the figures come with the complete sweep
+                write_csv(point_rows(results), outdir / "points.csv")
+            else:
+                outputs = write_outputs(outdir, experiment, spec, results, backend=where)
     _print_problems(results)
-    if not args.quiet:
+    if not args.quiet and not interrupted:
         _print_summary(results, time.perf_counter() - start, outdir)
         for lim in outputs.limits:
             print(f"  {lim.label:>8} {lim.acceleration:<20} {_group(lim.group)}bounded up to "
