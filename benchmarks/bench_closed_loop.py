@@ -14,8 +14,9 @@ For each built-in plant (Link1DOF, Scara2DOF), on the same FMU in the same proce
 * master, constant-torque block: get, set, doStep and record through
   :class:`~tdcim_cosim.master.execution.Execution`, with a block that does nothing — the
   master's own overhead;
-* closed loop: :func:`tdcim_cosim.experiment.runner.run_controller`, i.e. what ``tdcim-cosim run``
-  does per step (get, reference, controller, set, doStep, record, divergence check), for
+* closed loop: :func:`tdcim_cosim.experiment.runner.run_in_process`, i.e. what
+  ``tdcim-cosim run`` does per step in its child process (get, reference, controller,
+  set, doStep, record, divergence check; the cost of the child: bench_isolation.py), for
   TDC and TDCIM (less a run's one-off cost, measured by a 10-step run): on Link1DOF with
   the paper's ramp reference, on Scara2DOF as in
   ``experiments/paper_2dof_circle.yaml`` (the circle reference, friction and Mbar of the
@@ -51,7 +52,12 @@ from fmpy.fmi3 import FMU3Slave
 
 from tdcim_cosim.experiment.fmubuild import builtin_fmu
 from tdcim_cosim.experiment.plants import joint_names
-from tdcim_cosim.experiment.runner import _plant_parameters, plant_model, run_controller
+from tdcim_cosim.experiment.runner import (
+    _plant_parameters,
+    plant_model,
+    run_controller,
+    run_in_process,
+)
 from tdcim_cosim.experiment.schema import Experiment, experiment_from_dict
 from tdcim_cosim.master.blocks import Block, ControllerBlock, TrajectoryBlock
 from tdcim_cosim.master.execution import Execution
@@ -184,7 +190,7 @@ def closed_loop(e: Experiment, index: int) -> float:
         times = []
         for experiment in (short, e):
             start = CLOCK()
-            run = run_controller(experiment, index, model=model)
+            run = run_in_process(experiment, index, model=model)  # CPU time of this process
             times.append(CLOCK() - start)
             assert run.status == "ok", run.failure
     return (times[1] - times[0]) / (e.n_steps - short.n_steps)

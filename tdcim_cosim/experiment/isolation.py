@@ -28,6 +28,7 @@ from __future__ import annotations
 
 import contextlib
 import ctypes
+import gc
 import json
 import mmap
 import os
@@ -117,10 +118,12 @@ def run_isolated(child_run: Callable, *, limits: Limits, progress: Callable | No
             with contextlib.suppress(Exception):
                 stream.flush()
         read_end, write_end = os.pipe()
+        gc.freeze()  # the child's collector leaves the inherited objects (and pages) alone
         pid = os.fork()
         if pid == 0:  # the child: never returns
             os.close(read_end)
             _child(child_run, folder, board, os.getppid())
+        gc.unfreeze()
         os.close(write_end)
         try:
             ending = _supervise(pid, read_end, board, limits, progress)
