@@ -2,6 +2,20 @@
 
 from __future__ import annotations
 
+import reprlib
+
+_REPR = reprlib.Repr()
+_REPR.maxstring = _REPR.maxother = 80
+_REPR.maxlist = _REPR.maxtuple = _REPR.maxdict = _REPR.maxset = 6
+_REPR.maxlevel = 3
+
+
+def short_repr(value: object) -> str:
+    """``repr(value)`` cut to a bounded length (at most a few hundred characters, however
+    large or deeply nested the value), for messages that quote user input."""
+    text = _REPR.repr(value)
+    return text if len(text) <= 300 else text[:297] + "..."
+
 
 class UserError(Exception):
     """Bad input from the user (file, key, variable): the CLI prints it as one line."""

@@ -8,7 +8,7 @@ from pathlib import Path
 
 from tqdm import tqdm
 
-from tdcim_cosim.experiment.runner import ExperimentResult, run_experiment
+from tdcim_cosim.experiment.runner import ExperimentResult, check_memory, run_experiment
 from tdcim_cosim.experiment.schema import Experiment, load_experiment
 from tdcim_cosim.outputs.folders import OutdirLock
 from tdcim_cosim.outputs.results import check_outdir, write_results
@@ -75,6 +75,9 @@ def run(args: argparse.Namespace) -> int:
     outdir = args.outdir or Path("results") / experiment.name
     # refused before spending time on the runs; locked until written
     check_outdir(outdir, force=args.force, experiment_file=args.experiment)
+    need = check_memory(experiment)
+    if not args.quiet:
+        print(f"memory: {len(experiment.controllers)} run(s) recording {need} each")
     with OutdirLock(outdir, "run"):
         total = experiment.n_steps * len(experiment.controllers)
         with tqdm(total=total, unit="step", desc=experiment.name, file=sys.stderr,

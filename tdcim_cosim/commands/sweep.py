@@ -11,6 +11,7 @@ from pathlib import Path
 from tdcim_cosim import __version__
 from tdcim_cosim.commands.run import add_process_arguments, with_process_options
 from tdcim_cosim.errors import UserError
+from tdcim_cosim.experiment.runner import check_memory
 from tdcim_cosim.interrupts import deferred_interrupt
 from tdcim_cosim.outputs.folders import OutdirLock
 from tdcim_cosim.sweep.backends import Backend, DaskBackend, LocalBackend
@@ -78,6 +79,7 @@ def run(args: argparse.Namespace) -> int:
         start = time.perf_counter()
         interrupted = False
         with make_backend(args) as backend:
+            check_memory(experiment, runs_at_once=max(backend.workers, 1))
             try:
                 results = evaluate(experiment, points, backend=backend, store=outdir,
                                    progress=not args.quiet)

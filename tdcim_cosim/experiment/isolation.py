@@ -351,17 +351,19 @@ def _child_outcome(folder: Path):
 
 
 def _recording(folder: Path, board: CallBoard, empty_signals: dict[str, int]) -> Recording:
-    """What the child recorded (the complete rows)."""
+    """What the child recorded (the complete rows; only those are read)."""
     try:
         layout = json.loads((folder / "layout.json").read_text())
-        data = np.fromfile(folder / "recording", dtype=np.float64)
-    except (OSError, ValueError):
+        n_points, n_columns = layout["points"], layout["columns"]
+        rows = max(0, min(board.rows[0], n_points))
+        with open(folder / "recording", "rb") as f:
+            time_ = np.fromfile(f, dtype=np.float64, count=rows)
+            f.seek(8 * n_points)
+            table = np.fromfile(f, dtype=np.float64, count=rows * n_columns)
+        table = table.reshape(rows, n_columns)
+    except (OSError, ValueError, KeyError):
         return Recording(np.zeros(0), {k: np.zeros((0, n)) for k, n in empty_signals.items()})
-    n_points, n_columns = layout["points"], layout["columns"]
-    rows = min(board.rows[0], n_points)
-    table = data[n_points:n_points * (1 + n_columns)].reshape(n_points, n_columns)
-    return Recording(data[:rows].copy(), {k: table[:rows, a:b].copy()
-                                          for k, (a, b) in layout["signals"].items()})
+    return Recording(time_, {k: table[:, a:b].copy() for k, (a, b) in layout["signals"].items()})
 
 
 def _time(board: CallBoard, recording: Recording) -> float:

@@ -22,6 +22,7 @@ from their FMUs' units.
 
 from __future__ import annotations
 
+import os
 from collections.abc import Callable, Iterator, Sequence
 from contextlib import ExitStack, contextmanager
 from dataclasses import dataclass, field
@@ -30,7 +31,7 @@ from typing import Any
 
 import numpy as np
 
-from tdcim_cosim.errors import SimulationError
+from tdcim_cosim.errors import ExperimentError, SimulationError
 from tdcim_cosim.experiment.fmu_checks import check_component_variables, check_plant_variables
 from tdcim_cosim.experiment.metrics import TrackingMetrics, tracking_metrics
 from tdcim_cosim.experiment.plants import BLOCK_UNITS, PORT_UNITS
@@ -38,7 +39,14 @@ from tdcim_cosim.experiment.schema import Component, Experiment, Plant, paramete
 from tdcim_cosim.experiment.trajectories import Trajectory
 from tdcim_cosim.master.blocks import ControllerBlock, TrajectoryBlock
 from tdcim_cosim.master.execution import Execution, Failure, Status
-from tdcim_cosim.master.observers import Bound, DivergenceGuard, Recorder, Recording, Storage
+from tdcim_cosim.master.observers import (
+    Bound,
+    DivergenceGuard,
+    Recorder,
+    Recording,
+    Storage,
+    recorded_points,
+)
 from tdcim_cosim.master.portunits import parameter_value
 from tdcim_cosim.master.slave import FMUModel
 from tdcim_cosim.master.system import Connection, System, SystemDescription
@@ -120,8 +128,10 @@ def run_experiment(experiment: Experiment, *, progress: Progress | None = None
     Raises
     ------
     ExperimentError, FMUError, BuildError
-        when the plant cannot be provided or does not match the experiment
+        when the plant cannot be provided or does not match the experiment, or a run's
+        recording does not fit in memory (see :func:`check_memory`)
     """
+    check_memory(experiment)
     runs: list[RunResult] = []
     with plant_model(experiment) as model, component_models(experiment) as components:
         for index in range(len(experiment.controllers)):
@@ -252,10 +262,11 @@ def run_in_process(experiment: Experiment, index: int, *, model: FMUModel,
         return _result(spec, "failed", Failure(experiment.start_time, err.cause),
                        _empty_recording(signals, description), _extra_units(experiment, model))
     with system:
-        recorder = Recorder(system, signals, storage=storage)
+        every = experiment.outputs.record_every
+        recorder = Recorder(system, signals, storage=storage, every=every)
+        guard = _guard(experiment, system, recorder if every == 1 else None)
         execution = Execution(system, step=experiment.step, start_time=experiment.start_time,
-                              observers=[recorder, _guard(experiment, system, recorder)],
-                              progress=progress)
+                              observers=[recorder, guard], progress=progress)
         outcome = execution.run(experiment.n_steps)
     return _result(spec, outcome.status, outcome.failure, recorder.recording(),
                    _extra_units(experiment, model))
@@ -357,7 +368,8 @@ def _signals(experiment: Experiment, description: SystemDescription) -> dict[str
     return signals
 
 
-def _guard(experiment: Experiment, system: System, recorder: Recorder) -> DivergenceGuard:
+def _guard(experiment: Experiment, system: System, recorder: Recorder | None
+           ) -> DivergenceGuard:
     d = experiment.divergence
     inf = float("inf")
 
@@ -389,3 +401,75 @@ def _result(spec, status: Status, failure: Failure | None, recording: Recording,
     s = recording.signals
     metrics = tracking_metrics(recording.time, s["q_d"], s["q"], s["tau"])
     return RunResult(spec.label, spec.class_, status, failure, recording, metrics, units)
+
+
+@dataclass(frozen=True)
+class MemoryNeed:
+    """What one run of an experiment records, estimated before it runs.
+
+    Attributes
+    ----------
+    points : int
+        recorded communication points
+    values : int
+        values per point (time, the ports; an upper estimate)
+    """
+
+    points: int
+    values: int
+
+    @property
+    def bytes(self) -> int:
+        """Memory of a run's recording [bytes], twice the table (the recording and the
+        copy made for its result)."""
+        return 2 * 8 * self.points * self.values
+
+    def __str__(self) -> str:
+        return f"{self.points} points x {self.values} values, about {_size(self.bytes)}"
+
+
+def memory_need(experiment: Experiment) -> MemoryNeed:
+    """The recording of one run of ``experiment`` (see :class:`MemoryNeed`)."""
+    plant = experiment.plant
+    values = 1 + sum(len(names) for names in plant.port_map.mapping().values())
+    values += 2 * plant.n + len(plant.recorded_outputs)  # q_d, qd_d; extra outputs
+    values += sum(len(names) for c in experiment.components for names in c.mapping().values())
+    values += plant.n if experiment.components else 0  # tau_cmd
+    return MemoryNeed(recorded_points(experiment.n_steps, experiment.outputs.record_every),
+                      values)
+
+
+def check_memory(experiment: Experiment, *, runs_at_once: int = 1) -> MemoryNeed:
+    """The memory need of a run; ExperimentError when ``runs_at_once`` runs of it do not
+    fit in the memory available, naming the estimate and the option that fixes it."""
+    need = memory_need(experiment)
+    available = available_memory()
+    if need.bytes * runs_at_once > available:
+        every = -(-need.bytes * runs_at_once * 2 // available)  # to use half of it
+        where = experiment.source or "<experiment>"
+        raise ExperimentError(
+            f"{where}: duration / step: a run records {need}"
+            f"{f' ({runs_at_once} at once)' if runs_at_once > 1 else ''}, more than the "
+            f"{_size(available)} of memory available; record every k-th step with "
+            f"'outputs: {{record_every: {every}}}' (or shorten duration, lengthen step)")
+    return need
+
+
+def available_memory() -> int:
+    """Memory available for new processes [bytes] (MemAvailable of /proc/meminfo)."""
+    try:
+        with open("/proc/meminfo") as f:
+            for line in f:
+                if line.startswith("MemAvailable:"):
+                    return int(line.split()[1]) * 1024
+    except (OSError, ValueError, IndexError):
+        pass
+    return os.sysconf("SC_AVPHYS_PAGES") * os.sysconf("SC_PAGE_SIZE")
+
+
+def _size(n: float) -> str:
+    for unit in ("B", "kB", "MB", "GB", "TB"):
+        if n < 1000 or unit == "TB":
+            return f"{n:.3g} {unit}"
+        n /= 1000
+    return ""

@@ -61,6 +61,8 @@ Example (all keys; defaults where marked)::
       plots: [error, torque]            # also: friction, tracking
       csv: true
       report: true
+      record_every: 1                   # record every k-th step (and the last): long runs
+                                        # in bounded memory; metrics from those points
     process:                            # how each run executes (docs/reliability.md)
       isolated: true                    # in a child process: an FMU crash, exit or hang
                                         # fails only its run (false: in this process)
@@ -73,17 +75,17 @@ from __future__ import annotations
 
 import inspect
 import re
+import types
 import typing
 from functools import cache
 from pathlib import Path
-from typing import Any, Literal
+from typing import Annotated, Any, Literal
 
 import yaml
 from pydantic import (
     BaseModel,
     ConfigDict,
     Field,
-    PositiveFloat,
     PrivateAttr,
     ValidationError,
     ValidationInfo,
@@ -94,7 +96,7 @@ from pydantic import (
 )
 
 from tdcim_cosim.controllers.registry import make_controller, resolve_controller
-from tdcim_cosim.errors import ExperimentError, FMUError
+from tdcim_cosim.errors import ExperimentError, FMUError, short_repr
 from tdcim_cosim.experiment.fmu_checks import check_component_variables, check_plant_variables
 from tdcim_cosim.experiment.plants import BUILTIN_PLANTS, PORT_NAMES, joint_names
 from tdcim_cosim.experiment.schema_errors import first_error, yaml_message
@@ -121,8 +123,37 @@ def _base_dir(info: ValidationInfo) -> Path:
     return Path((info.context or {}).get("base_dir") or Path.cwd())
 
 
+PositiveFinite = Annotated[float, Field(gt=0, allow_inf_nan=False)]
+"""A positive, finite float (``.inf`` and ``.nan`` refused)."""
+
+
+def _numeric(annotation: Any) -> bool:
+    """Whether a field of this annotation takes numbers (int, float, possibly optional)."""
+    if annotation in (int, float):
+        return True
+    origin = typing.get_origin(annotation)
+    if origin is Annotated:
+        return _numeric(typing.get_args(annotation)[0])
+    if origin in (typing.Union, types.UnionType):
+        return any(_numeric(a) for a in typing.get_args(annotation))
+    return False
+
+
+def refuse_booleans(value: Any, info: ValidationInfo, annotation: Any) -> Any:
+    """A validator's body: ValueError for true/false given where a number is expected
+    (pydantic would read them as 1 and 0)."""
+    if isinstance(value, bool) and _numeric(annotation):
+        raise ValueError(f"expected a number, got {str(value).lower()}")
+    return value
+
+
 class _Strict(BaseModel):
     model_config = ConfigDict(extra="forbid", frozen=True, populate_by_name=True)
+
+    @field_validator("*", mode="before")
+    @classmethod
+    def _no_booleans(cls, value: Any, info: ValidationInfo) -> Any:
+        return refuse_booleans(value, info, cls.model_fields[info.field_name].annotation)
 
 
 class PortVariable(_Strict):
@@ -204,7 +235,7 @@ def _check_parameters(value: dict[str, Any], info: ValidationInfo, where: str
         elif isinstance(v, (int, float, bool)):
             continue
         raise _fail(info, f"{where}.parameters.{name}", "expected a number, true/false or "
-                    f"{{value: <number>, unit: <unit>}}, got {v!r}")
+                    f"{{value: <number>, unit: <unit>}}, got {short_repr(v)}")
     return value
 
 
@@ -430,10 +461,10 @@ class TrajectorySpec(BaseModel):
 class Divergence(_Strict):
     """Bounds beyond which a run is stopped and marked failed (NaN/Inf always stops it)."""
 
-    max_abs_error: PositiveFloat | None = 1.0
-    max_abs_q: PositiveFloat | None = None
-    max_abs_qd: PositiveFloat | None = None
-    max_abs_tau: PositiveFloat | None = None
+    max_abs_error: PositiveFinite | None = 1.0
+    max_abs_q: PositiveFinite | None = None
+    max_abs_qd: PositiveFinite | None = None
+    max_abs_tau: PositiveFinite | None = None
 
 
 class Outputs(_Strict):
@@ -442,6 +473,7 @@ class Outputs(_Strict):
     plots: list[PlotName] = Field(default_factory=lambda: ["error", "torque"])
     csv: bool = True
     report: bool = True
+    record_every: int = Field(1, ge=1)
 
 
 class Process(_Strict):
@@ -449,9 +481,9 @@ class Process(_Strict):
     that an FMU crash or hang fails only that run; limits end a run as failed."""
 
     isolated: bool = True
-    timeout: PositiveFloat | None = None
-    call_timeout: PositiveFloat | None = 30.0
-    memory: PositiveFloat | None = None
+    timeout: PositiveFinite | None = None
+    call_timeout: PositiveFinite | None = 30.0
+    memory: PositiveFinite | None = None
 
 
 class Experiment(_Strict):
@@ -462,9 +494,9 @@ class Experiment(_Strict):
     plant: Plant
     controllers: list[ControllerSpec] = Field(min_length=1)
     trajectory: TrajectorySpec
-    step: PositiveFloat = 1e-3
+    step: PositiveFinite = 1e-3
     start_time: float = 0.0
-    duration: PositiveFloat
+    duration: PositiveFinite
     divergence: Divergence = Field(default_factory=Divergence)
     outputs: Outputs = Field(default_factory=Outputs)
     process: Process = Field(default_factory=Process)
@@ -556,6 +588,9 @@ def _check_controller(spec: ControllerSpec, i: int, plant: Plant, info: Validati
     except ValueError as err:
         path = _param_path(str(err), spec.params)
         raise _fail(info, f"{where}.params{path}", _unprefixed(str(err), path)) from None
+    except Exception as err:  # noqa: BLE001 -- a user class's constructor may raise anything
+        raise _fail(info, f"{where}.class", f"the constructor of {spec.class_!r} raised "
+                    f"{type(err).__name__}: {short_repr(str(err))[1:-1]}") from None
     if getattr(controller, "acceleration", None) == "plant" and plant.port_map.qdd is None:
         raise _fail(info, f"{where}.params.acceleration", "'plant' needs the plant port "
                     "'qdd' (map it in plant.ports)")
@@ -597,9 +632,15 @@ def _signature_model(klass: type) -> type[BaseModel]:
             continue
         default = ... if p.default is p.empty else p.default
         fields[p.name] = (hints.get(p.name, Any), default)
+    annotations = {name: f[0] for name, f in fields.items()}
+
+    def no_booleans(cls, value: Any, info: ValidationInfo) -> Any:
+        return refuse_booleans(value, info, annotations[info.field_name])
+
     return create_model(f"{klass.__name__}Parameters",
                         __config__=ConfigDict(extra="forbid", arbitrary_types_allowed=True),
-                        **fields)
+                        __validators__={"_no_booleans": field_validator("*", mode="before")(
+                            no_booleans)}, **fields)
 
 
 # -- loading and error messages ----------------------------------------------------------
@@ -630,18 +671,83 @@ def load_experiment(path: str | Path) -> Experiment:
         one line naming the file, the key path and what was expected
     """
     path = Path(path)
-    try:
-        text = path.read_text(encoding="utf-8")
-    except OSError as err:
-        raise ExperimentError(f"{path}: cannot read: {err.strerror}") from None
-    try:
-        data = yaml.load(text, Loader=_Loader)  # noqa: S506 -- a SafeLoader subclass
-    except yaml.YAMLError as err:
-        raise ExperimentError(f"{path}: {yaml_message(err)}") from None
+    data = read_yaml(path)
     if not isinstance(data, dict):
         raise ExperimentError(f"{path}: expected a mapping of keys (name, plant, controllers, "
                               "trajectory, duration, ...) at the top level")
     return experiment_from_dict(data, source=path)
+
+
+MAX_FILE_BYTES = 16 * 1024**2
+"""Largest experiment file read [bytes]."""
+MAX_VALUES = 200_000
+"""Largest number of values (scalars, lists, mappings) of a document once its YAML aliases
+are expanded: a few thousand in a real experiment; an alias bomb reaches billions."""
+
+
+def read_yaml(path: Path) -> Any:
+    """The YAML document of ``path``, read with bounded time and memory.
+
+    Raises
+    ------
+    ExperimentError
+        the file cannot be read, is larger than :data:`MAX_FILE_BYTES`, is not UTF-8, is
+        not valid YAML, or expands (through aliases) to more than :data:`MAX_VALUES`
+        values or into itself
+    """
+    try:
+        size = path.stat().st_size
+        if size > MAX_FILE_BYTES:
+            raise ExperimentError(f"{path}: the file has {size / 1024**2:.0f} MB; an "
+                                  f"experiment file has at most {MAX_FILE_BYTES // 1024**2} MB")
+        text = path.read_bytes().decode("utf-8")
+    except OSError as err:
+        raise ExperimentError(f"{path}: cannot read: {err.strerror}") from None
+    except UnicodeDecodeError as err:
+        line = path.read_bytes()[:err.start].count(b"\n") + 1
+        raise ExperimentError(f"{path}: not UTF-8 text (byte {err.object[err.start]:#04x} "
+                              f"at line {line}); save the file as UTF-8") from None
+    try:
+        data = yaml.load(text, Loader=_Loader)  # noqa: S506 -- a SafeLoader subclass
+    except yaml.YAMLError as err:
+        raise ExperimentError(f"{path}: {yaml_message(err)}") from None
+    except RecursionError:
+        raise ExperimentError(f"{path}: the document is nested too deeply") from None
+    _check_expanded_size(data, path)
+    return data
+
+
+def _check_expanded_size(data: Any, path: Path) -> None:
+    """Refuse a document whose aliases expand to more than MAX_VALUES values (counted
+    once per shared object, so in time linear in the document) or into itself."""
+    sizes: dict[int, int] = {}
+    active: set[int] = set()
+
+    def size(x: Any) -> int:
+        if not isinstance(x, (dict, list)):
+            return 1
+        if id(x) in sizes:
+            return sizes[id(x)]
+        if id(x) in active:
+            raise ExperimentError(f"{path}: a YAML alias refers to a value that contains it "
+                                  "(the document would be infinite)")
+        active.add(id(x))
+        items = list(x.keys()) + list(x.values()) if isinstance(x, dict) else x
+        total = 1
+        for item in items:
+            total += size(item)
+            if total > MAX_VALUES:
+                raise ExperimentError(
+                    f"{path}: refused: its YAML aliases expand it to more than {MAX_VALUES} "
+                    "values (an alias bomb?); write the values out or use fewer aliases")
+        active.discard(id(x))
+        sizes[id(x)] = total
+        return total
+
+    try:
+        size(data)
+    except RecursionError:
+        raise ExperimentError(f"{path}: the document is nested too deeply") from None
 
 
 def experiment_from_dict(data: dict[str, Any], *, source: str | Path | None = None,

@@ -10,6 +10,8 @@ from typing import Any
 import yaml
 from pydantic import BaseModel, ValidationError
 
+from tdcim_cosim.errors import short_repr
+
 
 def yaml_message(err: yaml.YAMLError) -> str:
     mark = getattr(err, "problem_mark", None)
@@ -37,7 +39,7 @@ def first_error(err: ValidationError, model: type[BaseModel]) -> tuple[str, str]
         return path, f"unknown key {loc[-1]!r}{hint}"
     message = "required key is missing" if e["type"] == "missing" else e["msg"]
     if e["type"] not in ("missing", "value_error") and "input" in e:
-        message += f", got {e['input']!r}"
+        message += f", got {short_repr(e['input'])}"
     if e["type"] == "value_error":
         message = message.removeprefix("Value error, ")
     return path or "<top level>", message

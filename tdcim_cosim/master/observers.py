@@ -70,7 +70,7 @@ class Recorder:
     """
 
     def __init__(self, system: System, signals: Mapping[str, str], *,
-                 storage: Storage | None = None) -> None:
+                 storage: Storage | None = None, every: int = 1) -> None:
         # Ports are often views of a few shared buffers (a slave's outputs of one type,
         # the reference's three outputs): the row holds each such buffer whole, so that a
         # point costs one copy per buffer; a signal's columns are where its port lies.
@@ -94,13 +94,19 @@ class Recorder:
         self._n = 0
         self._storage = storage or _private_storage
         self._rows = memoryview(bytearray(8)).cast("q")
+        self.every = every
+        self._last = 0
+        if every > 1:
+            self.observe = self._observe_every  # type: ignore[method-assign]
 
     def columns(self, ref: str) -> slice | None:
         """The columns of a row that hold port ``ref`` (``"plant.q"``), None if not recorded."""
         return self._port_columns.get(ref)
 
     def start(self, n_points: int) -> None:
-        self._time, self._table, self._rows = self._storage(n_points, self._table.shape[1],
+        self._last = n_points - 1
+        rows = recorded_points(n_points - 1, self.every)
+        self._time, self._table, self._rows = self._storage(rows, self._table.shape[1],
                                                             dict(self._columns))
         self._n = self._rows[0] = 0
 
@@ -109,6 +115,15 @@ class Recorder:
         self._time[k] = t
         self._n = self._rows[0] = k + 1  # last: a row counts once it is complete
 
+    def _observe_every(self, k: int, t: float) -> None:
+        """observe with ``every`` > 1: points k = 0, every, 2 every, ... and the last."""
+        if k % self.every and k != self._last:
+            return
+        row = self._n
+        np.concatenate(self._sources, out=self._table[row])
+        self._time[row] = t
+        self._n = self._rows[0] = row + 1
+
 
     def recording(self) -> Recording:
         """What was recorded so far (the first k + 1 points)."""
@@ -116,6 +131,11 @@ class Recorder:
         return Recording(self._time[:n].copy(),
                          {name: self._table[:n, cols].copy()
                           for name, cols in self._columns.items()})
+
+
+def recorded_points(n_steps: int, every: int = 1) -> int:
+    """Rows a :class:`Recorder` with ``every`` records of a run of ``n_steps`` steps."""
+    return n_steps // every + 1 + (1 if n_steps % every else 0)
 
 
 Storage = Callable[[int, int, dict[str, slice]],

@@ -23,6 +23,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from tdcim_cosim.errors import UserError
 from tdcim_cosim.tempdirs import make_temp_dir
 
 
@@ -180,6 +181,10 @@ def _tracked(fn: Callable[[Any], Any], item: Any, flag: Path) -> Any:
     return result
 
 
+CONNECT_TIMEOUT = 10
+"""Seconds to reach a Dask scheduler before giving up."""
+
+
 class DaskBackend(Backend):
     """Dask distributed: an existing scheduler at ``address``, or a local cluster of
     ``n_workers`` processes with one thread each when ``address`` is None.
@@ -212,7 +217,12 @@ class DaskBackend(Backend):
                     processes=True, dashboard_address=None, silence_logs=logging.WARNING)
                 self._client = Client(self._cluster)
             else:
-                self._client = Client(self.address)
+                try:
+                    self._client = Client(self.address, timeout=CONNECT_TIMEOUT)
+                except (OSError, TimeoutError) as err:
+                    raise UserError(f"--scheduler {self.address}: cannot reach the Dask "
+                                    f"scheduler within {CONNECT_TIMEOUT} s "
+                                    f"({type(err).__name__}: {err})") from None
         return self._client
 
     @property

@@ -50,7 +50,7 @@ from pydantic import (
     model_validator,
 )
 
-from tdcim_cosim.errors import ExperimentError
+from tdcim_cosim.errors import ExperimentError, short_repr
 
 Metric = Literal["max_abs_error_deg", "rms_error_deg", "max_abs_torque", "t_max_error"]
 METRICS: tuple[str, ...] = Metric.__args__
@@ -196,7 +196,7 @@ def axis_values(axis: Any, path: str, info: ValidationInfo | None = None) -> lis
         except ValueError as err:
             raise _fail(info, path, str(err)) from None
     raise _fail(info, path, "expected a non-empty list of values or a range "
-                      f"{{start, stop, step}} / {{start, stop, num}}, got {axis!r}")
+                      f"{{start, stop, step}} / {{start, stop, num}}, got {short_repr(axis)}")
 
 
 class Range(_Strict):
@@ -239,7 +239,7 @@ def error_location(err: ValidationError) -> tuple[str, str]:
         return path, "unknown key"
     message = "required key is missing" if e["type"] == "missing" else e["msg"]
     if e["type"] not in ("missing", "value_error") and "input" in e:
-        message += f", got {e['input']!r}"
+        message += f", got {short_repr(e['input'])}"
     return path, message.removeprefix("Value error, ")
 
 
@@ -254,7 +254,7 @@ def parse_sweep(raw: Any, *, source: str | Path | None = None) -> SweepSpec:
     where = source or "<experiment>"
     if not isinstance(raw, dict):
         raise ExperimentError(f"{where}: sweep: expected a mapping with 'grid', 'zip' or "
-                              f"'random', got {raw!r}")
+                              f"'random', got {short_repr(raw)}")
     try:
         return SweepSpec.model_validate(raw, context={"source": str(where)})
     except ValidationError as err:
