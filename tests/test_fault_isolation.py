@@ -37,14 +37,18 @@ def fault_fmu(tmp_path_factory) -> Path:
 
 
 def experiment(folder: Path, fmu: Path, *, name: str = "faulty", duration: float = 0.05,
-               controllers: list | None = None, **parameters) -> Path:
-    """An experiment on FaultLink with ``parameters`` (fault, fault_at, fault_from)."""
+               controllers: list | None = None, execution: str = "python",
+               **parameters) -> Path:
+    """An experiment on FaultLink with ``parameters`` (fault, fault_at, fault_from); the
+    Python loop, which marks each FMI call (the compiled one does not: see
+    test_a_crash_in_the_compiled_loop_is_contained_too)."""
     data = {"name": name,
             "plant": {"fmu": str(fmu), "ports": {"tau": ["tau"], "q": ["q"], "qd": ["qd"]},
                       "parameters": parameters},
             "controllers": controllers or CONTROLLERS,
             "trajectory": {"type": "paper_ramp", "acceleration": 1.0, "t_cross": 1.0},
-            "duration": duration, "outputs": {"plots": [], "report": False}}
+            "duration": duration, "outputs": {"plots": [], "report": False},
+            "execution": execution}
     path = folder / f"{name}.yaml"
     path.write_text(yaml.safe_dump(data))
     return path
@@ -139,6 +143,22 @@ def test_a_crashing_fmu_fails_only_its_runs(tmp_path, fault_fmu, fault, death):
         assert death in failure["cause"] and f"(instance {instance})" in failure["cause"]
     assert csv_rows(tmp_path / "out" / "TDC.csv") == 51
     assert csv_rows(tmp_path / "out" / "TDCIM.csv") == 21
+    assert cmd.leftovers() == ([], [])
+
+
+def test_a_crash_in_the_compiled_loop_is_contained_too(tmp_path, fault_fmu):
+    """execution: native: the crash fails only its run and the rows recorded up to it
+    are kept (found in the recording, the compiled loop counts them only per chunk); the
+    FMI function is not named (the compiled loop does not mark its calls)."""
+    path = experiment(tmp_path, fault_fmu, fault=SEGFAULT, fault_at=0.02, fault_from=2,
+                      controllers=CONTROLLERS[:2], execution="native")
+    cmd = Command(tmp_path, "run", path, "-o", tmp_path / "out")
+    code, _, err = cmd.wait()
+    assert code == 1 and err.count("\n") == 1
+    assert ("run 'TDCIM' failed at t = 0.02 s: the process crashed with signal SIGSEGV "
+            "(Segmentation fault) at t = 0.02 s; FMU log:") in err
+    runs = summary_runs(tmp_path / "out")
+    assert runs["TDC"]["points"] == 51 and runs["TDCIM"]["points"] == 21
     assert cmd.leftovers() == ([], [])
 
 

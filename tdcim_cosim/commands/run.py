@@ -5,13 +5,11 @@ from __future__ import annotations
 import argparse
 import sys
 from pathlib import Path
+from typing import TYPE_CHECKING
 
-from tqdm import tqdm
-
-from tdcim_cosim.experiment.runner import ExperimentResult, check_memory, run_experiment
-from tdcim_cosim.experiment.schema import Experiment, load_experiment
-from tdcim_cosim.outputs.folders import OutdirLock
-from tdcim_cosim.outputs.results import check_outdir, write_results
+if TYPE_CHECKING:
+    from tdcim_cosim.experiment.runner import ExperimentResult
+    from tdcim_cosim.experiment.schema import Experiment
 
 NAME = "run"
 HELP = ("run an experiment (every controller on the plant) and write CSVs, summary.json, "
@@ -71,6 +69,13 @@ def with_process_options(experiment: Experiment, args: argparse.Namespace) -> Ex
 
 
 def run(args: argparse.Namespace) -> int:
+    from tqdm import tqdm
+
+    from tdcim_cosim.experiment.runner import check_memory, run_experiment
+    from tdcim_cosim.experiment.schema import load_experiment
+    from tdcim_cosim.outputs.folders import OutdirLock
+    from tdcim_cosim.outputs.results import check_outdir, write_results
+
     experiment = with_process_options(load_experiment(args.experiment), args)
     outdir = args.outdir or Path("results") / experiment.name
     # refused before spending time on the runs; locked until written

@@ -3,25 +3,25 @@
 from __future__ import annotations
 
 import argparse
+import logging
 import os
 import sys
 import time
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from tdcim_cosim import __version__
 from tdcim_cosim.commands.run import add_process_arguments, with_process_options
 from tdcim_cosim.errors import UserError
-from tdcim_cosim.experiment.runner import check_memory
-from tdcim_cosim.interrupts import deferred_interrupt
-from tdcim_cosim.outputs.folders import OutdirLock
-from tdcim_cosim.sweep.backends import Backend, DaskBackend, LocalBackend
-from tdcim_cosim.sweep.engine import EvaluationInterrupted, PointResult, evaluate
-from tdcim_cosim.sweep.outputs import write_outputs
-from tdcim_cosim.sweep.points import expand, load_sweep, sweep_id
-from tdcim_cosim.sweep.store import claim_outdir
-from tdcim_cosim.sweep.table import point_rows, write_csv
+
+if TYPE_CHECKING:
+    from tdcim_cosim.sweep.backends import Backend
+    from tdcim_cosim.sweep.engine import PointResult
+
+log = logging.getLogger(__name__)
 
 NAME = "sweep"
+MAX_ERRORS = 20  # points in error listed on stderr
 HELP = ("run an experiment over the grid/zip/random points of its 'sweep' section (resumable) "
         "and write points.csv, plots and sweep.md")
 
@@ -49,23 +49,42 @@ def add_backend_arguments(parser: argparse.ArgumentParser) -> None:
                       help="run on an existing Dask cluster (tcp://host:8786)")
     dask.add_argument("--dask-local", type=int, metavar="N",
                       help="run on a local Dask cluster of N worker processes")
+    parser.add_argument("--ship-code", action="store_true",
+                        help="Dask: send the source of the controller modules named by "
+                             "import path to the workers (runs that code there)")
 
 
 def make_backend(args: argparse.Namespace) -> Backend:
     """The backend asked for on the command line."""
+    from tdcim_cosim.sweep.backends import DaskBackend, LocalBackend
+
     if args.workers is not None and (args.scheduler or args.dask_local):
         raise UserError("--workers is for local processes; with Dask the cluster sets them")
+    if args.ship_code and not (args.scheduler or args.dask_local):
+        raise UserError("--ship-code is for Dask workers (--scheduler or --dask-local); "
+                        "local processes import the controllers as the client does")
     for option, value in (("--workers", args.workers), ("--dask-local", args.dask_local)):
         if value is not None and value < 1:
             raise UserError(f"{option}: expected at least 1, got {value}")
     if args.scheduler:
-        return DaskBackend(address=args.scheduler)
+        return DaskBackend(address=args.scheduler, ship_code=args.ship_code)
     if args.dask_local:
-        return DaskBackend(n_workers=args.dask_local)
+        return DaskBackend(n_workers=args.dask_local, ship_code=args.ship_code)
     return LocalBackend(args.workers or os.cpu_count() or 1)
 
 
 def run(args: argparse.Namespace) -> int:
+    from tdcim_cosim.analysis.linear_check import linear_edge
+    from tdcim_cosim.experiment.runner import check_memory
+    from tdcim_cosim.interrupts import deferred_interrupt
+    from tdcim_cosim.outputs.folders import OutdirLock
+    from tdcim_cosim.sweep.engine import EvaluationInterrupted, evaluate
+    from tdcim_cosim.sweep.outputs import write_outputs
+    from tdcim_cosim.sweep.points import expand, load_sweep, sweep_id
+    from tdcim_cosim.sweep.store import claim_outdir
+    from tdcim_cosim.sweep.table import point_rows, write_csv
+
+    backend = make_backend(args)  # options checked, a missing Dask said, before any work
     experiment, spec = load_sweep(args.experiment)
     experiment = with_process_options(experiment, args)
     points = expand(spec)
@@ -75,56 +94,77 @@ def run(args: argparse.Namespace) -> int:
     with OutdirLock(outdir, "sweep"):
         resumed = claim_outdir(outdir, identity, force=args.force, keep=(args.experiment,))
         if resumed and not args.quiet:
-            print(f"sweep: resuming {outdir}", file=sys.stderr)
+            log.info("sweep: resuming %s", outdir)
         start = time.perf_counter()
         interrupted = False
-        with make_backend(args) as backend:
+        with backend:
             check_memory(experiment, runs_at_once=max(backend.workers, 1))
             try:
                 results = evaluate(experiment, points, backend=backend, store=outdir,
                                    progress=not args.quiet)
             except EvaluationInterrupted as stop:  # write what was computed, then stop
                 results, interrupted = stop.results, True
-            where = repr(backend)
+            seconds = time.perf_counter() - start
+            where = f"{backend.description}; {throughput(results, seconds)}"
         with deferred_interrupt():
             if interrupted:  # the table only: the figures come with the complete sweep
                 write_csv(point_rows(results), outdir / "points.csv")
             else:
-                outputs = write_outputs(outdir, experiment, spec, results, backend=where)
-    _print_problems(results)
-    if not args.quiet and not interrupted:
-        _print_summary(results, time.perf_counter() - start, outdir)
-        for lim in outputs.limits:
-            print(f"  {lim.label:>8} {lim.acceleration:<20} {_group(lim.group)}bounded up to "
-                  f"{_num(lim.bounded)}, unbounded from {_num(lim.unbounded)} "
-                  f"(theory {_num(lim.theory)})")
+                outputs = write_outputs(outdir, experiment, spec, results, backend=where,
+                                        predict=linear_edge)
+    _print_contained(results)
     if interrupted:
         done = sum(not r.interrupted for r in results)
         print(f"tdcim-cosim sweep: interrupted; {done} of {len(results)} points done, "
               f"written to {outdir} (rerun to compute the others)", file=sys.stderr)
         return 130
+    if not args.quiet:
+        _print_summary(results, seconds, outdir, where)
+        for lim in outputs.limits:
+            print(f"  {lim.label:>8} {lim.acceleration:<20} {_group(lim.group)}bounded up to "
+                  f"{_num(lim.bounded)}, unbounded from {_num(lim.unbounded)} "
+                  f"(theory {_num(lim.theory)}, linear {_num(lim.linear)})")
+    else:
+        _print_errors(results)
     return 1 if any(r.status == "error" for r in results) else 0
 
 
-def _print_problems(results: list[PointResult]) -> None:
-    """On stderr: the points in error and those whose FMU crashed or hit a limit."""
+def _print_contained(results: list[PointResult]) -> None:
+    """On stderr: the runs whose FMU crashed or hit a limit, with their point."""
     for r in results:
-        if r.status == "error" and not r.interrupted:
-            print(f"  error at {r.overrides}: {r.error}", file=sys.stderr)
         for run in r.runs if r.contained else ():
             failure = run.get("failure") or {}
             if failure.get("contained"):
-                print(f"  run {run['label']!r} failed at {r.overrides}: {failure['cause']}",
-                      file=sys.stderr)
+                log.error("  run %r failed at %s: %s", run["label"], r.overrides,
+                          failure["cause"])
 
 
-def _print_summary(results: list[PointResult], seconds: float, outdir: Path) -> None:
+def throughput(results: list[PointResult], seconds: float) -> str:
+    """``12.3 points/s (240 computed in 19.5 s)``: the points computed now per second."""
+    computed = sum(not r.reused and r.status != "error" for r in results)
+    return (f"{computed / seconds if seconds > 0 else 0.0:.2f} points/s ({computed} "
+            f"computed in {seconds:.1f} s)")
+
+
+def _print_summary(results: list[PointResult], seconds: float, outdir: Path,
+                   where: str) -> None:
     counts = {s: sum(r.status == s for r in results) for s in ("ok", "failed", "error")}
     reused = sum(r.reused for r in results)
     print(f"{len(results)} points ({reused} reused, {len(results) - reused} computed) in "
           f"{seconds:.1f} s: {counts['ok']} ok, {counts['failed']} with a failed run, "
           f"{counts['error']} in error")
+    print(f"backend: {where}")
+    _print_errors(results)
     print(f"results: {outdir}")
+
+
+def _print_errors(results: list[PointResult]) -> None:
+    """On stderr: the points in error (at most MAX_ERRORS)."""
+    errors = [r for r in results if r.status == "error"]
+    for r in errors[:MAX_ERRORS]:
+        log.error("  error at %s: %s", r.overrides, r.error)
+    if len(errors) > MAX_ERRORS:
+        log.error("  ... and %d more points in error (see sweep.md)", len(errors) - MAX_ERRORS)
 
 
 def _group(group: dict) -> str:

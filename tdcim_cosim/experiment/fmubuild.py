@@ -13,12 +13,12 @@ into them; :func:`build_fmus` writes distributable copies.
 from __future__ import annotations
 
 import hashlib
+import logging
 import os
 import platform
 import re
 import shlex
 import shutil
-import subprocess
 import sys
 import tempfile
 import xml.etree.ElementTree as ET
@@ -27,20 +27,23 @@ from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
-import fmpy
-
+from tdcim_cosim import compiler
+from tdcim_cosim.compiler import (  # noqa: F401 -- the FMUs' build flags, re-exported
+    CFLAGS,
+    FMI_HEADERS_DIR,
+    INSTALL_HINT,
+    LIBS,
+    build_library,
+)
+from tdcim_cosim.compiler import command as _compiler
+from tdcim_cosim.compiler import find as _find
+from tdcim_cosim.compiler import run as _run_compiler
+from tdcim_cosim.compiler import with_headers as _with_headers
 from tdcim_cosim.errors import BuildError
 from tdcim_cosim.paths import FMU_SOURCES, cache_dir
 
-CFLAGS: tuple[str, ...] = (
-    "-std=c99", "-pedantic", "-O2", "-fPIC", "-shared", "-Wall", "-Wextra", "-Werror",
-)
-LIBS: tuple[str, ...] = ("-lm",)
 FMI_VERSIONS: tuple[int, ...] = (2, 3)
-FMI_HEADERS_DIR = Path(fmpy.__file__).parent / "c-code"
-INSTALL_HINT = "install a C compiler (Debian/Ubuntu: apt-get install gcc) or set CC"
-
-_INCLUDE = re.compile(r'^\s*#\s*include\s+"([^"]+)"', re.MULTILINE)
+log = logging.getLogger(__name__)
 
 
 def _model_names(root: Path) -> tuple[str, ...]:
@@ -81,35 +84,9 @@ def _check_version(fmi_version: int) -> None:
         raise BuildError(f"FMI version must be 2 or 3, not {fmi_version!r}")
 
 
-def _find(name: str, folders: Sequence[Path], needed_by: str) -> Path:
-    for folder in folders:
-        if (folder / name).is_file():
-            return folder / name
-    where = ", ".join(str(f) for f in folders)
-    raise BuildError(f"{name} (needed by {needed_by}) not found in {where}")
-
-
 def _listed_sources(model_dir: Path) -> list[str]:
     lines = (model_dir / "sources.txt").read_text(encoding="utf-8").splitlines()
     return [s for s in (line.split("#", 1)[0].strip() for line in lines) if s]
-
-
-def _with_headers(c_files: list[Path], folders: Sequence[Path]) -> list[Path]:
-    """The C files and every header they include with quotes, except fmpy's FMI headers."""
-    found = list(c_files)
-    pending = list(c_files)
-    while pending:
-        current = pending.pop()
-        for header in _INCLUDE.findall(current.read_text(encoding="utf-8")):
-            if (FMI_HEADERS_DIR / header).is_file() and not any(
-                (f / header).is_file() for f in folders
-            ):
-                continue
-            path = _find(header, folders, current.name)
-            if path not in found:
-                found.append(path)
-                pending.append(path)
-    return found
 
 
 def collect_sources(name: str, fmi_version: int = 2, source_root: Path | None = None) -> FmuSources:
@@ -152,10 +129,6 @@ def collect_sources(name: str, fmi_version: int = 2, source_root: Path | None = 
     )
 
 
-def _compiler() -> list[str]:
-    return shlex.split(os.environ.get("CC", "gcc")) or ["gcc"]
-
-
 def platform_dir(fmi_version: int) -> str:
     """Folder under ``binaries/`` for this machine, e.g. ``linux64`` (FMI 2) or
     ``x86_64-linux`` / ``aarch64-linux`` (FMI 3)."""
@@ -181,6 +154,7 @@ def source_hash(sources: FmuSources) -> str:
     add("platform", platform_dir(sources.fmi_version).encode())
     add("command", shlex.join([*_compiler(), *CFLAGS, *LIBS, *sources.compiled]).encode())
     add("builder", Path(__file__).read_bytes())
+    add("compiler", Path(compiler.__file__).read_bytes())
     add("modelDescription", sources.model_description.read_bytes())
     for path in sorted(sources.files, key=lambda p: p.name):
         add(f"source:{path.name}", path.read_bytes())
@@ -245,24 +219,8 @@ def build_description(sources: FmuSources) -> bytes:
 
 def _compile(sources: FmuSources, source_dir: Path, library: Path) -> None:
     """Compiles the shipped copy of the sources, so that what ships is what was built."""
-    cc = _compiler()
-    if shutil.which(cc[0]) is None:
-        raise BuildError(
-            f"cannot build {sources.name}: C compiler {cc[0]!r} not found; {INSTALL_HINT}"
-        )
-    command = [
-        *cc, *CFLAGS, f"-I{source_dir}", f"-I{FMI_HEADERS_DIR}",
-        *(str(source_dir / c) for c in sources.compiled), "-o", str(library), *LIBS,
-    ]
-    try:
-        result = subprocess.run(command, capture_output=True, text=True, check=False)
-    except OSError as err:
-        raise BuildError(f"cannot run C compiler {cc[0]!r}: {err}; {INSTALL_HINT}") from err
-    if result.returncode != 0:
-        raise BuildError(
-            f"compiling {sources.name} (FMI {sources.fmi_version}) failed:\n"
-            f"{shlex.join(command)}\n{result.stderr.strip()}"
-        )
+    _run_compiler(source_dir, [source_dir / c for c in sources.compiled], library,
+                  f"{sources.name} (FMI {sources.fmi_version})")
 
 
 def _write_fmu(sources: FmuSources, work_dir: Path) -> Path:
@@ -310,14 +268,43 @@ def builtin_fmu(name: str, fmi_version: int = 2, *, source_root: Path | None = N
         No C compiler, a failed compilation (with the compiler's messages), or sources
         that are missing or inconsistent.
     """
+    key = (name, fmi_version, str(source_root), os.environ.get("CC"), str(cache_dir()))
+    known = _BUILT.get(key)
+    if known is not None and known[0].is_file() and _stats(known[1]) == known[2]:
+        return known[0]  # nothing it was built from has changed: no hashing again
     sources = collect_sources(name, fmi_version, source_root)
     cache = cache_dir()
     target = cache / f"{name}-fmi{fmi_version}-{source_hash(sources)[:20]}.fmu"
     if target.is_file():
-        return target
-    with tempfile.TemporaryDirectory(prefix=f".build-{name}-", dir=cache) as work:
-        os.replace(_write_fmu(sources, Path(work)), target)
+        log.debug("FMU %s (FMI %d): %s (cached)", name, fmi_version, target)
+    else:
+        log.info("building FMU %s (FMI %d) from %s", name, fmi_version,
+                 sources.model_description.parent)
+        with tempfile.TemporaryDirectory(prefix=f".build-{name}-", dir=cache) as work:
+            os.replace(_write_fmu(sources, Path(work)), target)
+        log.debug("FMU %s (FMI %d): built %s", name, fmi_version, target)
+    inputs = (*sources.files, sources.model_description, sources.model_description.parent
+              / "sources.txt", Path(__file__))
+    _BUILT[key] = (target, inputs, _stats(inputs))
     return target
+
+
+_BUILT: dict[tuple, tuple[Path, tuple[Path, ...], tuple]] = {}
+"""builtin_fmu's answers in this process: (FMU, the files it was built from, their size
+and modification time), so that a sweep point costs a few stat calls, not a hash."""
+
+
+def _stats(paths: Sequence[Path]) -> tuple:
+    """(size, modification time [ns]) of each file; None for a missing one."""
+    stats = []
+    for path in paths:
+        try:
+            st = path.stat()
+        except OSError:
+            stats.append(None)
+        else:
+            stats.append((st.st_size, st.st_mtime_ns))
+    return tuple(stats)
 
 
 def distribution_path(out_dir: Path, name: str, fmi_version: int) -> Path:

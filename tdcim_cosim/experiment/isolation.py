@@ -355,8 +355,9 @@ def _recording(folder: Path, board: CallBoard, empty_signals: dict[str, int]) ->
     try:
         layout = json.loads((folder / "layout.json").read_text())
         n_points, n_columns = layout["points"], layout["columns"]
-        rows = max(0, min(board.rows[0], n_points))
         with open(folder / "recording", "rb") as f:
+            rows = _complete_rows(f, max(0, min(board.rows[0], n_points)), n_points)
+            f.seek(0)
             time_ = np.fromfile(f, dtype=np.float64, count=rows)
             f.seek(8 * n_points)
             table = np.fromfile(f, dtype=np.float64, count=rows * n_columns)
@@ -366,12 +367,32 @@ def _recording(folder: Path, board: CallBoard, empty_signals: dict[str, int]) ->
     return Recording(time_, {k: table[:, a:b].copy() for k, (a, b) in layout["signals"].items()})
 
 
+def _complete_rows(f, counted: int, n_points: int, chunk: int = 65536) -> int:
+    """The rows recorded: ``counted`` and, after it, those whose time continues the
+    series t_k = t0 + k L (the compiled loop counts its rows only between chunks of
+    steps; it writes a row's time first and the row right after, outside FMI calls)."""
+    head = np.fromfile(f, dtype=np.float64, count=min(n_points, 2))
+    if len(head) < 2 or not head[1] > head[0]:
+        return counted
+    step, rows = head[1] - head[0], max(counted, 1)
+    while rows < n_points:
+        f.seek(8 * (rows - 1))
+        times = np.fromfile(f, dtype=np.float64, count=min(chunk, n_points - rows + 1))
+        ok = np.abs(np.diff(times) - step) <= 1e-6 * step
+        bad = np.flatnonzero(~ok)
+        if bad.size:
+            return rows + int(bad[0])
+        rows += ok.size
+        if times.size < 2:
+            break
+    return rows
+
+
 def _time(board: CallBoard, recording: Recording) -> float:
-    """Simulation time of the end [s]: the time of the slaves (that of the call in
-    progress, else of the communication point reached), else the last recorded."""
-    if board.calls() or not len(recording):
-        return float(board.time[0])
-    return float(recording.time[-1])
+    """Simulation time of the end [s]: the slaves' (that of the call in progress, else
+    of the communication point reached) or the last recorded, the later of the two."""
+    t = float(board.time[0])
+    return max(t, float(recording.time[-1])) if len(recording) else t
 
 
 def _cause(folder: Path, board: CallBoard, ending: _Ending, recording: Recording) -> str:

@@ -23,15 +23,21 @@ from their FMUs' units.
 from __future__ import annotations
 
 import os
-from collections.abc import Callable, Iterator, Sequence
+from collections.abc import Callable, Iterator, Mapping, Sequence
 from contextlib import ExitStack, contextmanager
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from tdcim_cosim.errors import ExperimentError, SimulationError
+from tdcim_cosim.experiment import run_table
+from tdcim_cosim.experiment.controller_slaves import (
+    open_controller_fmu,
+    ports_of,
+    slave_parameters,
+)
 from tdcim_cosim.experiment.fmu_checks import check_component_variables, check_plant_variables
 from tdcim_cosim.experiment.metrics import TrackingMetrics, tracking_metrics
 from tdcim_cosim.experiment.plants import BLOCK_UNITS, PORT_UNITS
@@ -76,6 +82,10 @@ class RunResult:
     units : dict of str to str
         unit of each extra recorded plant output (the FMU's unit; values as the FMU
         gives them), where the FMU declares one
+    executor : {'native', 'python'}
+        the loop that ran (see :class:`~tdcim_cosim.master.execution.Execution`)
+    executor_reason : str
+        why that one, e.g. ``auto: controller MyController is Python code``
     """
 
     label: str
@@ -85,6 +95,23 @@ class RunResult:
     recording: Recording
     metrics: TrackingMetrics
     units: dict[str, str] = field(default_factory=dict)
+    executor: str = "python"
+    executor_reason: str = ""
+
+    def to_array(self) -> np.ndarray:
+        """The time series as a NumPy structured array, one field per column of the run's
+        CSV (:mod:`tdcim_cosim.experiment.run_table`)."""
+        return run_table.to_array(self)
+
+    def to_dataframe(self) -> Any:
+        """The time series as a pandas DataFrame indexed by time [s], with the units in
+        ``df.attrs["units"]`` (needs pandas)."""
+        return run_table.to_dataframe(self)
+
+    @property
+    def column_units(self) -> dict[str, str | None]:
+        """Unit of each column of :meth:`to_array` (``{"time": "s", "q": "rad", ...}``)."""
+        return run_table.units(self)
 
 
 @dataclass(frozen=True)
@@ -103,6 +130,13 @@ class ExperimentResult:
     experiment: Experiment
     runs: list[RunResult]
     events: list[tuple[float, int]] = field(default_factory=list)
+
+    def __getitem__(self, label: str) -> RunResult:
+        """The run labelled ``label``; KeyError naming the labels there are."""
+        for run in self.runs:
+            if run.label == label:
+                return run
+        raise KeyError(f"no run labelled {label!r}; runs: {[r.label for r in self.runs]}")
 
     @property
     def status(self) -> Status:
@@ -157,12 +191,16 @@ def plant_model(experiment: Experiment) -> Iterator[FMUModel]:
 
 
 @contextmanager
-def component_models(experiment: Experiment) -> Iterator[dict[str, FMUModel]]:
-    """The FMUs of the experiment's components (built-ins built first), by name."""
+def component_models(experiment: Experiment, paths: Mapping[str, Path] | None = None
+                     ) -> Iterator[dict[str, FMUModel]]:
+    """The FMUs of the experiment's components (built-ins built first), by name.
+
+    ``paths`` (component name -> FMU file) opens those files instead of the sections'
+    (a sweep worker's copies of the client's files)."""
     with ExitStack() as stack:
         models = {}
         for c in experiment.components:
-            models[c.name] = stack.enter_context(open_fmu(c))
+            models[c.name] = stack.enter_context(open_fmu(c, (paths or {}).get(c.name)))
             check_component_variables(c, models[c.name].variables, source=experiment.source)
         yield models
 
@@ -174,14 +212,21 @@ def fmu_source(section: Plant | Component) -> tuple[Path, dict[str, Any]]:
     if section.builtin is not None:
         from tdcim_cosim.experiment.fmubuild import builtin_fmu
 
-        return builtin_fmu(section.builtin, section.version), {"validate": False}
-    return Path(section.fmu), {"interface": section.interface, "strict": section.strict}
+        return builtin_fmu(section.builtin, section.version), fmu_options(section)
+    return Path(section.fmu), fmu_options(section)
 
 
-def open_fmu(section: Plant | Component) -> FMUModel:
-    """The FMU of a plant or component section, loaded as :func:`fmu_source` says."""
-    path, options = fmu_source(section)
-    return FMUModel(path, **options)
+def fmu_options(section: Plant | Component) -> dict[str, Any]:
+    """Keyword arguments of :class:`FMUModel` for the FMU of a plant or component."""
+    if section.builtin is not None:
+        return {"validate": False}
+    return {"interface": section.interface, "strict": section.strict}
+
+
+def open_fmu(section: Plant | Component, path: Path | None = None) -> FMUModel:
+    """The FMU of a plant or component section, loaded as :func:`fmu_source` says
+    (from ``path`` instead of the section's file when given)."""
+    return FMUModel(path or fmu_source(section)[0], **fmu_options(section))
 
 
 def run_controller(experiment: Experiment, index: int, *, model: FMUModel | None = None,
@@ -250,9 +295,18 @@ def run_in_process(experiment: Experiment, index: int, *, model: FMUModel,
     """:func:`run_controller` in this process, the FMUs loaded; ``storage`` for the
     recorder (see :class:`~tdcim_cosim.master.observers.Recorder`)."""
     spec = experiment.controllers[index]
+    if spec.fmu is not None:
+        with open_controller_fmu(spec, experiment.plant.n) as ctrl_model:
+            return _run(experiment, spec, model, components, progress, ctrl_model, storage)
+    return _run(experiment, spec, model, components, progress, storage=storage)
+
+
+def _run(experiment: Experiment, spec, model: FMUModel, components, progress,
+         ctrl_model: FMUModel | None = None, storage: Storage | None = None) -> RunResult:
     trajectory = experiment.trajectory.build()
-    description = describe_system(experiment, model, trajectory, spec.make(experiment.plant.n),
-                                  components=components)
+    controller = ctrl_model if ctrl_model is not None else spec.make(experiment.plant.n)
+    description = describe_system(experiment, model, trajectory, controller,
+                                  components=components, spec=spec)
     signals = _signals(experiment, description)
     try:
         system = description.build(start_time=experiment.start_time,
@@ -266,10 +320,12 @@ def run_in_process(experiment: Experiment, index: int, *, model: FMUModel,
         recorder = Recorder(system, signals, storage=storage, every=every)
         guard = _guard(experiment, system, recorder if every == 1 else None)
         execution = Execution(system, step=experiment.step, start_time=experiment.start_time,
-                              observers=[recorder, guard], progress=progress)
+                              observers=[recorder, guard], progress=progress,
+                              mode=experiment.execution)
         outcome = execution.run(experiment.n_steps)
-    return _result(spec, outcome.status, outcome.failure, recorder.recording(),
-                   _extra_units(experiment, model))
+    return replace(_result(spec, outcome.status, outcome.failure, recorder.recording(),
+                           _extra_units(experiment, model)),
+                   executor=outcome.executor, executor_reason=outcome.reason)
 
 
 def _extra_units(experiment: Experiment, model: FMUModel) -> dict[str, str]:
@@ -279,10 +335,11 @@ def _extra_units(experiment: Experiment, model: FMUModel) -> dict[str, str]:
 
 
 def describe_system(experiment: Experiment, model: FMUModel, trajectory: Trajectory,
-                    controller, *, components: dict[str, FMUModel] | None = None
-                    ) -> SystemDescription:
+                    controller, *, components: dict[str, FMUModel] | None = None,
+                    spec=None) -> SystemDescription:
     """The system description of one run: reference, controller, plant, the components
-    and the connections (see the module docstring)."""
+    and the connections (see the module docstring). ``controller`` is a Python controller
+    or, for an entry ``spec`` with ``fmu``, the controller FMU (slave ``ctrl``)."""
     plant = experiment.plant
     ports = plant.port_map.mapping()
     recorded = {f"rec{j}": [name] for j, name in enumerate(plant.recorded_outputs)}
@@ -296,8 +353,11 @@ def describe_system(experiment: Experiment, model: FMUModel, trajectory: Traject
         description.add_slave(c.name, c_model, ports=c.mapping(), units=c.units(),
                               parameters=_parameters(c_model, c.parameters))
     description.add_block(TrajectoryBlock("ref", trajectory), units=BLOCK_UNITS)
-    description.add_block(ControllerBlock("ctrl", controller, velocity="qd" in ports,
-                                          acceleration="qdd" in ports), units=BLOCK_UNITS)
+    if isinstance(controller, FMUModel):
+        _add_controller_slave(description, experiment, controller, spec)
+    else:
+        description.add_block(ControllerBlock("ctrl", controller, velocity="qd" in ports,
+                                              acceleration="qdd" in ports), units=BLOCK_UNITS)
     for text in experiment.connections:
         description.connect(text)
     targets = {c.target for c in description.connections}
@@ -305,6 +365,22 @@ def describe_system(experiment: Experiment, model: FMUModel, trajectory: Traject
         if Connection.parse(text).target not in targets:
             description.connect(text)
     return description
+
+
+def _add_controller_slave(description: SystemDescription, experiment: Experiment,
+                          model: FMUModel, spec) -> None:
+    """The controller FMU of entry ``spec`` as slave ``ctrl`` (direct feedthrough)."""
+    plant_ports = experiment.plant.port_map.mapping()
+    n, velocity = experiment.plant.n, "qd" in plant_ports
+    ports = ports_of(spec, model, n, velocity=velocity, acceleration="qdd" in plant_ports)
+    if spec.builtin_fmu:
+        parameters = slave_parameters(spec, n, velocity=velocity, step=experiment.step)
+    else:
+        parameters = _parameters(model, spec.params)
+    units = {p: [v.unit for v in names] for p, names in (spec.ports or {}).items()}
+    description.add_slave("ctrl", model, ports=ports, parameters=parameters, units=units,
+                          port_units={p: BLOCK_UNITS[p] for p in ports if p in BLOCK_UNITS},
+                          feedthrough=spec.feedthrough)
 
 
 def _default_connections(ports: dict[str, list[str]]) -> list[str]:
@@ -400,7 +476,7 @@ def _result(spec, status: Status, failure: Failure | None, recording: Recording,
             units: dict[str, str]) -> RunResult:
     s = recording.signals
     metrics = tracking_metrics(recording.time, s["q_d"], s["q"], s["tau"])
-    return RunResult(spec.label, spec.class_, status, failure, recording, metrics, units)
+    return RunResult(spec.label, spec.kind, status, failure, recording, metrics, units)
 
 
 @dataclass(frozen=True)

@@ -45,6 +45,10 @@ Example (all keys; defaults where marked)::
     algorithm: gauss_seidel             # default; FMU -> FMU connections: the plant gets
                                         # the drive's output at t_k+1 (drive stepped
                                         # first); jacobi: at t_k (one step of delay)
+    execution: auto                     # default: the loop in compiled code when every
+                                        # part can run compiled (FMU co-simulation slaves,
+                                        # built-in controllers), else Python; or native
+                                        # (an error if it cannot) / python; same results
     controllers:
       - {label: TDC, class: tdc, params: {Mbar: 1.0, KD: 20, KP: 100}}
       - {label: TDCIM, class: tdcim, params: {Mbar: 0.5}}
@@ -99,9 +103,10 @@ from tdcim_cosim.controllers.registry import make_controller, resolve_controller
 from tdcim_cosim.errors import ExperimentError, FMUError, short_repr
 from tdcim_cosim.experiment.fmu_checks import check_component_variables, check_plant_variables
 from tdcim_cosim.experiment.plants import BUILTIN_PLANTS, PORT_NAMES, joint_names
-from tdcim_cosim.experiment.schema_errors import first_error, yaml_message
+from tdcim_cosim.experiment.schema_errors import first_error, key_error, yaml_message
 from tdcim_cosim.experiment.trajectories import Trajectory, trajectory_class
 from tdcim_cosim.master.slave import FMUModel
+from tdcim_cosim.paths import shipped_experiment
 
 Interface = Literal["auto", "co-simulation", "model-exchange"]
 RESERVED_ELEMENTS = ("plant", "ctrl", "ref")
@@ -113,10 +118,7 @@ _NAME_WITH_UNIT = re.compile(r"^(.*\S)\s+\[([^\[\]]+)\]$")
 PlotName = Literal["error", "torque", "friction", "tracking", "joints", "xy"]
 
 
-def _fail(info: ValidationInfo | None, path: str, message: str) -> ExperimentError:
-    """An ExperimentError for key ``path``; not a ValueError, so pydantic lets it through."""
-    source = (info.context or {}).get("source") if info is not None else None
-    return ExperimentError(f"{source or '<experiment>'}: {path}: {message}")
+_fail = key_error
 
 
 def _base_dir(info: ValidationInfo) -> Path:
@@ -177,6 +179,11 @@ class PortVariable(_Strict):
     @model_serializer
     def _dump(self) -> str | dict[str, str]:
         return self.name if self.unit is None else {"name": self.name, "unit": self.unit}
+
+    @classmethod
+    def __get_pydantic_json_schema__(cls, core_schema: Any, handler: Any) -> dict[str, Any]:
+        """JSON Schema: the mapping form, or a string ``name`` / ``"name [unit]"``."""
+        return {"anyOf": [{"type": "string", "minLength": 1}, handler(core_schema)]}
 
 
 def _names(variables: list[PortVariable]) -> list[str]:
@@ -269,11 +276,18 @@ def _load_fmu(path: Path, interface: str, strict: bool, info: ValidationInfo, wh
         raise _fail(info, f"{where}.fmu", str(err)) from None
 
 
+@cache
+def _builtin_ports(builtin: str) -> Ports:
+    """The default ports of a built-in plant (made once: a run asks for them often)."""
+    return Ports(**BUILTIN_PLANTS[builtin].ports())
+
+
 class Plant(_Strict):
     """The plant FMU: a built-in one or an FMU file."""
 
     builtin: str | None = None
     fmu: Path | None = None
+    ssp: Path | None = None  # the SSP package the plant came from (fmu: its plant FMU)
     fmi_version: Literal[2, 3] | None = None
     interface: Interface = "auto"
     strict: bool = True
@@ -349,7 +363,7 @@ class Plant(_Strict):
         """The ports in use (the built-in defaults unless ``ports`` is given)."""
         if self.ports is not None:
             return self.ports
-        return Ports(**BUILTIN_PLANTS[self.builtin].ports())
+        return _builtin_ports(self.builtin)
 
     @property
     def n(self) -> int:
@@ -431,15 +445,54 @@ def _builtin_fmus() -> tuple[str, ...]:
 
 
 class ControllerSpec(_Strict):
-    """One run: a labelled controller with its parameters."""
+    """One run: a labelled controller with its parameters — a Python class, the built-in
+    controller FMU of that class (``fmu: builtin``), or a controller FMU file (``fmu:
+    path``, whose ``params`` are FMU parameters by name)."""
 
     label: str = Field(min_length=1)
-    class_: str = Field(alias="class", min_length=1)
+    class_: str | None = Field(default=None, alias="class", min_length=1)
     params: dict[str, Any] = Field(default_factory=dict)
+    fmu: str | None = Field(default=None, min_length=1)
+    fmi_version: Literal[2, 3] | None = None
+    strict: bool = True
+    ports: dict[str, list[PortVariable]] | None = None
+    feedthrough: bool = True  # a controller FMU: tau at t_k from the inputs at t_k
+
+    @field_validator("fmu")
+    @classmethod
+    def _fmu_file(cls, value: str | None, info: ValidationInfo) -> str | None:
+        if value is None or value == "builtin":
+            return value
+        return str(_fmu_path(Path(value), info, "controllers[]"))
 
     def make(self, n: int):
-        """A fresh instance of the controller for n joints."""
+        """A fresh instance of the Python controller for n joints (with ``fmu: builtin``:
+        the one whose parameters the FMU gets)."""
+        if self.class_ is None:
+            raise ValueError(f"controller {self.label!r} is an FMU ({self.fmu}), not a class")
         return make_controller(self.class_, dict(self.params), n=n)
+
+    @property
+    def builtin_fmu(self) -> bool:
+        """The built-in controller FMU of ``class`` (``fmu: builtin``)."""
+        return self.fmu == "builtin"
+
+    @property
+    def fmu_file(self) -> Path | None:
+        """A controller FMU file (``fmu: path``, made absolute at load time)."""
+        return None if self.fmu is None or self.builtin_fmu else Path(self.fmu)
+
+    @property
+    def version(self) -> int:
+        """FMI version asked for the built-in controller FMU (2 unless given)."""
+        return self.fmi_version or 2
+
+    @property
+    def kind(self) -> str:
+        """What runs, for reports: the class spec, ``tdcim (FMU, FMI 3)``, or the file name."""
+        if self.builtin_fmu:
+            return f"{self.class_} (FMU, FMI {self.version})"
+        return self.class_ if self.fmu is None else f"FMU {Path(self.fmu).name}"
 
 
 class TrajectorySpec(BaseModel):
@@ -472,6 +525,7 @@ class Outputs(_Strict):
 
     plots: list[PlotName] = Field(default_factory=lambda: ["error", "torque"])
     csv: bool = True
+    mat: bool = False  # <label>.mat per run (MATLAB 5 format, scipy.io.savemat)
     report: bool = True
     record_every: int = Field(1, ge=1)
 
@@ -505,12 +559,20 @@ class Experiment(_Strict):
     components: list[Component] = Field(default_factory=list)
     connections: list[str] = Field(default_factory=list)
     algorithm: Literal["gauss_seidel", "jacobi"] = "gauss_seidel"
+    execution: Literal["auto", "native", "python"] = "auto"
     _source: Path | None = PrivateAttr(default=None)
 
     @property
     def source(self) -> Path | None:
         """The YAML file it was loaded from."""
         return self._source
+
+    @classmethod
+    def from_dict(cls, data: dict[str, Any], *, source: str | Path | None = None
+                  ) -> Experiment:
+        """Validate an experiment given as a dict of the YAML form (as
+        :func:`experiment_from_dict`; ``source`` for messages and relative paths)."""
+        return experiment_from_dict(data, source=source)
 
     @property
     def n_steps(self) -> int:
@@ -528,6 +590,11 @@ class Experiment(_Strict):
                 raise _fail(info, f"controllers[{i}].label", f"{label!r} is used twice")
         for i, spec in enumerate(self.controllers):
             _check_controller(spec, i, self.plant, info)
+            period = spec.params.get("period")
+            if spec.builtin_fmu and period is not None and period != self.step:
+                raise _fail(info, f"controllers[{i}].params.period", f"{period} s: a "
+                            f"controller FMU samples at every communication step "
+                            f"({self.step} s); leave period out")
         trajectory = _check_trajectory(self.trajectory, info)
         if trajectory.n != self.plant.n:
             raise _fail(info, "trajectory", f"gives {trajectory.n} joint(s), the plant has "
@@ -577,6 +644,11 @@ def _check_wiring(experiment: Experiment, info: ValidationInfo) -> None:
 
 def _check_controller(spec: ControllerSpec, i: int, plant: Plant, info: ValidationInfo) -> None:
     where = f"controllers[{i}]"
+    from tdcim_cosim.experiment.controller_slaves import check_controller_fmu
+
+    check_controller_fmu(spec, plant, info, where)
+    if spec.class_ is None:
+        return
     try:
         resolve_controller(spec.class_)
     except ValueError as err:
@@ -663,14 +735,17 @@ def load_experiment(path: str | Path) -> Experiment:
     Parameters
     ----------
     path : path-like
-        the YAML file; relative paths in it are taken from its folder
+        the YAML file; relative paths in it are taken from its folder. A shipped
+        experiment can be named without its folder (``paper_1dof_coulomb``, or
+        ``experiments/paper_1dof_coulomb.yaml`` where no such file is):
+        :func:`tdcim_cosim.paths.shipped_experiment`
 
     Raises
     ------
     ExperimentError
         one line naming the file, the key path and what was expected
     """
-    path = Path(path)
+    path = shipped_experiment(path) or Path(path)
     data = read_yaml(path)
     if not isinstance(data, dict):
         raise ExperimentError(f"{path}: expected a mapping of keys (name, plant, controllers, "
@@ -766,6 +841,12 @@ def experiment_from_dict(data: dict[str, Any], *, source: str | Path | None = No
     if base_dir is None:
         base_dir = Path(source).resolve().parent if source is not None else Path.cwd()
     context = {"source": str(source) if source is not None else None, "base_dir": base_dir}
+    plant = data.get("plant")
+    if isinstance(plant, dict) and plant.get("ssp") is not None and "fmu" not in plant:
+        # (with 'fmu' it was expanded already: a dumped experiment, e.g. a sweep point)
+        from tdcim_cosim.experiment.ssp_import import expand_plant_ssp
+
+        data = expand_plant_ssp(data, base_dir=Path(base_dir), source=context["source"])
     try:
         experiment = Experiment.model_validate(data, context=context)
     except ValidationError as err:

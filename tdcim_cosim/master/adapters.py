@@ -51,8 +51,17 @@ class Adapter:
     fmu: FMU2Slave | FMU3Slave
     _fmu_class: type  # fmpy's class of the FMU object (FMU2Model etc. for model exchange)
 
+    _free_name: str
+
     def _make(self, model: FMUModel, name: str):
-        """The fmpy object of the FMU."""
+        """The fmpy object of the FMU: one of the model's idle ones (its library loaded,
+        its instance freed) or a new one."""
+        self._model = model
+        idle = model._idle.get(self._fmu_class)
+        if idle:
+            fmu = idle.pop()
+            fmu.instanceName = name
+            return fmu
         return self._fmu_class(guid=model.description.guid, unzipDirectory=str(model.unzip_dir),
                                modelIdentifier=model.model_identifier, instanceName=name)
 
@@ -91,18 +100,22 @@ class Adapter:
         raise NotImplementedError
 
     def close(self, *, terminate: bool) -> None:
+        """Terminate and free the instance; the fmpy object (library still loaded) goes
+        back to the model for its next slave (:meth:`FMUModel.close` unloads it)."""
         try:
             if terminate:
                 self.fmu._functions[self._terminate_name](self.fmu.component)
-            self.fmu.freeInstance()
+            self.fmu._functions[self._free_name](self.fmu.component)
         except Exception:  # noqa: BLE001 -- freeing after a failure must not hide the cause
-            pass
+            return
+        self._model._idle.setdefault(self._fmu_class, []).append(self.fmu)
 
 
 class FMI2Adapter(Adapter):
     _fmu_class = FMU2Slave
     do_step_name = "fmi2DoStep"
     _terminate_name = "fmi2Terminate"
+    _free_name = "fmi2FreeInstance"
     _functions_by_kind = {
         ("get", "real"): "fmi2GetReal", ("set", "real"): "fmi2SetReal",
         ("get", "integer"): "fmi2GetInteger", ("set", "integer"): "fmi2SetInteger",
@@ -146,6 +159,7 @@ class FMI3Adapter(Adapter):
     _fmu_class = FMU3Slave
     do_step_name = "fmi3DoStep"
     _terminate_name = "fmi3Terminate"
+    _free_name = "fmi3FreeInstance"
     _functions_by_kind = {
         ("get", "real"): "fmi3GetFloat64", ("set", "real"): "fmi3SetFloat64",
         ("get", "integer"): "fmi3GetInt32", ("set", "integer"): "fmi3SetInt32",

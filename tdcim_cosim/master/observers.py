@@ -126,11 +126,12 @@ class Recorder:
 
 
     def recording(self) -> Recording:
-        """What was recorded so far (the first k + 1 points)."""
+        """What was recorded so far (the first k + 1 points): views into the run's table,
+        no copy (the memory of a recording is the table's: 8 bytes per recorded buffer
+        value and point, plus the time)."""
         n = self._n
-        return Recording(self._time[:n].copy(),
-                         {name: self._table[:n, cols].copy()
-                          for name, cols in self._columns.items()})
+        return Recording(self._time[:n], {name: self._table[:n, cols]
+                                          for name, cols in self._columns.items()})
 
 
 def recorded_points(n_steps: int, every: int = 1) -> int:
@@ -145,7 +146,9 @@ Storage = Callable[[int, int, dict[str, slice]],
 
 def _private_storage(n_points: int, n_columns: int, columns: dict[str, slice]
                      ) -> tuple[NDArray[np.float64], NDArray[np.float64], memoryview]:
-    return (np.full(n_points, np.nan), np.full((n_points, n_columns), np.nan),
+    # a new table per run (a recording of the last run keeps its own); not filled: the
+    # rows not reached are never shown and, for a long run, never touched
+    return (np.empty(n_points), np.empty((n_points, n_columns)),
             memoryview(bytearray(8)).cast("q"))
 
 

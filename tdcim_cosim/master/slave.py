@@ -30,7 +30,7 @@ from fmpy import read_model_description
 from numpy.typing import NDArray
 
 from tdcim_cosim.errors import FMUError, SimulationError
-from tdcim_cosim.master import calls
+from tdcim_cosim.master import calls, fmu_log
 from tdcim_cosim.master.adapters import CS_ADAPTERS, STATUS_NAMES, TERMINATED, Adapter, Kind
 from tdcim_cosim.master.archive import Archive, binary_member, extract_archive, open_archive
 from tdcim_cosim.master.model_exchange import ME_ADAPTERS
@@ -146,7 +146,12 @@ class FMUModel:
         self.model_name = self.description.modelName
         self.variables = {v.name: _variable(v) for v in self.description.modelVariables}
         self.units = UnitCatalog(self.description.unitDefinitions)
+        self.feedthrough = _declares_feedthrough(self.description)
         self._unzip_dir: Path | None = None
+        # fmpy objects (library loaded, functions bound) whose instance was freed: the
+        # next slave of the same class takes one instead of loading the library again
+        # (1-3 ms per instance, most of a short run's setup)
+        self._idle: dict[type, list] = {}
 
     def _interface_description(self):
         md = self.description
@@ -164,8 +169,9 @@ class FMUModel:
                 raise
         return self._unzip_dir
 
-    def instantiate(self, instance_name: str, *, logging_on: bool = False) -> Slave:
-        """A new slave (instantiated FMU, not yet initialised) called ``instance_name``."""
+    def instantiate(self, instance_name: str, *, logging_on: bool | None = None) -> Slave:
+        """A new slave (instantiated FMU, not yet initialised) called ``instance_name``;
+        ``logging_on`` None follows :func:`tdcim_cosim.master.fmu_log.fmu_log_setting`."""
         if self.interface == "model-exchange":
             adapter_cls = ME_ADAPTERS[self.fmi_version]
         else:
@@ -173,7 +179,12 @@ class FMUModel:
         return Slave(self, instance_name, adapter_cls, logging_on=logging_on)
 
     def close(self) -> None:
-        """Delete the unpacked folder (after all slaves are freed)."""
+        """Unload the FMU's library and delete the unpacked folder (after all slaves are
+        freed)."""
+        for objects in self._idle.values():
+            for fmu in objects:
+                fmu.freeLibrary()
+        self._idle.clear()
         if self._unzip_dir is not None:
             shutil.rmtree(self._unzip_dir, ignore_errors=True)
             self._unzip_dir = None
@@ -220,6 +231,19 @@ def _choose_interface(md, interface: Interface, where: str) -> str:
         raise FMUError(f"{where}: has no {interface} interface (it has: "
                        f"{', '.join(available)})")
     return interface
+
+
+def _declares_feedthrough(md) -> bool:
+    """Whether every output declares (ModelStructure ``dependencies``) that it depends on
+    an input at the same instant — a discrete controller, a static map. A plant whose
+    acceleration output depends on the torque while its angle does not is not taken for
+    one (its outputs are read at t_k before its inputs are set, as for any slave), nor is
+    an FMU that declares no dependencies: either would make an algebraic loop of every
+    closed loop."""
+    outputs = list(md.outputs)
+    return bool(outputs) and all(
+        any(v.causality == "input" for v in (unknown.dependencies or ()))
+        for unknown in outputs)
 
 
 def _a(word: str) -> str:
@@ -420,7 +444,9 @@ class Slave:
     """
 
     def __init__(self, model: FMUModel, name: str, adapter_cls: type[Adapter], *,
-                 logging_on: bool = False) -> None:
+                 logging_on: bool | None = None) -> None:
+        setting, categories = fmu_log.fmu_log_setting()
+        logging_on = setting if logging_on is None else logging_on
         self.model = model
         self.name = name
         self.time = 0.0
@@ -438,6 +464,21 @@ class Slave:
         self._do_step = self._fmi.do_step
         self._step_code = self._code(self._fmi.do_step_name)
         self._board_ints, self._board_time = self._board.ints, self._board.time
+        if logging_on and categories:
+            self._set_debug_logging(categories)
+
+    def _set_debug_logging(self, categories: list[str]) -> None:
+        """Enable only these log categories (fmi2/fmi3SetDebugLogging): all debug logging
+        off first, for FMUs that add the listed categories to those already on."""
+        try:
+            self._fmi.fmu.setDebugLogging(False, [])
+            self._fmi.fmu.setDebugLogging(True, categories)
+        except Exception as err:  # fmpy raises a bare Exception for a non-OK status
+            self._failed = True
+            messages = self._last_messages()
+            self.close()
+            raise FMUError(f"FMU {self.model.model_name!r} ({self.model.path}): "
+                           f"SetDebugLogging({categories}) failed: {err}{messages}") from None
 
     # -- setup -----------------------------------------------------------------------
 
@@ -550,8 +591,10 @@ class Slave:
     def _log(self, status: int, category: bytes | None, message: bytes | None) -> None:
         text = (message or b"").decode("utf-8", "replace")
         cat = (category or b"").decode("utf-8", "replace")
-        self.messages.append(f"[{STATUS_NAMES.get(status, status)}] {cat}: {text}".rstrip())
+        status_name = STATUS_NAMES.get(status, str(status))
+        self.messages.append(f"[{status_name}] {cat}: {text}".rstrip())
         self._board.log(self.messages[-1])
+        fmu_log.emit(self.name, status_name, cat, text)
 
     def _last_messages(self) -> str:
         if not self.messages:

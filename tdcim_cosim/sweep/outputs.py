@@ -18,7 +18,7 @@ from tdcim_cosim.experiment.schema import Experiment
 from tdcim_cosim.sweep.engine import PointResult
 from tdcim_cosim.sweep.plots import plot_curves, plot_heatmap, plot_stability_map
 from tdcim_cosim.sweep.spec import PlotSpec, SweepSpec
-from tdcim_cosim.sweep.stability_map import StabilityLimit, stability_limits
+from tdcim_cosim.sweep.stability_map import EdgePrediction, StabilityLimit, stability_limits
 from tdcim_cosim.sweep.table import point_rows, varying_columns, write_csv
 
 
@@ -45,7 +45,8 @@ class SweepOutputs:
 
 
 def write_outputs(outdir: Path, base: Experiment, spec: SweepSpec,
-                  results: Sequence[PointResult], *, backend: str = "") -> SweepOutputs:
+                  results: Sequence[PointResult], *, backend: str = "",
+                  predict: EdgePrediction | None = None) -> SweepOutputs:
     """Write points.csv, the figures and sweep.md into ``outdir``.
 
     Parameters
@@ -60,6 +61,9 @@ def write_outputs(outdir: Path, base: Experiment, spec: SweepSpec,
         from :func:`tdcim_cosim.sweep.engine.evaluate`, one per point
     backend : str
         where the points ran, for the report
+    predict : callable, optional
+        the stability map's predicted edge per curve (``linear`` of each limit), e.g.
+        :func:`tdcim_cosim.analysis.linear_check.linear_edge`
     """
     from tdcim_cosim.sweep.report import render_report
 
@@ -69,7 +73,7 @@ def write_outputs(outdir: Path, base: Experiment, spec: SweepSpec,
     plots = [p for group in plots for p in group]
     limits: list[StabilityLimit] = []
     if spec.stability_map is not None:
-        limits = _stability_map(outdir, base, spec, results, plots)
+        limits = _stability_map(outdir, base, spec, results, plots, predict)
     report = outdir / "sweep.md"
     report.write_text(render_report(base, spec, results, plots=plots, limits=limits,
                                     backend=backend), encoding="utf-8")
@@ -110,9 +114,11 @@ def _plot(p: PlotSpec, rows: list[dict[str, Any]], results: Sequence[PointResult
 
 
 def _stability_map(outdir: Path, base: Experiment, spec: SweepSpec,
-                   results: Sequence[PointResult], plots: list[Path]) -> list[StabilityLimit]:
+                   results: Sequence[PointResult], plots: list[Path],
+                   predict: EdgePrediction | None) -> list[StabilityLimit]:
     sm = spec.stability_map
-    limits = stability_limits(results, sm.parameter, inertia=sm.inertia)
+    limits = stability_limits(results, sm.parameter, inertia=sm.inertia, step=base.step,
+                              predict=predict)
     xs = [float(r.overrides[sm.parameter]) / sm.inertia for r in results
           if isinstance(r.overrides.get(sm.parameter), (int, float))]
     swept = (min(xs), max(xs)) if xs else None
@@ -121,7 +127,8 @@ def _stability_map(outdir: Path, base: Experiment, spec: SweepSpec,
     rows = [{"label": lim.label, "controller": lim.controller,
              "acceleration": lim.acceleration, **lim.group,
              "bounded_ratio": lim.bounded, "first_unbounded_ratio": lim.unbounded,
-             "theory_ratio": lim.theory, "relative_error": lim.relative_error}
+             "theory_ratio": lim.theory, "linear_ratio": lim.linear,
+             "relative_error": lim.relative_error}
             for lim in limits]
     write_csv(rows, outdir / "stability_map.csv")
     return limits

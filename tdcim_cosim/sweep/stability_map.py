@@ -16,7 +16,7 @@ from __future__ import annotations
 import json
 import os
 import re
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -69,6 +69,10 @@ class StabilityLimit:
         smallest tested ratio that failed (None when none did)
     theory : float or None
         the theoretical limit, when known
+    linear : float or None
+        the largest stable ratio of the discrete closed loop on the frictionless plant with
+        this curve's gains, estimator and sample period (:mod:`tdcim_cosim.analysis.linear`);
+        None when not computed or not a TDC/TDCIM
     """
 
     label: str
@@ -78,6 +82,7 @@ class StabilityLimit:
     bounded: float | None = None
     unbounded: float | None = None
     theory: float | None = None
+    linear: float | None = None
 
     @property
     def limit(self) -> float | None:
@@ -94,8 +99,15 @@ class StabilityLimit:
         return (self.limit - self.theory) / self.theory
 
 
+EdgePrediction = Callable[[str, dict[str, Any], float, float], "float | None"]
+"""(controller class, params, step L [s], inertia M [kg.m2]) -> predicted largest stable
+Mbar/M, or None: e.g. :func:`tdcim_cosim.analysis.linear_check.linear_edge` (the analysis
+layer builds on the sweep, so it is passed in, not imported here)."""
+
+
 def stability_limits(results: Sequence[PointResult], parameter: str, *,
-                     inertia: float = 1.0) -> list[StabilityLimit]:
+                     inertia: float = 1.0, step: float | None = None,
+                     predict: EdgePrediction | None = None) -> list[StabilityLimit]:
     """The limit of each curve of a sweep.
 
     Parameters
@@ -107,6 +119,11 @@ def stability_limits(results: Sequence[PointResult], parameter: str, *,
         the value each run used is read from its params
     inertia : float
         M [kg.m2]: ratios are parameter / inertia
+    step : float, optional
+        the experiment's step L [s] (a swept ``step`` overrides it)
+    predict : callable, optional
+        with ``step``: each curve's ``linear`` limit is ``predict(controller, params, L,
+        inertia)``
 
     Returns
     -------
@@ -121,8 +138,14 @@ def stability_limits(results: Sequence[PointResult], parameter: str, *,
         group = {c: r.overrides.get(c) for c in others}
         for run in r.runs:
             key = json.dumps([run["label"], group], sort_keys=True, default=str)
-            entry = curves.setdefault(key, (_identity(run, group), []))
-            entry[1].append((_value(r, run, parameter) / inertia, run["status"] == "ok"))
+            if key not in curves:
+                identity = _identity(run, group)
+                if predict is not None and step is not None:
+                    identity["linear"] = predict(run["controller"], run.get("params") or {},
+                                                 float(r.overrides.get("step", step)),
+                                                 inertia)
+                curves[key] = (identity, [])
+            curves[key][1].append((_value(r, run, parameter) / inertia, run["status"] == "ok"))
     return [_limit(identity, samples) for identity, samples in curves.values()]
 
 
