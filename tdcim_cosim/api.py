@@ -54,7 +54,7 @@ def run_experiment(experiment: ExperimentLike, *, outdir: str | Path | None = No
     outdir : path, optional
         results folder to write; refused when it exists unless ``force``
     force : bool
-        replace ``outdir``
+        replace ``outdir`` (only a folder written by tdcim-cosim)
     progress : callable, optional
         called with the number of steps just done
 
@@ -64,14 +64,14 @@ def run_experiment(experiment: ExperimentLike, *, outdir: str | Path | None = No
         ``result["TDC"]`` is the run labelled TDC; ``result.runs`` all of them
     """
     exp = as_experiment(experiment)
-    if outdir is not None:
-        from tdcim_cosim.outputs.results import check_outdir
+    if outdir is None:
+        return _run(exp, progress=progress)
+    from tdcim_cosim.outputs.folders import OutdirLock
+    from tdcim_cosim.outputs.results import check_outdir, write_results
 
-        check_outdir(Path(outdir), force=force)  # before spending time on the runs
-    result = _run(exp, progress=progress)
-    if outdir is not None:
-        from tdcim_cosim.outputs.results import write_results
-
+    check_outdir(Path(outdir), force=force, experiment_file=exp.source)  # before the runs
+    with OutdirLock(Path(outdir), "run"):  # one writer per folder (outputs.folders)
+        result = _run(exp, progress=progress)
         write_results(result, Path(outdir), force=force)
     return result
 
