@@ -207,18 +207,23 @@ def component_models(experiment: Experiment, paths: Mapping[str, Path] | None = 
 
 def fmu_source(section: Plant | Component) -> tuple[Path, dict[str, Any]]:
     """(FMU file, keyword arguments of :class:`FMUModel`) of a plant or component: a
-    built-in is built first (and not validated again); a file keeps the section's
-    ``interface`` and ``strict``."""
+    built-in or a URDF plant is built first (cached; not validated again); a file keeps
+    the section's ``interface`` and ``strict``."""
     if section.builtin is not None:
         from tdcim_cosim.experiment.fmubuild import builtin_fmu
 
         return builtin_fmu(section.builtin, section.version), fmu_options(section)
+    if getattr(section, "urdf", None) is not None:
+        from tdcim_cosim.experiment.fmubuild import urdf_fmu
+
+        return (urdf_fmu(section.chain(), section.arm_options(), section.version),
+                fmu_options(section))
     return Path(section.fmu), fmu_options(section)
 
 
 def fmu_options(section: Plant | Component) -> dict[str, Any]:
     """Keyword arguments of :class:`FMUModel` for the FMU of a plant or component."""
-    if section.builtin is not None:
+    if section.builtin is not None or getattr(section, "urdf", None) is not None:
         return {"validate": False}
     return {"interface": section.interface, "strict": section.strict}
 
