@@ -16,14 +16,24 @@ from pathlib import Path
 
 _PATTERN = re.compile(r"^tdcim-tmp-[a-z]+-(\d+)-")
 _cleaned: set[int] = set()  # pids of the processes that have already cleaned up
+SHARED_MEMORY = Path("/dev/shm")
+"""Memory-backed folder (Linux) for files that are memory-mapped, e.g. run recordings."""
 
 
-def make_temp_dir(kind: str) -> Path:
-    """A new temporary folder ``tdcim-tmp-<kind>-<pid>-XXXX`` (stale ones removed first)."""
+def make_temp_dir(kind: str, *, in_memory: bool = False) -> Path:
+    """A new temporary folder ``tdcim-tmp-<kind>-<pid>-XXXX`` (stale ones removed first),
+    in :data:`SHARED_MEMORY` with ``in_memory`` where it is writable."""
     if os.getpid() not in _cleaned:
         _cleaned.add(os.getpid())
         remove_stale()
-    return Path(tempfile.mkdtemp(prefix=f"tdcim-tmp-{kind}-{os.getpid()}-"))
+        if _writable(SHARED_MEMORY):
+            remove_stale(SHARED_MEMORY)
+    root = SHARED_MEMORY if in_memory and _writable(SHARED_MEMORY) else None
+    return Path(tempfile.mkdtemp(prefix=f"tdcim-tmp-{kind}-{os.getpid()}-", dir=root))
+
+
+def _writable(folder: Path) -> bool:
+    return folder.is_dir() and os.access(folder, os.W_OK | os.X_OK)
 
 
 def remove_stale(root: Path | None = None) -> list[Path]:

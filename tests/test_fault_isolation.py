@@ -98,7 +98,11 @@ class Command:
                         pids.append(int(entry.name))
                 except OSError:
                     pass
-        return pids, sorted(p.name for p in self.tmp.iterdir())
+        folders = sorted(p.name for p in self.tmp.iterdir())
+        shm = Path("/dev/shm")  # where a run's recording is mapped (tdcim_cosim.tempdirs)
+        if shm.is_dir():
+            folders += sorted(p.name for p in shm.glob(f"tdcim-tmp-*-{self.proc.pid}-*"))
+        return pids, folders
 
 
 def instances(folder: Path) -> int:

@@ -111,7 +111,7 @@ def run_isolated(child_run: Callable, *, limits: Limits, progress: Callable | No
         the child's, or one made by the parent (status failed/interrupted) when the child
         did not end normally
     """
-    folder = make_temp_dir("run")
+    folder = make_temp_dir("run", in_memory=True)  # the recording: mapped, not on disk
     board = CallBoard(shared=True)
     try:
         for stream in (sys.stdout, sys.stderr):

@@ -22,6 +22,7 @@ from their FMUs' units.
 
 from __future__ import annotations
 
+import contextlib
 import os
 from collections.abc import Callable, Iterator, Mapping, Sequence
 from contextlib import ExitStack, contextmanager
@@ -277,6 +278,11 @@ def _run_isolated(experiment: Experiment, index: int, model: FMUModel,
 
     for m in (model, *components.values()):
         m.unzip_dir  # noqa: B018 -- extracted here, once, not in each child
+    if experiment.execution != "python":  # our compiled loop loaded once, not per child
+        from tdcim_cosim.master.native import library
+
+        with contextlib.suppress(Exception):  # not available: the child says why
+            library()
     spec = experiment.controllers[index]
     p = experiment.process
     n = experiment.plant.n
