@@ -202,3 +202,22 @@ def test_an_interrupt_while_writing_is_held_back_until_the_write_is_done():
         done.append("written")
     assert done == ["written"]
     assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
+
+
+def test_temporary_folders_of_killed_processes_are_removed(tmp_path):
+    """FMU extractions and run recordings of a process that was killed (its pid no longer
+    runs) are removed by the next command; those of running processes are kept."""
+    experiment = short_experiment(tmp_path)
+    tmp = tmp_path / "tmp"
+    tmp.mkdir()
+    dead = subprocess.Popen(["true"])
+    dead.wait()
+    stale = [tmp / f"tdcim-tmp-fmu-{dead.pid}-abc", tmp / f"tdcim-tmp-run-{dead.pid}-def"]
+    alive = tmp / f"tdcim-tmp-fmu-{os.getpid()}-ghi"
+    for folder in (*stale, alive):
+        folder.mkdir()
+        (folder / "data").write_text("x")
+    proc = cli("run", experiment, "-o", tmp_path / "out", "-q",
+               env={**os.environ, "TMPDIR": str(tmp)})
+    assert proc.returncode == 0, proc.stderr
+    assert sorted(p.name for p in tmp.iterdir()) == [alive.name]
