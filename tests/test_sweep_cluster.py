@@ -156,7 +156,14 @@ def test_controller_module_missing_on_the_workers_or_shipped(cluster, foreign, t
                           r"'killer_ctrl'.*--ship-code"):
         evaluate(base, points, backend=dask, progress=False)
     with DaskBackend(cluster.address, ship_code=True) as dask:
-        results = evaluate(base, points, backend=dask, progress=False)
+        isolated = evaluate(base, points, backend=dask, progress=False)
+        # the run's own child process dies, not the worker: the point alone is failed
+        assert [r.status for r in isolated] == ["ok", "failed", "ok"]
+        assert isolated[1].contained
+        # in the worker's process (no isolation) the worker dies: Dask resubmits it
+        in_worker = base.model_copy(update={"process": base.process.model_copy(
+            update={"isolated": False})})
+        results = evaluate(in_worker, points, backend=dask, progress=False)
     assert [r.status for r in results] == ["ok", "error", "ok"], [r.error for r in results]
     assert results[1].error.startswith("WorkerDied: 2 worker(s) died while running the point")
     assert "allowed-failures = 1" in results[1].error
