@@ -23,6 +23,7 @@ import warnings
 
 from tdcim_cosim import __version__, commands
 from tdcim_cosim.errors import UserError
+from tdcim_cosim.interrupts import terminate_as_interrupt
 from tdcim_cosim.master.fmu_log import FMU_LOG_ENV, FMU_LOGGER
 
 
@@ -97,14 +98,19 @@ def configure_logging(*, verbose: bool = False, quiet: bool = False,
 
 
 def main(argv: list[str] | None = None) -> int:
-    args = build_parser().parse_args(argv)
+    try:
+        args = build_parser().parse_args(argv)
+    except KeyboardInterrupt:  # while importing the commands
+        print("tdcim-cosim: interrupted", file=sys.stderr)
+        return 130
     warnings.showwarning = _warning_printer(args.command)
     fmu_log = args.fmu_log_categories or ("all" if args.fmu_log else None)
     configure_logging(verbose=args.log_verbose, quiet=args.log_quiet, fmu_log=fmu_log)
     if args.log_quiet and hasattr(args, "quiet"):
         args.quiet = True
     try:
-        return int(args._run(args) or 0)
+        with terminate_as_interrupt():  # SIGTERM stops a command as Ctrl-C does
+            return int(args._run(args) or 0)
     except UserError as err:
         print(f"tdcim-cosim {args.command}: error: {err}", file=sys.stderr)
         return 2

@@ -135,9 +135,10 @@ def test_native_refuses_python_code_with_the_reason():
 def test_native_reports_progress_as_the_python_loop_does():
     e = _short(load_experiment(EXPERIMENTS / "paper_1dof_coulomb.yaml"), 2)
     calls = {}
+    in_process = e.process.model_copy(update={"isolated": False})  # the executor's own calls
     for mode in ("python", "native"):
         calls[mode] = []
-        run_controller(e.model_copy(update={"execution": mode}), 0,
+        run_controller(e.model_copy(update={"execution": mode, "process": in_process}), 0,
                        progress=calls[mode].append)
     assert calls["python"] == calls["native"] == [500, 100]
 

@@ -5,11 +5,13 @@ from __future__ import annotations
 import argparse
 import logging
 import os
+import sys
 import time
 from pathlib import Path
 from typing import TYPE_CHECKING
 
 from tdcim_cosim import __version__
+from tdcim_cosim.commands.run import add_process_arguments, with_process_options
 from tdcim_cosim.errors import UserError
 
 if TYPE_CHECKING:
@@ -31,8 +33,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="sweep folder (default: results/<experiment name>-sweep); "
                              "rerunning into it computes only the missing points")
     add_backend_arguments(parser)
+    add_process_arguments(parser)
     parser.add_argument("--force", action="store_true",
-                        help="empty OUTDIR first if it holds anything but this sweep")
+                        help="empty OUTDIR first if it holds anything but this sweep (only a "
+                             "folder written by tdcim-cosim)")
     parser.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
 
 
@@ -71,35 +75,68 @@ def make_backend(args: argparse.Namespace) -> Backend:
 
 def run(args: argparse.Namespace) -> int:
     from tdcim_cosim.analysis.linear_check import linear_edge
-    from tdcim_cosim.sweep.engine import evaluate
+    from tdcim_cosim.experiment.runner import check_memory
+    from tdcim_cosim.interrupts import deferred_interrupt
+    from tdcim_cosim.outputs.folders import OutdirLock
+    from tdcim_cosim.sweep.engine import EvaluationInterrupted, evaluate
     from tdcim_cosim.sweep.outputs import write_outputs
     from tdcim_cosim.sweep.points import expand, load_sweep, sweep_id
     from tdcim_cosim.sweep.store import claim_outdir
+    from tdcim_cosim.sweep.table import point_rows, write_csv
 
     backend = make_backend(args)  # options checked, a missing Dask said, before any work
     experiment, spec = load_sweep(args.experiment)
+    experiment = with_process_options(experiment, args)
     points = expand(spec)
     outdir = args.outdir or Path("results") / f"{experiment.name}-sweep"
     identity = {"id": sweep_id(experiment, spec), "experiment": experiment.name,
                 "source": str(args.experiment), "points": len(points), "version": __version__}
-    resumed = claim_outdir(outdir, identity, force=args.force)
-    if resumed and not args.quiet:
-        log.info("sweep: resuming %s", outdir)
-    start = time.perf_counter()
-    with backend:
-        results = evaluate(experiment, points, backend=backend, store=outdir,
-                           progress=not args.quiet)
-        seconds = time.perf_counter() - start
-        where = f"{backend.description}; {throughput(results, seconds)}"
-    outputs = write_outputs(outdir, experiment, spec, results, backend=where,
-                            predict=linear_edge)
+    with OutdirLock(outdir, "sweep"):
+        resumed = claim_outdir(outdir, identity, force=args.force, keep=(args.experiment,))
+        if resumed and not args.quiet:
+            log.info("sweep: resuming %s", outdir)
+        start = time.perf_counter()
+        interrupted = False
+        with backend:
+            check_memory(experiment, runs_at_once=max(backend.workers, 1))
+            try:
+                results = evaluate(experiment, points, backend=backend, store=outdir,
+                                   progress=not args.quiet)
+            except EvaluationInterrupted as stop:  # write what was computed, then stop
+                results, interrupted = stop.results, True
+            seconds = time.perf_counter() - start
+            where = f"{backend.description}; {throughput(results, seconds)}"
+        with deferred_interrupt():
+            if interrupted:  # the table only: the figures come with the complete sweep
+                write_csv(point_rows(results), outdir / "points.csv")
+            else:
+                outputs = write_outputs(outdir, experiment, spec, results, backend=where,
+                                        predict=linear_edge)
+    _print_contained(results)
+    if interrupted:
+        done = sum(not r.interrupted for r in results)
+        print(f"tdcim-cosim sweep: interrupted; {done} of {len(results)} points done, "
+              f"written to {outdir} (rerun to compute the others)", file=sys.stderr)
+        return 130
     if not args.quiet:
         _print_summary(results, seconds, outdir, where)
         for lim in outputs.limits:
             print(f"  {lim.label:>8} {lim.acceleration:<20} {_group(lim.group)}bounded up to "
                   f"{_num(lim.bounded)}, unbounded from {_num(lim.unbounded)} "
                   f"(theory {_num(lim.theory)}, linear {_num(lim.linear)})")
+    else:
+        _print_errors(results)
     return 1 if any(r.status == "error" for r in results) else 0
+
+
+def _print_contained(results: list[PointResult]) -> None:
+    """On stderr: the runs whose FMU crashed or hit a limit, with their point."""
+    for r in results:
+        for run in r.runs if r.contained else ():
+            failure = run.get("failure") or {}
+            if failure.get("contained"):
+                log.error("  run %r failed at %s: %s", run["label"], r.overrides,
+                          failure["cause"])
 
 
 def throughput(results: list[PointResult], seconds: float) -> str:
@@ -117,12 +154,17 @@ def _print_summary(results: list[PointResult], seconds: float, outdir: Path,
           f"{seconds:.1f} s: {counts['ok']} ok, {counts['failed']} with a failed run, "
           f"{counts['error']} in error")
     print(f"backend: {where}")
+    _print_errors(results)
+    print(f"results: {outdir}")
+
+
+def _print_errors(results: list[PointResult]) -> None:
+    """On stderr: the points in error (at most MAX_ERRORS)."""
     errors = [r for r in results if r.status == "error"]
     for r in errors[:MAX_ERRORS]:
         log.error("  error at %s: %s", r.overrides, r.error)
     if len(errors) > MAX_ERRORS:
         log.error("  ... and %d more points in error (see sweep.md)", len(errors) - MAX_ERRORS)
-    print(f"results: {outdir}")
 
 
 def _group(group: dict) -> str:

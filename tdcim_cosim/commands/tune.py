@@ -7,6 +7,7 @@ import sys
 from pathlib import Path
 
 from tdcim_cosim import __version__
+from tdcim_cosim.commands.run import add_process_arguments, with_process_options
 from tdcim_cosim.commands.sweep import add_backend_arguments, make_backend
 from tdcim_cosim.errors import UserError
 
@@ -37,6 +38,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--write-experiment", type=Path, metavar="NEW.yaml",
                         help="write a copy of the experiment with the tuned Mbar")
     add_backend_arguments(parser)
+    add_process_arguments(parser)
     parser.add_argument("--force", action="store_true",
                         help="start afresh (empties OUTDIR, even of this tuning) and "
                              "replace NEW.yaml")
@@ -51,25 +53,27 @@ def run(args: argparse.Namespace) -> int:
         write_tuned_experiment,
     )
     from tdcim_cosim.experiment.schema import load_experiment
+    from tdcim_cosim.outputs.folders import OutdirLock
     from tdcim_cosim.sweep.points import point_key
     from tdcim_cosim.sweep.store import claim_outdir
 
     if args.write_experiment is not None and args.write_experiment.exists() and not args.force:
         raise UserError(f"{args.write_experiment} exists; use --force to replace it")
     backend = make_backend(args)  # a missing Dask is said before any work
-    experiment = load_experiment(args.experiment)
+    experiment = with_process_options(load_experiment(args.experiment), args)
     outdir = args.outdir or Path("results") / f"{experiment.name}-tune"
     settings = {"grid": args.grid, "span": list(args.span), "refine": not args.no_refine,
                 "max_chattering": args.max_chattering, "controllers": args.controllers}
     identity = {"id": f"tune-{point_key(experiment)}", "experiment": experiment.name,
                 "source": str(args.experiment), "version": __version__}
-    claim_outdir(outdir, identity, force=args.force)
-    with backend:
-        results = tune(experiment, labels=args.controllers, grid=args.grid,
-                       span=tuple(args.span), refine=not args.no_refine,
-                       max_chattering=args.max_chattering, backend=backend, store=outdir,
-                       progress=not args.quiet)
-    write_tune_outputs(outdir, experiment, results, settings=settings)
+    with OutdirLock(outdir, "tune"):
+        claim_outdir(outdir, identity, force=args.force, kind="tune", keep=(args.experiment,))
+        with backend:
+            results = tune(experiment, labels=args.controllers, grid=args.grid,
+                           span=tuple(args.span), refine=not args.no_refine,
+                           max_chattering=args.max_chattering, backend=backend,
+                           store=outdir, progress=not args.quiet)
+        write_tune_outputs(outdir, experiment, results, settings=settings)
     for r in results:
         print(f"{r.label:>12}  best Mbar = {rounded(r.best_Mbar)}  "
               f"sum of max |e| = {r.best_objective:.4g} deg  (start {r.start_Mbar.tolist()})")

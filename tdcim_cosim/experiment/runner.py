@@ -22,6 +22,8 @@ from their FMUs' units.
 
 from __future__ import annotations
 
+import contextlib
+import os
 from collections.abc import Callable, Iterator, Mapping, Sequence
 from contextlib import ExitStack, contextmanager
 from dataclasses import dataclass, field, replace
@@ -45,7 +47,14 @@ from tdcim_cosim.experiment.schema import Component, Experiment, Plant, paramete
 from tdcim_cosim.experiment.trajectories import Trajectory
 from tdcim_cosim.master.blocks import ControllerBlock, TrajectoryBlock
 from tdcim_cosim.master.execution import Execution, Failure, Status
-from tdcim_cosim.master.observers import Bound, DivergenceGuard, Recorder, Recording
+from tdcim_cosim.master.observers import (
+    Bound,
+    DivergenceGuard,
+    Recorder,
+    Recording,
+    Storage,
+    recorded_points,
+)
 from tdcim_cosim.master.portunits import parameter_value
 from tdcim_cosim.master.slave import FMUModel
 from tdcim_cosim.master.system import Connection, System, SystemDescription
@@ -173,8 +182,10 @@ def run_experiment(experiment: Experiment, *, progress: Progress | None = None
     Raises
     ------
     ExperimentError, FMUError, BuildError
-        when the plant cannot be provided or does not match the experiment
+        when the plant cannot be provided or does not match the experiment, or a run's
+        recording does not fit in memory (see :func:`check_memory`)
     """
+    check_memory(experiment)
     runs: list[RunResult] = []
     with plant_model(experiment) as model, component_models(experiment) as components:
         for index in range(len(experiment.controllers)):
@@ -248,6 +259,11 @@ def run_controller(experiment: Experiment, index: int, *, model: FMUModel | None
                    progress: Progress | None = None) -> RunResult:
     """Run controller ``experiment.controllers[index]`` on a fresh plant instance.
 
+    With ``experiment.process.isolated`` (the default) the run executes in a child
+    process (:mod:`tdcim_cosim.experiment.isolation`): a crash or hang of an FMU, a
+    limit of ``experiment.process`` or Ctrl-C ends it as ``failed``/``interrupted`` with
+    what it recorded, and the caller goes on.
+
     Parameters
     ----------
     experiment : Experiment
@@ -269,15 +285,54 @@ def run_controller(experiment: Experiment, index: int, *, model: FMUModel | None
         with component_models(experiment) as c:
             return run_controller(experiment, index, model=model, components=c,
                                   progress=progress)
+    if not experiment.process.isolated:
+        return run_in_process(experiment, index, model=model, components=components,
+                              progress=progress)
+    return _run_isolated(experiment, index, model, components or {}, progress)
+
+
+def _run_isolated(experiment: Experiment, index: int, model: FMUModel,
+                  components: dict[str, FMUModel], progress: Progress | None) -> RunResult:
+    from tdcim_cosim.experiment.isolation import Limits, run_isolated
+
+    for m in (model, *components.values()):
+        m.unzip_dir  # noqa: B018 -- extracted here, once, not in each child
+    if experiment.execution != "python":  # our compiled loop loaded once, not per child
+        from tdcim_cosim.master.native import library
+
+        with contextlib.suppress(Exception):  # not available: the child says why
+            library()
+    spec = experiment.controllers[index]
+    p = experiment.process
+    n = experiment.plant.n
+
+    def child_run(storage, child_progress):
+        return run_in_process(experiment, index, model=model, components=components,
+                              progress=child_progress, storage=storage)
+
+    def stopped(status, failure, recording):
+        return _result(spec, status, failure, recording, _extra_units(experiment, model))
+
+    return run_isolated(child_run, limits=Limits(p.timeout, p.call_timeout, p.memory),
+                        progress=progress, stopped=stopped,
+                        empty_signals={"q_d": n, "qd_d": n, "q": n, "tau": n})
+
+
+def run_in_process(experiment: Experiment, index: int, *, model: FMUModel,
+                   components: dict[str, FMUModel] | None = None,
+                   progress: Progress | None = None, storage: Storage | None = None
+                   ) -> RunResult:
+    """:func:`run_controller` in this process, the FMUs loaded; ``storage`` for the
+    recorder (see :class:`~tdcim_cosim.master.observers.Recorder`)."""
     spec = experiment.controllers[index]
     if spec.fmu is not None:
         with open_controller_fmu(spec, experiment.plant.n) as ctrl_model:
-            return _run(experiment, spec, model, components, progress, ctrl_model)
-    return _run(experiment, spec, model, components, progress)
+            return _run(experiment, spec, model, components, progress, ctrl_model, storage)
+    return _run(experiment, spec, model, components, progress, storage=storage)
 
 
 def _run(experiment: Experiment, spec, model: FMUModel, components, progress,
-         ctrl_model: FMUModel | None = None) -> RunResult:
+         ctrl_model: FMUModel | None = None, storage: Storage | None = None) -> RunResult:
     trajectory = experiment.trajectory.build()
     controller = ctrl_model if ctrl_model is not None else spec.make(experiment.plant.n)
     description = describe_system(experiment, model, trajectory, controller,
@@ -295,10 +350,12 @@ def _run(experiment: Experiment, spec, model: FMUModel, components, progress,
     with system:
         q_d, qd_d, _ = trajectory.sample(experiment.start_time)
         notes = check_initial_state(experiment, system, model, q_d, qd_d)
-        recorder = Recorder(system, signals)
+        every = experiment.outputs.record_every
+        recorder = Recorder(system, signals, storage=storage, every=every)
+        guard = _guard(experiment, system, recorder if every == 1 else None)
         execution = Execution(system, step=experiment.step, start_time=experiment.start_time,
-                              observers=[recorder, _guard(experiment, system, recorder)],
-                              progress=progress, mode=experiment.execution)
+                              observers=[recorder, guard], progress=progress,
+                              mode=experiment.execution)
         outcome = execution.run(experiment.n_steps)
     return replace(_result(spec, outcome.status, outcome.failure, recorder.recording(),
                            _extra_units(experiment, model, description), notes,
@@ -455,7 +512,8 @@ def _signals(experiment: Experiment, description: SystemDescription) -> dict[str
     return signals
 
 
-def _guard(experiment: Experiment, system: System, recorder: Recorder) -> DivergenceGuard:
+def _guard(experiment: Experiment, system: System, recorder: Recorder | None
+           ) -> DivergenceGuard:
     d = experiment.divergence
     inf = float("inf")
 
@@ -490,3 +548,75 @@ def _result(spec, status: Status, failure: Failure | None, recording: Recording,
     metrics = tracking_metrics(recording.time, s["q_d"], s["q"], s["tau"], scale=scale)
     return RunResult(spec.label, spec.kind, status, failure, recording, metrics, units,
                      tuple(notes), delayed, tuple(joints))
+
+
+@dataclass(frozen=True)
+class MemoryNeed:
+    """What one run of an experiment records, estimated before it runs.
+
+    Attributes
+    ----------
+    points : int
+        recorded communication points
+    values : int
+        values per point (time, the ports; an upper estimate)
+    """
+
+    points: int
+    values: int
+
+    @property
+    def bytes(self) -> int:
+        """Memory of a run's recording [bytes], twice the table (the recording and the
+        copy made for its result)."""
+        return 2 * 8 * self.points * self.values
+
+    def __str__(self) -> str:
+        return f"{self.points} points x {self.values} values, about {_size(self.bytes)}"
+
+
+def memory_need(experiment: Experiment) -> MemoryNeed:
+    """The recording of one run of ``experiment`` (see :class:`MemoryNeed`)."""
+    plant = experiment.plant
+    values = 1 + sum(len(names) for names in plant.port_map.mapping().values())
+    values += 2 * plant.n + len(plant.recorded_outputs)  # q_d, qd_d; extra outputs
+    values += sum(len(names) for c in experiment.components for names in c.mapping().values())
+    values += plant.n if experiment.components else 0  # tau_cmd
+    return MemoryNeed(recorded_points(experiment.n_steps, experiment.outputs.record_every),
+                      values)
+
+
+def check_memory(experiment: Experiment, *, runs_at_once: int = 1) -> MemoryNeed:
+    """The memory need of a run; ExperimentError when ``runs_at_once`` runs of it do not
+    fit in the memory available, naming the estimate and the option that fixes it."""
+    need = memory_need(experiment)
+    available = available_memory()
+    if need.bytes * runs_at_once > available:
+        every = -(-need.bytes * runs_at_once * 2 // available)  # to use half of it
+        where = experiment.source or "<experiment>"
+        raise ExperimentError(
+            f"{where}: duration / step: a run records {need}"
+            f"{f' ({runs_at_once} at once)' if runs_at_once > 1 else ''}, more than the "
+            f"{_size(available)} of memory available; record every k-th step with "
+            f"'outputs: {{record_every: {every}}}' (or shorten duration, lengthen step)")
+    return need
+
+
+def available_memory() -> int:
+    """Memory available for new processes [bytes] (MemAvailable of /proc/meminfo)."""
+    try:
+        with open("/proc/meminfo") as f:
+            for line in f:
+                if line.startswith("MemAvailable:"):
+                    return int(line.split()[1]) * 1024
+    except (OSError, ValueError, IndexError):
+        pass
+    return os.sysconf("SC_AVPHYS_PAGES") * os.sysconf("SC_PAGE_SIZE")
+
+
+def _size(n: float) -> str:
+    for unit in ("B", "kB", "MB", "GB", "TB"):
+        if n < 1000 or unit == "TB":
+            return f"{n:.3g} {unit}"
+        n /= 1000
+    return ""

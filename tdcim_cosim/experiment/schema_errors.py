@@ -10,7 +10,7 @@ from typing import Any
 import yaml
 from pydantic import BaseModel, ValidationError, ValidationInfo
 
-from tdcim_cosim.errors import ExperimentError
+from tdcim_cosim.errors import ExperimentError, short_repr
 
 
 def key_error(info: ValidationInfo | None, path: str, message: str) -> ExperimentError:
@@ -46,7 +46,7 @@ def first_error(err: ValidationError, model: type[BaseModel]) -> tuple[str, str]
         return path, f"unknown key {loc[-1]!r}{hint}"
     message = "required key is missing" if e["type"] == "missing" else e["msg"]
     if e["type"] not in ("missing", "value_error") and "input" in e:
-        message += f", got {e['input']!r}"
+        message += f", got {short_repr(e['input'])}"
     if e["type"] == "value_error":
         message = message.removeprefix("Value error, ")
     return path or "<top level>", message

@@ -449,7 +449,7 @@ class NativeLoop:
         slave times."""
         self.execution._points = outcome.points
         if self.recorder is not None:
-            self.recorder._n = outcome.recorded
+            self.recorder._n = self.recorder._rows[0] = outcome.recorded  # rows: see calls
         for i, slave in enumerate(self.slaves):
             slave.time = self._c_slaves[i].time
 

@@ -13,7 +13,7 @@ over [t_k, t_k+1).
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from typing import Protocol
 
@@ -62,9 +62,15 @@ class Recorder:
         the running system
     signals : mapping of str to str
         signal name -> port (``{"q": "plant.q", "tau": "ctrl.tau"}``)
+    storage : callable, optional
+        ``storage(n_points, n_columns, columns)`` -> (time array, shape (n_points,); table,
+        shape (n_points, n_columns); an int64 slot counting the recorded rows): where the
+        recording is kept, e.g. memory another process can read after this one died
+        (:mod:`tdcim_cosim.experiment.isolation`); default: private arrays
     """
 
-    def __init__(self, system: System, signals: Mapping[str, str]) -> None:
+    def __init__(self, system: System, signals: Mapping[str, str], *,
+                 storage: Storage | None = None, every: int = 1) -> None:
         # Ports are often views of a few shared buffers (a slave's outputs of one type,
         # the reference's three outputs): the row holds each such buffer whole, so that a
         # point costs one copy per buffer; a signal's columns are where its port lies.
@@ -86,22 +92,37 @@ class Recorder:
         self._time = np.zeros(0)
         self._table = np.zeros((0, start))
         self._n = 0
+        self._storage = storage or _private_storage
+        self._rows = memoryview(bytearray(8)).cast("q")
+        self.every = every
+        self._last = 0
+        if every > 1:
+            self.observe = self._observe_every  # type: ignore[method-assign]
 
     def columns(self, ref: str) -> slice | None:
         """The columns of a row that hold port ``ref`` (``"plant.q"``), None if not recorded."""
         return self._port_columns.get(ref)
 
     def start(self, n_points: int) -> None:
-        # a new table per run (a recording of the last run keeps its own); not filled:
-        # the rows not reached are never shown and, for a long run, never touched
-        self._time = np.empty(n_points)
-        self._table = np.empty((n_points, self._table.shape[1]))
-        self._n = 0
+        self._last = n_points - 1
+        rows = recorded_points(n_points - 1, self.every)
+        self._time, self._table, self._rows = self._storage(rows, self._table.shape[1],
+                                                            dict(self._columns))
+        self._n = self._rows[0] = 0
 
     def observe(self, k: int, t: float) -> None:
-        self._time[k] = t
         np.concatenate(self._sources, out=self._table[k])  # one row, one call
-        self._n = k + 1
+        self._time[k] = t
+        self._n = self._rows[0] = k + 1  # last: a row counts once it is complete
+
+    def _observe_every(self, k: int, t: float) -> None:
+        """observe with ``every`` > 1: points k = 0, every, 2 every, ... and the last."""
+        if k % self.every and k != self._last:
+            return
+        row = self._n
+        np.concatenate(self._sources, out=self._table[row])
+        self._time[row] = t
+        self._n = self._rows[0] = row + 1
 
 
     def recording(self) -> Recording:
@@ -111,6 +132,24 @@ class Recorder:
         n = self._n
         return Recording(self._time[:n], {name: self._table[:n, cols]
                                           for name, cols in self._columns.items()})
+
+
+def recorded_points(n_steps: int, every: int = 1) -> int:
+    """Rows a :class:`Recorder` with ``every`` records of a run of ``n_steps`` steps."""
+    return n_steps // every + 1 + (1 if n_steps % every else 0)
+
+
+Storage = Callable[[int, int, dict[str, slice]],
+                   tuple[NDArray[np.float64], NDArray[np.float64], memoryview]]
+"""Where a :class:`Recorder` keeps its table (see its ``storage`` parameter)."""
+
+
+def _private_storage(n_points: int, n_columns: int, columns: dict[str, slice]
+                     ) -> tuple[NDArray[np.float64], NDArray[np.float64], memoryview]:
+    # a new table per run (a recording of the last run keeps its own); not filled: the
+    # rows not reached are never shown and, for a long run, never touched
+    return (np.empty(n_points), np.empty((n_points, n_columns)),
+            memoryview(bytearray(8)).cast("q"))
 
 
 class DivergenceError(SimulationError):

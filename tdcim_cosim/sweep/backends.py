@@ -28,7 +28,7 @@ import shutil
 import tempfile
 from abc import ABC, abstractmethod
 from collections.abc import Callable, Iterable, Iterator
-from concurrent.futures import Future, ProcessPoolExecutor, as_completed
+from concurrent.futures import ProcessPoolExecutor, as_completed
 from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass
 from pathlib import Path
@@ -37,6 +37,7 @@ from typing import Any
 from tdcim_cosim import __version__
 from tdcim_cosim.errors import UserError
 from tdcim_cosim.sweep.files import FileBundle, install, missing_modules, pack_module, use_cache
+from tdcim_cosim.tempdirs import make_temp_dir
 
 SATURATION = "distributed.scheduler.worker-saturation"
 
@@ -98,6 +99,13 @@ class LocalBackend(Backend):
     """A pool of ``workers`` local processes (``forkserver`` start where available, else
     ``spawn``: a clean interpreter per worker, each with its own FMU instance).
 
+    A worker that dies (a point that kills its process) is replaced: the pool is made
+    anew and the calls that had not ended are submitted again — those that were not
+    running when it died as before, those that were (the suspects) afterwards, one at a
+    time, so that the one that kills its worker again is the only call in error ("its
+    worker process died") and every other call is computed. When the consumer stops
+    early (Ctrl-C), the workers are killed at once rather than waited for.
+
     Parameters
     ----------
     workers : int
@@ -132,24 +140,64 @@ class LocalBackend(Backend):
 
     def map(self, fn: Callable[[Any], Any], items: Iterable[Any], *,
             bundle: FileBundle | None = None) -> Iterator[Done]:
+        items = list(items)
+        started = make_temp_dir("sweep")  # a file per call that has started
+        queue, suspects = list(range(len(items))), []
+        finished = False
+        try:
+            while queue or suspects:
+                if queue:
+                    batch, queue, alone = queue, [], False
+                else:
+                    batch, alone = [suspects.pop(0)], True
+                lost = yield from self._run(fn, items, batch, started, bundle)
+                if alone and lost:  # it killed its worker again, computed alone
+                    yield Done(lost[0], None, "RuntimeError: its worker process died while "
+                               "computing it")
+                    continue
+                running = [i for i in lost if (started / str(i)).exists()] or lost
+                queue += [i for i in lost if i not in running]
+                suspects += running
+                for i in running:
+                    (started / str(i)).unlink(missing_ok=True)
+            finished = True
+        finally:
+            if not finished:
+                self._kill()
+            shutil.rmtree(started, ignore_errors=True)
+
+    def _run(self, fn: Callable[[Any], Any], items: list[Any], batch: list[int],
+             started: Path, bundle: FileBundle | None) -> Iterator[Done]:
+        """Submit ``batch``; yield its calls as they end; return those lost to a dead
+        worker (the pool is then closed)."""
         pool = self._executor(fn.__module__)
         if bundle is not None:
             install(bundle.files, self._files)
-        futures: dict[Future, int] = {pool.submit(fn, item): i for i, item in enumerate(items)}
-        broken = False
-        try:
-            for future in as_completed(futures):
-                err = future.exception()
-                if isinstance(err, BrokenProcessPool):
-                    broken = True
-                    err = RuntimeError(f"a worker process died ({err})")
-                yield Done(futures[future], None if err else future.result(),
-                           None if err is None else _describe(err))
-        finally:
-            for future in futures:
-                future.cancel()
-            if broken:
-                self.close()
+        futures = {pool.submit(_tracked, fn, items[i], started / str(i)): i for i in batch}
+        lost = []
+        for future in as_completed(futures):
+            err = future.exception()
+            if isinstance(err, BrokenProcessPool):
+                lost.append(futures[future])
+                continue
+            yield Done(futures[future], None if err else future.result(),
+                       None if err is None else _describe(err))
+        if lost:
+            self._kill()
+        return lost
+
+    def _kill(self) -> None:
+        """Stop the workers now (SIGKILL), without waiting for their calls."""
+        pool, self._pool = self._pool, None
+        if pool is None:
+            return
+        for process in list(getattr(pool, "_processes", {}).values()):
+            with contextlib.suppress(Exception):
+                process.kill()
+        pool.shutdown(wait=True, cancel_futures=True)
+        if self._files is not None:
+            shutil.rmtree(self._files, ignore_errors=True)
+            self._files = None
 
     def close(self) -> None:
         if self._pool is not None:
@@ -167,6 +215,15 @@ class LocalBackend(Backend):
         return f"LocalBackend(workers={self._workers})"
 
 
+def _tracked(fn: Callable[[Any], Any], item: Any, flag: Path) -> Any:
+    """``fn(item)``, with ``flag`` created while it runs (to tell the calls in progress
+    when a worker dies)."""
+    flag.touch()
+    result = fn(item)
+    flag.unlink(missing_ok=True)
+    return result
+
+
 def _require_distributed() -> None:
     """Raise UserError when Dask distributed (the ``dask`` extra) is not installed."""
     try:
@@ -174,6 +231,10 @@ def _require_distributed() -> None:
     except ImportError:
         raise UserError("Dask is not installed (--dask-local, --scheduler and DaskBackend "
                         "need it): pip install 'tdcim-cosim[dask]'") from None
+
+
+CONNECT_TIMEOUT = 10
+"""Seconds to reach a Dask scheduler before giving up."""
 
 
 class DaskBackend(Backend):
@@ -224,10 +285,11 @@ class DaskBackend(Backend):
                 self._client = Client(self._cluster)
             else:
                 try:
-                    self._client = Client(self.address)
-                except OSError as err:
-                    raise UserError(f"cannot connect to the Dask scheduler at "
-                                    f"{self.address}: {err}") from None
+                    self._client = Client(self.address, timeout=CONNECT_TIMEOUT)
+                except (OSError, TimeoutError) as err:
+                    raise UserError(f"--scheduler {self.address}: cannot reach the Dask "
+                                    f"scheduler within {CONNECT_TIMEOUT} s "
+                                    f"({type(err).__name__}: {err})") from None
         return self._client
 
     @property

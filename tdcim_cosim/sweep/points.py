@@ -30,7 +30,7 @@ from tdcim_cosim.sweep.files import PLANT, experiment_files, file_hash
 from tdcim_cosim.sweep.overrides import SELECT, apply_overrides, experiment_data
 from tdcim_cosim.sweep.spec import SweepSpec, axis_values, parse_sweep
 
-_NOT_RESULTS = ("name", "description", "outputs", "sweep", "execution")
+_NOT_RESULTS = ("name", "description", "outputs", "sweep", "execution", "process")
 
 
 @dataclass(frozen=True)
