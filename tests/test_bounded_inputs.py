@@ -91,6 +91,25 @@ def test_booleans_refused_in_sections_and_trajectories(paper_dict):
         experiment_from_dict(paper_dict)
 
 
+@pytest.mark.parametrize("index, key, value, match", [
+    (0, "Mbar", True, r"controllers\[0\]\.params\.Mbar: expected a number, got true"),
+    (1, "Mbar", False, r"controllers\[1\]\.params\.Mbar: expected a number, got false"),
+    (0, "KD", [True], r"controllers\[0\]\.params\.KD: expected numbers, got true/false"),
+    (0, "filter_time_constant", True, r"params\.filter_time_constant: expected a number"),
+], ids=["tdc-Mbar", "tdcim-Mbar-inherited", "list", "float-only"])
+def test_booleans_refused_in_controller_params(paper_dict, index, key, value, match):
+    paper_dict["controllers"][index]["params"][key] = value
+    with pytest.raises(ExperimentError, match=match) as err:
+        experiment_from_dict(paper_dict)
+    assert "\n" not in str(err.value)
+
+
+def test_controller_params_still_take_numbers_and_strings(paper_dict):
+    paper_dict["controllers"][0]["params"].update(Mbar=1, acceleration="velocity_difference")
+    e = experiment_from_dict(paper_dict)
+    assert e.controllers[0].params["Mbar"] == 1
+
+
 RAISING = """
 from tdcim_cosim.controllers.base import DiscreteController
 

@@ -821,6 +821,12 @@ def _check_controller(spec: ControllerSpec, i: int, plant: Plant, info: Validati
         raise _fail(info, f"{where}.class", str(err)) from None
     if "n" in spec.params:
         raise _fail(info, f"{where}.params.n", "the number of joints is set by the plant")
+    klass = resolve_controller(spec.class_, search=(_base_dir(info),))
+    for name, value in spec.params.items():
+        if _boolean_for_number(value, _controller_hints(klass).get(name)):
+            raise _fail(info, f"{where}.params.{name}", f"expected a number, got "
+                        f"{str(value).lower()}" if isinstance(value, bool)
+                        else "expected numbers, got true/false in the list")
     try:
         controller = spec.make(plant.n)
     except ValueError as err:
@@ -832,6 +838,33 @@ def _check_controller(spec: ControllerSpec, i: int, plant: Plant, info: Validati
     if getattr(controller, "acceleration", None) == "plant" and plant.port_map.qdd is None:
         raise _fail(info, f"{where}.params.acceleration", "'plant' needs the plant port "
                     "'qdd' (map it in plant.ports)")
+
+
+@cache
+def _controller_hints(klass: type) -> dict[str, Any]:
+    """Type hint of each keyword parameter of a controller class and its base classes
+    (a subclass's own hint first; ``{}`` where the hints cannot be resolved)."""
+    hints: dict[str, Any] = {}
+    for base in klass.__mro__:
+        if base is object:
+            continue
+        try:
+            found = typing.get_type_hints(base.__init__)
+        except Exception:  # noqa: BLE001 -- a user class's annotations may not resolve
+            continue
+        for name, hint in found.items():
+            hints.setdefault(name, hint)
+    return hints
+
+
+def _boolean_for_number(value: Any, annotation: Any) -> bool:
+    """Whether ``value`` is true/false (or a list holding one) where ``annotation`` takes
+    numbers (``float``, ``float | list[float]``)."""
+    if annotation is None or not _numeric(annotation):
+        return False
+    if isinstance(value, bool):
+        return True
+    return isinstance(value, list) and any(isinstance(v, bool) for v in value)
 
 
 def _param_path(message: str, params: dict[str, Any]) -> str:
