@@ -25,15 +25,34 @@ import resource
 import statistics
 import time
 
-from tdcim_cosim.experiment.runner import plant_model, run_controller, run_in_process
+from tdcim_cosim.experiment import isolation
+from tdcim_cosim.experiment.runner import (
+    plant_model,
+    run_controller,
+    run_experiment,
+    run_in_process,
+)
 from tdcim_cosim.experiment.schema import Experiment, load_experiment
 from tdcim_cosim.paths import EXPERIMENTS
 
 
 def _cpu() -> float:
-    """CPU time [s] of this process and of its ended children."""
+    """CPU time [s] of this process, of its ended children and of the running child of
+    :mod:`~tdcim_cosim.experiment.isolation` (which runs the runs one after another)."""
     children = resource.getrusage(resource.RUSAGE_CHILDREN)
-    return time.process_time() + children.ru_utime + children.ru_stime
+    return time.process_time() + children.ru_utime + children.ru_stime + _child_cpu()
+
+
+def _child_cpu() -> float:
+    """CPU time [s] of the isolation child so far (``/proc/<pid>/schedstat``, ns)."""
+    child = isolation._CHILD
+    if child is None:
+        return 0.0
+    try:
+        with open(f"/proc/{child.pid}/schedstat") as f:
+            return int(f.read().split()[0]) * 1e-9
+    except (OSError, ValueError, IndexError):
+        return 0.0
 
 
 def per_run(e: Experiment, repeat: int) -> dict[str, tuple[float, float]]:
@@ -48,6 +67,23 @@ def per_run(e: Experiment, repeat: int) -> dict[str, tuple[float, float]]:
                 run = fn(exp, 0, model=model)
                 times[name].append((time.perf_counter() - wall, _cpu() - cpu))
                 assert run.status == "ok", run.failure
+    return {name: (statistics.median(t[0] for t in ts), statistics.median(t[1] for t in ts))
+            for name, ts in times.items()}
+
+
+def per_experiment(e: Experiment, repeat: int) -> dict[str, tuple[float, float]]:
+    """'in process' / 'isolated' -> (median wall s, median CPU s) of
+    :func:`~tdcim_cosim.experiment.runner.run_experiment` (every controller: the runs
+    share one child, forked at the first run and ended with the experiment; the FMU
+    loaded each time)."""
+    inline = e.model_copy(update={"process": e.process.model_copy(update={"isolated": False})})
+    times: dict[str, list[tuple[float, float]]] = {"in process": [], "isolated": []}
+    for _ in range(repeat):
+        for name, exp in (("in process", inline), ("isolated", e)):
+            wall, cpu = time.perf_counter(), _cpu()
+            result = run_experiment(exp)
+            times[name].append((time.perf_counter() - wall, _cpu() - cpu))
+            assert result.status == "ok", [r.failure for r in result.runs]
     return {name: (statistics.median(t[0] for t in ts), statistics.median(t[1] for t in ts))
             for name, ts in times.items()}
 
@@ -92,10 +128,13 @@ def main() -> None:
     paper = load_experiment(EXPERIMENTS / "paper_1dof_coulomb.yaml")
     print(f"load average {os.getloadavg()[0]:.1f}; median of {args.repeat} runs")
     print(f"{'run':<26}{'clock':<6}{'in process':>12}{'isolated':>12}{'ratio':>8}{'extra':>10}")
-    for label, duration in (("paper_1dof_coulomb, 2 s", 2.0), ("same, 20 s", 20.0),
-                            ("same, 0.2 s", 0.2)):
+    cases = [(f"run, {label}", duration, per_run) for label, duration in
+             (("paper 2 s", 2.0), ("20 s", 20.0), ("0.2 s", 0.2))]
+    cases += [(f"experiment, {label}", duration, per_experiment) for label, duration in
+              (("paper 2 s", 2.0), ("0.2 s", 0.2))]
+    for label, duration, measure in cases:
         e = paper.model_copy(update={"duration": duration})
-        figures = per_run(e, args.repeat)
+        figures = measure(e, args.repeat)
         for i, clock in enumerate(("wall", "CPU")):
             inline, isolated = figures["in process"][i], figures["isolated"][i]
             print(f"{label if i == 0 else '':<26}{clock:<6}{inline * 1e3:>10.1f}ms"

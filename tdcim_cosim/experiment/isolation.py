@@ -26,6 +26,7 @@ printed (warnings, an FMU's own output) is passed on to the parent's stdout/stde
 
 from __future__ import annotations
 
+import atexit
 import contextlib
 import ctypes
 import gc
@@ -37,6 +38,7 @@ import select
 import shutil
 import signal
 import sys
+import threading
 import time
 import warnings
 from collections.abc import Callable
@@ -85,17 +87,31 @@ class _Ending:
     wait_status: int = 0
     killed_for: str | None = None  # the limit that made the parent kill it
     interrupted: bool = False
+    outcome: tuple | None = None  # the child's (kind, value, warnings) when it sent it
+    died: bool = False  # the child ended by itself (crash, exit)
 
 
-def run_isolated(child_run: Callable, *, limits: Limits, progress: Callable | None,
-                 stopped: Callable, empty_signals: dict[str, int]):
-    """Run ``child_run(storage, progress)`` (which returns a RunResult) in a child.
+def run_isolated(target: Callable, job, *, key: tuple, shared=None, limits: Limits,
+                 progress: Callable | None, stopped: Callable,
+                 empty_signals: dict[str, int]):
+    """Run ``target(job, storage, progress)`` (which returns a RunResult) in a child.
+
+    The child is kept for the next run with the same ``key`` (the objects it was forked
+    with, compared by identity): it is forked at the first run, and again only after a
+    run that did not end normally (crash, limit, Ctrl-C) or for another ``key``.
 
     Parameters
     ----------
-    child_run : callable
-        ``child_run(storage, progress)`` -> RunResult, with ``storage`` for its
+    target : callable
+        ``target(shared, job, storage, progress)`` -> RunResult, with ``storage`` for its
         :class:`~tdcim_cosim.master.observers.Recorder`; called in the child
+    job
+        what to run (pickled to the child)
+    key : tuple
+        the objects ``target`` uses from the parent (the loaded FMUs)
+    shared
+        what runs after each other have in common (the experiment): pickled to the
+        child only when it is not the object the child got last
     limits : Limits
     progress : callable or None
         called in the parent with the steps done since the last call
@@ -111,55 +127,190 @@ def run_isolated(child_run: Callable, *, limits: Limits, progress: Callable | No
         the child's, or one made by the parent (status failed/interrupted) when the child
         did not end normally
     """
-    folder = make_temp_dir("run", in_memory=True)  # the recording: mapped, not on disk
-    board = CallBoard(shared=True)
+    child = _child_for(target, key)
+    board, folder = child.board, child.folder
+    _clear(folder)
+    board.reset()
+    ending = _Ending()
+    sent = None if shared is child.shared else shared
     try:
-        for stream in (sys.stdout, sys.stderr):
-            with contextlib.suppress(Exception):
-                stream.flush()
-        read_end, write_end = os.pipe()
-        gc.freeze()  # the child's collector leaves the inherited objects (and pages) alone
-        pid = os.fork()
-        if pid == 0:  # the child: never returns
-            os.close(read_end)
-            _child(child_run, folder, board, os.getppid())
-        gc.unfreeze()
-        os.close(write_end)
-        try:
-            ending = _supervise(pid, read_end, board, limits, progress)
-        finally:
-            os.close(read_end)
+        _send(child.jobs, (sent is not None, sent, job))
+        child.shared = shared
+    except OSError:  # it died idle: its run fails as a crash would
+        pass
+    else:
+        ending = _supervise(child, board, limits, progress)
+    if ending.outcome is not None and ending.killed_for is None:
+        _pass_on_output(folder)
+        return _result(folder, board, ending, empty_signals, stopped)
+    try:  # not ended normally: the next run gets a new child
+        close(kill=not ending.died, status=ending, remove=False)
         _pass_on_output(folder)
         return _result(folder, board, ending, empty_signals, stopped)
     finally:
         shutil.rmtree(folder, ignore_errors=True)
 
 
+def _clear(folder: Path) -> None:
+    """Empty the child's output files and remove the last run's layout."""
+    for name in ("stdout", "stderr"):
+        with contextlib.suppress(OSError):
+            os.truncate(folder / name, 0)
+    with contextlib.suppress(OSError):
+        os.unlink(folder / "layout.json")
+
+
+@dataclass
+class _Child:
+    """A child process that runs the runs it is sent, one after another."""
+
+    pid: int
+    key: tuple
+    jobs: int  # write end: the parent's jobs
+    done: int  # read end: a byte per run done, end of file when the child has ended
+    board: CallBoard
+    folder: Path  # its output, the layout and the recording of the run
+    shared: object = None  # what it got last as ``shared``
+
+
+_CHILD: _Child | None = None
+
+
+def _child_for(target: Callable, key: tuple) -> _Child:
+    """The child for ``key``: the current one, or a new one forked now."""
+    global _CHILD
+    # the same thread too: the child dies with the thread that forked it (PDEATHSIG)
+    key = (threading.get_ident(), *key)
+    if _CHILD is not None and len(_CHILD.key) == len(key) and all(
+            a is b or a == b for a, b in zip(_CHILD.key, key, strict=True)) and \
+            _alive(_CHILD.pid):
+        return _CHILD
+    close()
+    board = CallBoard(shared=True)
+    folder = make_temp_dir("run", in_memory=True)  # the recording: mapped, not on disk
+    for stream in (sys.stdout, sys.stderr):
+        with contextlib.suppress(Exception):
+            stream.flush()
+    job_read, job_write = os.pipe()
+    done_read, done_write = os.pipe()
+    gc.freeze()  # the child's collector leaves the inherited objects (and pages) alone
+    pid = os.fork()
+    if pid == 0:  # the child: never returns
+        os.close(job_write)
+        os.close(done_read)
+        _serve(target, job_read, done_write, board, folder, os.getppid())
+    gc.unfreeze()
+    os.close(job_read)
+    os.close(done_write)
+    _CHILD = _Child(pid, key, job_write, done_read, board, folder)
+    return _CHILD
+
+
+def _alive(pid: int) -> bool:
+    try:
+        return os.waitpid(pid, os.WNOHANG)[0] == 0
+    except ChildProcessError:
+        return False
+
+
+def close(*, kill: bool = True, status: _Ending | None = None, remove: bool = True) -> None:
+    """End the current child (if any; killed unless ``kill`` is false: it is ending by
+    itself), reap it (its wait status into ``status``) and remove its folder (unless
+    ``remove`` is false)."""
+    global _CHILD
+    child, _CHILD = _CHILD, None
+    if child is None:
+        return
+    for fd in (child.jobs, child.done):
+        with contextlib.suppress(OSError):
+            os.close(fd)
+    if kill:
+        _kill(child.pid)
+    wait_status = _reap(child.pid)
+    if status is not None:
+        status.wait_status = wait_status
+    if remove:
+        shutil.rmtree(child.folder, ignore_errors=True)
+
+
+atexit.register(close)
+
+
+def _send(fd: int, message, *, pickled: bool = False) -> None:
+    """``message`` (pickled here unless ``pickled``) on a pipe, its length first."""
+    data = message if pickled else pickle.dumps(message)
+    data = len(data).to_bytes(8, "little") + data
+    while data:
+        data = data[os.write(fd, data):]
+
+
+def _receive(fd: int):
+    """The next message, None at end of file."""
+    head = _read_exactly(fd, 8)
+    if head is None:
+        return None
+    data = _read_exactly(fd, int.from_bytes(head, "little"))
+    return None if data is None else pickle.loads(data)
+
+
+def _read_exactly(fd: int, n: int) -> bytes | None:
+    parts, left = [], n
+    while left:
+        part = os.read(fd, left)
+        if not part:
+            return None
+        parts.append(part)
+        left -= len(part)
+    return b"".join(parts)
+
+
 # -- the child ---------------------------------------------------------------------------
 
 
-def _child(child_run: Callable, folder: Path, board: CallBoard, parent: int) -> None:
+def _serve(target: Callable, jobs: int, done: int, board: CallBoard, folder: Path,
+           parent: int) -> None:
+    """The child: run each job received on ``jobs``, its outcome sent on ``done``; end at
+    the end of file (the parent closed it or ended)."""
     code = 70
     try:
         _die_with(parent)
         os.setpgid(0, 0)
         signal.signal(signal.SIGINT, signal.default_int_handler)
         signal.signal(signal.SIGTERM, signal.default_int_handler)
-        _redirect_output(folder)
         calls.attach(board)
-        with warnings.catch_warnings(record=True) as caught:
+        _redirect_output(folder)
+        shared = None
+        while True:
             try:
-                result = child_run(_file_storage(folder, board), board.add_steps)
-                outcome = ("result", replace(result, recording=None))
-            except BaseException as err:  # noqa: BLE001 -- everything goes to the parent
-                outcome = ("error", err)
-        (folder / "result.pickle").write_bytes(_pickled(outcome, caught))
+                message = _receive(jobs)
+            except KeyboardInterrupt:  # between runs: nothing to stop
+                continue
+            if message is None:
+                break
+            new, value, job = message
+            shared = value if new else shared
+            _send(done, _run_job(target, shared, job, folder, board), pickled=True)
         code = 0
     finally:
         with contextlib.suppress(BaseException):
             sys.stdout.flush()
             sys.stderr.flush()
         os._exit(code)
+
+
+def _run_job(target: Callable, shared, job, folder: Path, board: CallBoard) -> bytes:
+    """One run in the child (recorded into ``folder``): its outcome, pickled."""
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("default")
+        try:
+            result = target(shared, job, _file_storage(folder, board), board.add_steps)
+            outcome = ("result", replace(result, recording=None))
+        except BaseException as err:  # noqa: BLE001 -- everything goes to the parent
+            outcome = ("error", err)
+    with contextlib.suppress(BaseException):
+        sys.stdout.flush()
+        sys.stderr.flush()
+    return _pickled(outcome, caught)
 
 
 def _die_with(parent: int) -> None:
@@ -172,8 +323,9 @@ def _die_with(parent: int) -> None:
 
 
 def _redirect_output(folder: Path) -> None:
+    """stdout and stderr into files (appended: the parent empties them between runs)."""
     for fd, name in ((1, "stdout"), (2, "stderr")):
-        target = os.open(folder / name, os.O_WRONLY | os.O_CREAT | os.O_TRUNC, 0o600)
+        target = os.open(folder / name, os.O_WRONLY | os.O_CREAT | os.O_APPEND, 0o600)
         os.dup2(target, fd)
         os.close(target)
 
@@ -215,13 +367,15 @@ def _file_storage(folder: Path, board: CallBoard):
 # -- the parent --------------------------------------------------------------------------
 
 
-def _supervise(pid: int, pipe: int, board: CallBoard, limits: Limits,
+def _supervise(child: _Child, board: CallBoard, limits: Limits,
                progress: Callable | None) -> _Ending:
-    """Wait for the child (its end closes ``pipe``), watching the limits."""
+    """Wait for the child's run to end (a byte on ``child.done``; end of file if the child
+    died), watching the limits."""
     ending = _Ending()
     start = time.monotonic()
     reported = 0
     watched = (0, 0.0, start)  # (call code, time, since when)
+    pid, pipe = child.pid, child.done
     try:
         while not select.select([pipe], [], [], POLL)[0]:
             now = time.monotonic()
@@ -235,10 +389,12 @@ def _supervise(pid: int, pipe: int, board: CallBoard, limits: Limits,
                 ending.killed_for = reason
                 _kill(pid)
                 break
+        else:
+            ending.outcome = _outcome(pipe)
+            ending.died = ending.outcome is None
     except KeyboardInterrupt:
         ending.interrupted = True
-        _stop(pid, pipe)
-    ending.wait_status = _reap(pid)
+        ending.outcome = _stop(pid, pipe)
     if progress is not None and board.steps > reported:
         progress(board.steps - reported)
     return ending
@@ -278,16 +434,26 @@ def _resident_mb(pid: int) -> float:
     return pages * os.sysconf("SC_PAGE_SIZE") / 1024**2
 
 
-def _stop(pid: int, pipe: int) -> None:
-    """Ask the child to end its run (SIGINT), kill it after GRACE s; a second Ctrl-C
-    kills it at once."""
+def _stop(pid: int, pipe: int) -> tuple | None:
+    """Ask the child to end its run (SIGINT): its outcome if it sent it within GRACE s,
+    else None and it is killed; a second Ctrl-C kills it at once."""
     try:
         with contextlib.suppress(ProcessLookupError):
             os.kill(pid, signal.SIGINT)
-        if not select.select([pipe], [], [], GRACE)[0]:
-            _kill(pid)
+        if select.select([pipe], [], [], GRACE)[0]:
+            return _outcome(pipe)
+        _kill(pid)
     except KeyboardInterrupt:
         _kill(pid)
+    return None
+
+
+def _outcome(pipe: int) -> tuple | None:
+    """The outcome the child sends after a run; None if it ended instead."""
+    try:
+        return _receive(pipe)
+    except (OSError, pickle.UnpicklingError, EOFError, ValueError):
+        return None
 
 
 def _kill(pid: int) -> None:
@@ -329,7 +495,7 @@ def _tail(path: Path, size: int) -> str:
 def _result(folder: Path, board: CallBoard, ending: _Ending, empty_signals: dict[str, int],
             stopped: Callable):
     recording = _recording(folder, board, empty_signals)
-    outcome = _child_outcome(folder)
+    outcome = ending.outcome
     if outcome is not None and ending.killed_for is None:
         kind, value, caught = outcome
         for message, category in caught:  # the child's warnings, issued here
@@ -341,13 +507,6 @@ def _result(folder: Path, board: CallBoard, ending: _Ending, empty_signals: dict
     failure = Failure(_time(board, recording), _cause(folder, board, ending, recording),
                       contained=status == "failed")
     return stopped(status, failure, recording)
-
-
-def _child_outcome(folder: Path):
-    try:
-        return pickle.loads((folder / "result.pickle").read_bytes())
-    except (OSError, pickle.UnpicklingError, EOFError):
-        return None
 
 
 def _recording(folder: Path, board: CallBoard, empty_signals: dict[str, int]) -> Recording:

@@ -187,7 +187,8 @@ def run_experiment(experiment: Experiment, *, progress: Progress | None = None
     """
     check_memory(experiment)
     runs: list[RunResult] = []
-    with plant_model(experiment) as model, component_models(experiment) as components:
+    with plant_model(experiment) as model, component_models(experiment) as components, \
+            _isolation_child(experiment):
         for index in range(len(experiment.controllers)):
             run = run_controller(experiment, index, model=model, components=components,
                                  progress=progress)
@@ -197,6 +198,19 @@ def run_experiment(experiment: Experiment, *, progress: Progress | None = None
     t_end = experiment.start_time + experiment.duration
     events = experiment.trajectory.build().events(t_end)
     return ExperimentResult(experiment, runs, events=events)
+
+
+@contextmanager
+def _isolation_child(experiment: Experiment) -> Iterator[None]:
+    """The runs of an experiment share one child process (forked again only after a
+    crash), ended with the experiment."""
+    try:
+        yield
+    finally:
+        if experiment.process.isolated:
+            from tdcim_cosim.experiment.isolation import close
+
+            close()
 
 
 @contextmanager
@@ -306,14 +320,16 @@ def _run_isolated(experiment: Experiment, index: int, model: FMUModel,
     p = experiment.process
     n = experiment.plant.n
 
-    def child_run(storage, child_progress):
-        return run_in_process(experiment, index, model=model, components=components,
+    def target(shared, job, storage, child_progress):  # in the child: its FMUs, forked
+        return run_in_process(shared, job, model=model, components=components,
                               progress=child_progress, storage=storage)
 
     def stopped(status, failure, recording):
         return _result(spec, status, failure, recording, _extra_units(experiment, model))
 
-    return run_isolated(child_run, limits=Limits(p.timeout, p.call_timeout, p.memory),
+    key = (model, *(x for item in components.items() for x in item))
+    return run_isolated(target, index, key=key, shared=experiment,
+                        limits=Limits(p.timeout, p.call_timeout, p.memory),
                         progress=progress, stopped=stopped,
                         empty_signals={"q_d": n, "qd_d": n, "q": n, "tau": n})
 

@@ -100,6 +100,12 @@ class CallBoard:
         self.memory[start:start + _LOG_BYTES] = data
         self.ints[_LOGS] = n + 1
 
+    def reset(self) -> None:
+        """Clear the state of a run (not the code table) before the next run."""
+        for slot in (_CODE, _STEPS, _LOGS, _ROWS):
+            self.ints[slot] = 0
+        self.time[0] = 0.0
+
     def add_steps(self, n: int) -> None:
         """Count ``n`` more communication steps done."""
         self.ints[_STEPS] += n
