@@ -151,18 +151,33 @@ def test_a_crashing_fmu_fails_only_its_runs(tmp_path, fault_fmu, fault, death):
 
 
 def test_a_crash_in_the_compiled_loop_is_contained_too(tmp_path, fault_fmu):
-    """execution: native: the crash fails only its run and the rows recorded up to it
-    are kept (found in the recording, the compiled loop counts them only per chunk); the
-    FMI function is not named (the compiled loop does not mark its calls)."""
+    """execution: native: the crash fails only its run, the message names the FMU and
+    the FMI function as with the Python loop (the compiled loop marks its calls on the
+    call board), and the rows recorded up to it are kept (found in the recording, the
+    compiled loop counts them only per chunk)."""
     path = experiment(tmp_path, fault_fmu, fault=SEGFAULT, fault_at=0.02, fault_from=2,
                       controllers=CONTROLLERS[:2], execution="native")
     cmd = Command(tmp_path, "run", path, "-o", tmp_path / "out")
     code, _, err = cmd.wait()
     assert code == 1 and err.count("\n") == 1
-    assert ("run 'TDCIM' failed at t = 0.02 s: the process crashed with signal SIGSEGV "
-            "(Segmentation fault) at t = 0.02 s; FMU log:") in err
+    assert ("run 'TDCIM' failed at t = 0.02 s: FMU 'plant' (FaultLink): the process "
+            "crashed with signal SIGSEGV (Segmentation fault) in fmi2DoStep at t = 0.02 s; "
+            "FMU log:") in err
     runs = summary_runs(tmp_path / "out")
     assert runs["TDC"]["points"] == 51 and runs["TDCIM"]["points"] == 21
+    assert runs["TDC"]["executor"] == "native", runs["TDC"]
+    assert cmd.leftovers() == ([], [])
+
+
+def test_a_hanging_call_in_the_compiled_loop_is_named(tmp_path, fault_fmu):
+    path = experiment(tmp_path, fault_fmu, fault=HANG, fault_at=0.02, fault_from=2,
+                      controllers=CONTROLLERS[:2], execution="native")
+    cmd = Command(tmp_path, "run", path, "-o", tmp_path / "out", "--call-timeout", "0.5")
+    code, _, err = cmd.wait()
+    assert code == 1 and err.count("\n") == 1
+    assert ("failed at t = 0.02 s: FMU 'plant' (FaultLink): fmi2DoStep did not return "
+            "within 0.5 s at t = 0.02 s; the run was stopped") in err
+    assert summary_runs(tmp_path / "out")["TDC"]["executor"] == "native"
     assert cmd.leftovers() == ([], [])
 
 

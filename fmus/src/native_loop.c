@@ -33,6 +33,8 @@ static int get(const NativeSlave *slaves, const NativePort *p)
     int status;
     size_t i;
 
+    if (p->board)
+        *p->board = p->code; /* the call in progress, for a crash report */
     if (slaves[p->slave].fmi_version == 2) {
         if (p->kind == NATIVE_REAL)
             status = ((fmi2GetRealTYPE *)p->function)(p->component, p->vr, p->n, p->raw);
@@ -43,6 +45,8 @@ static int get(const NativeSlave *slaves, const NativePort *p)
     } else {
         status = ((fmi3GetInt32TYPE *)p->function)(p->component, p->vr, p->n, p->raw, p->n);
     }
+    if (p->board)
+        *p->board = 0;
     if (status > 1)
         return status;
     if (p->kind == NATIVE_REAL) {
@@ -72,6 +76,7 @@ static int get(const NativeSlave *slaves, const NativePort *p)
 static int set(const NativeSlave *slaves, const NativePort *p)
 {
     size_t i;
+    int status;
 
     if (p->scale) {
         double *raw = p->raw;
@@ -80,9 +85,16 @@ static int set(const NativeSlave *slaves, const NativePort *p)
             raw[i] = v * p->scale[i];
         }
     }
+    if (p->board)
+        *p->board = p->code;
     if (slaves[p->slave].fmi_version == 2)
-        return ((fmi2SetRealTYPE *)p->function)(p->component, p->vr, p->n, p->raw);
-    return ((fmi3SetFloat64TYPE *)p->function)(p->component, p->vr, p->n, p->raw, p->n);
+        status = ((fmi2SetRealTYPE *)p->function)(p->component, p->vr, p->n, p->raw);
+    else
+        status = ((fmi3SetFloat64TYPE *)p->function)(p->component, p->vr, p->n, p->raw,
+                                                     p->n);
+    if (p->board)
+        *p->board = 0;
+    return status;
 }
 
 /* doStep(t, h) (Slave.do_step); an FMI 3 request to terminate is NATIVE_TERMINATED */
@@ -90,6 +102,10 @@ static int do_step(NativeSlave *s, double t, double h)
 {
     int status;
 
+    if (s->board) {
+        *s->board = s->step_code;
+        *s->board_time = t;
+    }
     if (s->fmi_version == 2) {
         status = ((fmi2DoStepTYPE *)s->do_step)(s->component, t, h, fmi2True);
     } else {
@@ -100,8 +116,13 @@ static int do_step(NativeSlave *s, double t, double h)
         if (terminate && status <= 1)
             status = NATIVE_TERMINATED;
     }
-    if (status <= 1)
+    if (s->board)
+        *s->board = 0;
+    if (status <= 1) {
         s->time = t + h;
+        if (s->board)
+            *s->board_time = s->time;
+    }
     return status;
 }
 

@@ -50,6 +50,8 @@ typedef struct {
     const double *offset;
     int32_t kind;            /* NATIVE_REAL or NATIVE_INT32 */
     int32_t slave;           /* index into NativePlan.slaves */
+    volatile int64_t *board; /* the call board's slot of the call in progress (or NULL) */
+    int64_t code;            /* the call's code there (tdcim_cosim.master.calls) */
 } NativePort;
 
 typedef struct {
@@ -58,6 +60,9 @@ typedef struct {
     NativeFunction do_step;  /* fmi2DoStep / fmi3DoStep */
     void *component;
     double time;             /* [s]: end of the last successful doStep (slave.time) */
+    volatile int64_t *board; /* the call board: the call in progress (or NULL) ... */
+    volatile double *board_time; /* ... and the slave's time [s] */
+    int64_t step_code;       /* the code of its doStep */
 } NativeSlave;
 
 typedef struct {

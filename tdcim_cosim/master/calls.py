@@ -19,6 +19,7 @@ system, and the parent reads that block with :class:`CallBoard` after the child 
 
 from __future__ import annotations
 
+import ctypes
 import mmap
 from collections.abc import Iterator
 from contextlib import contextmanager
@@ -31,6 +32,8 @@ _TABLE_BYTES = 32768
 # 3 bytes used in the code table, 4 recorded rows; float64 slot 5: time [s]
 _CODE, _STEPS, _LOGS, _TABLE_USED, _ROWS, _TIME = range(6)
 _HEADER = 64
+TIME_OFFSET = 8 * _TIME
+"""Byte offset of the time slot in the block."""
 _TABLE = _HEADER
 _LOG = _TABLE + _TABLE_BYTES
 SIZE = _LOG + LOG_SLOTS * _LOG_BYTES
@@ -70,6 +73,14 @@ class CallBoard:
         self.ints = memoryview(self.memory)[:_HEADER].cast("q")
         self.time = memoryview(self.memory)[8 * _TIME:8 * _TIME + 8].cast("d")
         self._codes: dict[Call, int] = {}
+        self._address: ctypes.c_char | None = None
+
+    def address(self) -> int:
+        """The address of the block (for compiled code: the int64 slot of the call in
+        progress is at offset 0, the float64 time at :data:`TIME_OFFSET`)."""
+        if self._address is None:
+            self._address = ctypes.c_char.from_buffer(self.memory)
+        return ctypes.addressof(self._address)
 
     # -- written by the process that makes the calls -------------------------------------
 

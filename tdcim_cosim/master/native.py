@@ -32,6 +32,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from tdcim_cosim.errors import UserError
+from tdcim_cosim.master import calls
 from tdcim_cosim.master.adapters import FMI2Adapter, FMI3Adapter
 from tdcim_cosim.master.blocks import ControllerBlock, TrajectoryBlock
 from tdcim_cosim.master.observers import DivergenceGuard, Recorder
@@ -63,12 +64,13 @@ class _Port(Structure):
     _fields_ = [("function", c_void_p), ("component", c_void_p), ("vr", c_void_p),
                 ("n", c_size_t), ("raw", c_void_p), ("values", c_void_p),
                 ("scale", c_void_p), ("offset", c_void_p), ("kind", c_int32),
-                ("slave", c_int32)]
+                ("slave", c_int32), ("board", c_void_p), ("code", c_int64)]
 
 
 class _Slave(Structure):
     _fields_ = [("fmi_version", c_int32), ("pad", c_int32), ("do_step", c_void_p),
-                ("component", c_void_p), ("time", c_double)]
+                ("component", c_void_p), ("time", c_double), ("board", c_void_p),
+                ("board_time", c_void_p), ("step_code", c_int64)]
 
 
 class _Copy(Structure):
@@ -255,7 +257,7 @@ def _port(port: OutputPort | InputPort, slaves: list[Slave]) -> _Port:
                  _address(port.values, f"port {port.names}"),
                  None if scale is None else scale.ctypes.data,
                  None if offset is None else offset.ctypes.data, kind,
-                 _slave_index(slaves, port.slave))
+                 _slave_index(slaves, port.slave), port.slave._board.address(), port._code)
 
 
 def _c_slave(slave: Slave) -> _Slave:
@@ -263,8 +265,10 @@ def _c_slave(slave: Slave) -> _Slave:
     if type(fmi) not in (FMI2Adapter, FMI3Adapter):
         raise NotNativeError(f"slave {slave.name!r} is not a co-simulation FMU "
                         f"({slave.model.interface})")
+    board = slave._board.address()  # the calls in progress, as the Python loop marks them
     return _Slave(slave.model.fmi_version, 0, ctypes.cast(fmi._f_do_step, c_void_p).value,
-                  fmi._component.value, slave.time)
+                  fmi._component.value, slave.time, board, board + calls.TIME_OFFSET,
+                  slave._step_code)
 
 
 def _copies(pairs, what: str) -> list[_Copy]:
