@@ -45,7 +45,7 @@ def _cpu() -> float:
 
 def _child_cpu() -> float:
     """CPU time [s] of the isolation child so far (``/proc/<pid>/schedstat``, ns)."""
-    child = isolation._CHILD
+    child = isolation.current_child()
     if child is None:
         return 0.0
     try:

@@ -1,14 +1,17 @@
-"""One run in a child process: an FMU that crashes, exits or hangs fails only its run.
+"""Runs in a child process: an FMU that crashes, exits or hangs fails only its run.
 
-:func:`run_isolated` forks a child that runs :func:`tdcim_cosim.experiment.runner.run_in_process`
-with the FMUs the parent has loaded (fork: copy-on-write, a few milliseconds). Nothing
-passes between the two processes per step. The child records into a memory-mapped file
-in a temporary folder and keeps the state of its FMI calls on a shared
-:class:`~tdcim_cosim.master.calls.CallBoard`; the parent waits, reading only that board
-(every :data:`POLL` s) for the progress bar and the limits, and reads the recording from
-the file once the child has ended — however it ended:
+:func:`run_isolated` runs a run in a child forked from this process with the FMUs it has
+loaded (fork: copy-on-write). The child is kept and runs the next runs with the same FMUs
+one after another (the runs of an experiment, the points of a sweep worker); it is forked
+again only after a run that did not end normally. Nothing passes between the two
+processes per step: the parent sends the run to do on a pipe (the experiment only when
+it changed), the child records into a memory-mapped file in its temporary folder and
+keeps the state of its FMI calls on a shared :class:`~tdcim_cosim.master.calls.CallBoard`;
+the parent waits, reading only that board (every :data:`POLL` s) for the progress bar and
+the limits, and reads the recording from the file once the run has ended — however it
+ended:
 
-* normally: the child leaves its result (without the recording) in ``result.pickle``;
+* normally: the child sends its result (without the recording) back on a pipe;
 * killed by a signal or ``exit()`` inside an FMU: the run is ``failed``, the cause names
   the FMU, the FMI function, the time, the signal or exit code and the FMU's last log
   messages and output lines; what was recorded up to then is kept;
@@ -173,18 +176,22 @@ class _Child:
     shared: object = None  # what it got last as ``shared``
 
 
-_CHILD: _Child | None = None
+_CHILDREN: dict[int, _Child] = {}
+"""The child of each thread (by thread id): threads run their runs side by side."""
+
+
+def current_child() -> _Child | None:
+    """The child of this thread, if any."""
+    return _CHILDREN.get(threading.get_ident())
 
 
 def _child_for(target: Callable, key: tuple) -> _Child:
     """The child for ``key``: the current one, or a new one forked now."""
-    global _CHILD
-    # the same thread too: the child dies with the thread that forked it (PDEATHSIG)
-    key = (threading.get_ident(), *key)
-    if _CHILD is not None and len(_CHILD.key) == len(key) and all(
-            a is b or a == b for a, b in zip(_CHILD.key, key, strict=True)) and \
-            _alive(_CHILD.pid):
-        return _CHILD
+    # one child per thread: it dies with the thread that forked it (PDEATHSIG)
+    child = current_child()
+    if child is not None and len(child.key) == len(key) and all(
+            a is b for a, b in zip(child.key, key, strict=True)) and _alive(child.pid):
+        return child
     close()
     board = CallBoard(shared=True)
     folder = make_temp_dir("run", in_memory=True)  # the recording: mapped, not on disk
@@ -202,8 +209,9 @@ def _child_for(target: Callable, key: tuple) -> _Child:
     gc.unfreeze()
     os.close(job_read)
     os.close(done_write)
-    _CHILD = _Child(pid, key, job_write, done_read, board, folder)
-    return _CHILD
+    child = _CHILDREN[threading.get_ident()] = _Child(pid, key, job_write, done_read,
+                                                      board, folder)
+    return child
 
 
 def _alive(pid: int) -> bool:
@@ -217,10 +225,20 @@ def close(*, kill: bool = True, status: _Ending | None = None, remove: bool = Tr
     """End the current child (if any; killed unless ``kill`` is false: it is ending by
     itself), reap it (its wait status into ``status``) and remove its folder (unless
     ``remove`` is false)."""
-    global _CHILD
-    child, _CHILD = _CHILD, None
-    if child is None:
-        return
+    child = _CHILDREN.pop(threading.get_ident(), None)
+    if child is not None:
+        _end(child, kill, status, remove)
+
+
+def _close_all() -> None:
+    """End every thread's child (at exit)."""
+    for ident in list(_CHILDREN):
+        child = _CHILDREN.pop(ident, None)
+        if child is not None:
+            _end(child, True, None, True)
+
+
+def _end(child: _Child, kill: bool, status: _Ending | None, remove: bool) -> None:
     for fd in (child.jobs, child.done):
         with contextlib.suppress(OSError):
             os.close(fd)
@@ -233,7 +251,7 @@ def close(*, kill: bool = True, status: _Ending | None = None, remove: bool = Tr
         shutil.rmtree(child.folder, ignore_errors=True)
 
 
-atexit.register(close)
+atexit.register(_close_all)
 
 
 def _send(fd: int, message, *, pickled: bool = False) -> None:
@@ -485,6 +503,8 @@ def _pass_on_output(folder: Path) -> None:
 
 def _tail(path: Path, size: int) -> str:
     try:
+        if os.stat(path).st_size == 0:  # the usual case: nothing printed
+            return ""
         with open(path, "rb") as f:
             f.seek(max(0, os.fstat(f.fileno()).st_size - size))
             return f.read().decode("utf-8", "replace")
