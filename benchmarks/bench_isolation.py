@@ -1,14 +1,19 @@
 """The cost of running each run in a child process (crash containment, issue 10).
 
-Two figures, each against a baseline measured in the same run:
+Figures, each against a baseline measured in the same run:
 
-* per run: wall-clock and CPU seconds (this process and its children) of
-  :func:`tdcim_cosim.experiment.runner.run_controller` with ``process.isolated`` (fork,
-  child, recording in a memory-mapped file, the parent reading it back) against
+* per run: wall-clock and CPU seconds (this process and its children, the running child
+  included) of :func:`tdcim_cosim.experiment.runner.run_controller` with
+  ``process.isolated`` (the run sent to the child, which is forked at the first run and
+  kept; recording in a memory-mapped file, the parent reading it back) against
   :func:`~tdcim_cosim.experiment.runner.run_in_process` (the same run in this process),
   for the paper experiment (2 s, 2001 points), a 20 s and a 0.2 s version of it. The two
   are run alternately, ``--repeat`` times; the median is shown. On a loaded machine the
   wall clock mostly shows the wait for a CPU; the CPU time is the work.
+* per experiment: :func:`~tdcim_cosim.experiment.runner.run_experiment` (FMU loaded, every
+  controller, the fork of the child included: it is paid once per experiment);
+* per command: ``tdcim-cosim run`` of the paper experiment as a subprocess, against
+  ``--no-isolation`` (at most 5 times each);
 * per FMI call: what the call board (:mod:`tdcim_cosim.master.calls`) adds to the
   per-step calls — the slave's ``do_step`` and a port's ``read``/``write`` against the
   FMU's function called directly (best of ``--repeat`` loops of ``--calls`` calls, CPU
@@ -23,7 +28,11 @@ import argparse
 import os
 import resource
 import statistics
+import subprocess
+import sys
+import tempfile
 import time
+from pathlib import Path
 
 from tdcim_cosim.experiment import isolation
 from tdcim_cosim.experiment.runner import (
@@ -88,6 +97,28 @@ def per_experiment(e: Experiment, repeat: int) -> dict[str, tuple[float, float]]
             for name, ts in times.items()}
 
 
+def per_command(repeat: int) -> dict[str, tuple[float, float]]:
+    """'in process' / 'isolated' -> (median wall s, median CPU s) of the whole command
+    ``tdcim-cosim run experiments/paper_1dof_coulomb.yaml --force`` (``--no-isolation``
+    for in process), run as a subprocess into a temporary folder."""
+    times: dict[str, list[tuple[float, float]]] = {"in process": [], "isolated": []}
+    with tempfile.TemporaryDirectory() as tmp:
+        for _ in range(repeat):
+            for name, extra in (("in process", ["--no-isolation"]), ("isolated", [])):
+                children = resource.getrusage(resource.RUSAGE_CHILDREN)
+                cpu = children.ru_utime + children.ru_stime
+                wall = time.perf_counter()
+                subprocess.run([sys.executable, "-m", "tdcim_cosim.cli", "run",
+                                str(EXPERIMENTS / "paper_1dof_coulomb.yaml"), "--force",
+                                "-o", str(Path(tmp) / name.replace(" ", "_")), *extra],
+                               check=True, capture_output=True)
+                children = resource.getrusage(resource.RUSAGE_CHILDREN)
+                times[name].append((time.perf_counter() - wall,
+                                    children.ru_utime + children.ru_stime - cpu))
+    return {name: (statistics.median(t[0] for t in ts), statistics.median(t[1] for t in ts))
+            for name, ts in times.items()}
+
+
 def per_call(e: Experiment, calls: int, repeat: int) -> list[tuple[str, float, float]]:
     """(call, ns through the slave, ns of the FMU function alone) per kind of call."""
     from tdcim_cosim.experiment.runner import open_fmu
@@ -132,9 +163,12 @@ def main() -> None:
              (("paper 2 s", 2.0), ("20 s", 20.0), ("0.2 s", 0.2))]
     cases += [(f"experiment, {label}", duration, per_experiment) for label, duration in
               (("paper 2 s", 2.0), ("0.2 s", 0.2))]
+    cases += [("command `run` paper", None, None)]
     for label, duration, measure in cases:
-        e = paper.model_copy(update={"duration": duration})
-        figures = measure(e, args.repeat)
+        if measure is None:
+            figures = per_command(min(args.repeat, 5))
+        else:
+            figures = measure(paper.model_copy(update={"duration": duration}), args.repeat)
         for i, clock in enumerate(("wall", "CPU")):
             inline, isolated = figures["in process"][i], figures["isolated"][i]
             print(f"{label if i == 0 else '':<26}{clock:<6}{inline * 1e3:>10.1f}ms"
