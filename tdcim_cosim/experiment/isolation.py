@@ -319,7 +319,6 @@ def _serve(target: Callable, jobs: int, done: int, board: CallBoard, folder: Pat
 def _run_job(target: Callable, shared, job, folder: Path, board: CallBoard) -> bytes:
     """One run in the child (recorded into ``folder``): its outcome, pickled."""
     with warnings.catch_warnings(record=True) as caught:
-        warnings.simplefilter("default")
         try:
             result = target(shared, job, _file_storage(folder, board), board.add_steps)
             outcome = ("result", replace(result, recording=None))
