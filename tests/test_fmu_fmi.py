@@ -209,9 +209,9 @@ SEQUENCE_ERRORS = {
         lambda i: status_of(_in_step_mode(i).get, [element(i.fmu.name, "mode")]),
         r"mode(\[1\])? \(value reference \d+\) is not a Float64",
     ),
-    "fmu-state-not-supported": (
-        lambda i: status_of(_in_step_mode(i).slave.getFMUState),
-        r"GetFMU[sS]tate: not supported",
+    "fmu-state-missing": (  # Link1DOF has FMU states (canGetAndSetFMUstate), Scara2DOF not
+        lambda i: status_of(_in_step_mode(i).slave.setFMUState, None),
+        r"SetFMU[sS]tate: (not supported|no FMU state given)",
     ),
 }
 

@@ -693,3 +693,61 @@ def test_mapping_of_a_prismatic_joint(slider_link):
     plant = yaml.safe_load(done.stdout)["plant"]
     assert plant["ports"] == {"tau": ["F"], "q": ["x"], "qd": ["v"]}
     assert plant["start"] == {"q": ["x_start"], "qd": ["v_start"]}
+
+
+def _q_of(outdir: Path, label: str):
+    """Time and q of run ``label`` from its CSV."""
+    import numpy as np
+    summary = json.loads((outdir / "summary.json").read_text())
+    csv = next(r["csv"] for r in summary["runs"] if r["label"] == label)
+    data = np.genfromtxt(outdir / csv, delimiter=",", names=True)
+    return data["time"], data["q"]
+
+
+def test_dc_motor_loop_iterated(tmp_path, paper_dict, dc_motor):
+    """loop_break: iterate (DCMotor and Link1DOF get and set their FMU states): no delay at
+    motor.w <- plant.qd, said in the report and summary.json; the plant's motion is closer
+    to that under the ideal drive (no motor) than with the one-step-delayed break."""
+    import numpy as np
+    iterated, _ = run_ok(motor_experiment(tmp_path, paper_dict, dc_motor, loop_break="iterate"),
+                         tmp_path / "it")
+    run_ok(motor_experiment(tmp_path, paper_dict, dc_motor), tmp_path / "delayed")
+    ideal = copy.deepcopy(paper_dict)
+    ideal["outputs"] = {"plots": [], "csv": True, "report": False}
+    (tmp_path / "ideal.yaml").write_text(yaml.safe_dump(ideal), encoding="utf-8")
+    run_ok(tmp_path / "ideal.yaml", tmp_path / "ideal")
+    for run in iterated["runs"]:
+        assert run["iterated_connections"] == ["motor.w <- plant.qd"]
+        assert "delayed_connections" not in run
+        assert 1.0 < run["loop_iterations_per_step"] < 10.0
+    assert "broken at `motor.w <- plant.qd` and iterated" in (tmp_path / "it" / "report.md") \
+        .read_text()
+    for label in ("TDC",):  # TDCIM: both 6.06e-07 rad, equal to the CSV's digits
+        _, q_ideal = _q_of(tmp_path / "ideal", label)
+        gaps = {name: float(np.max(np.abs(_q_of(tmp_path / name, label)[1] - q_ideal)))
+                for name in ("it", "delayed")}
+        print(label, gaps)  # seen: TDC 8.596e-06 < 8.605e-06 rad (the rest is the back-EMF)
+        assert gaps["it"] < gaps["delayed"], (label, gaps)
+    # no delay: the speed the motor used over [t_k, t_k+1] is the plant's qd at t_k+1
+    for name, shift in (("it", 1), ("delayed", 0)):
+        data = np.genfromtxt(tmp_path / name / "TDCIM.csv", delimiter=",", names=True)
+        np.testing.assert_allclose(data["motorw"][:-1], data["qd"][shift:len(data) - 1 + shift],
+                                   rtol=1e-9, atol=1e-12)
+
+
+def test_dc_motor_loop_iterate_needs_fmu_states(tmp_path, paper_dict, work):
+    """An FMU of the loop without canGetAndSetFMUstate: a one-line error naming it."""
+    import zipfile
+
+    from foreign_fmus import rewritten
+
+    fmu = shared_layer_fmu("DCMotor", 2, work)
+    with zipfile.ZipFile(fmu) as zf:
+        xml = zf.read("modelDescription.xml").decode()
+    plain = rewritten(fmu, tmp_path / "PlainMotor.fmu", replace={"modelDescription.xml": xml
+                      .replace(' canGetAndSetFMUstate="true"', "").encode()})
+    done = cli("run", motor_experiment(tmp_path, paper_dict, plain, loop_break="iterate"),
+               "-o", tmp_path / "out")
+    assert done.returncode == 2 and "Traceback" not in done.stderr, done.stderr
+    assert re.search(r"loop_break: iterate: FMU 'motor' \(.*PlainMotor.fmu\) cannot get and "
+                     r"set its state", done.stderr), done.stderr

@@ -7,7 +7,7 @@
   generationTool="tdcim-cosim"
   variableNamingConvention="structured">
 
-  <CoSimulation modelIdentifier="Link1DOF" canHandleVariableCommunicationStepSize="true" canGetAndSetFMUstate="false" canSerializeFMUstate="false" canNotUseMemoryManagementFunctions="true" providesDirectionalDerivative="false" canInterpolateInputs="false" maxOutputDerivativeOrder="0"/>
+  <CoSimulation modelIdentifier="Link1DOF" canHandleVariableCommunicationStepSize="true" canGetAndSetFMUstate="true" canSerializeFMUstate="false" canNotUseMemoryManagementFunctions="true" providesDirectionalDerivative="false" canInterpolateInputs="false" maxOutputDerivativeOrder="0"/>
 
   <UnitDefinitions>
     <Unit name="s">

@@ -10,7 +10,7 @@
   <CoSimulation
     modelIdentifier="Link1DOF"
     canHandleVariableCommunicationStepSize="true"
-    canGetAndSetFMUState="false"
+    canGetAndSetFMUState="true"
     canSerializeFMUState="false"
     providesDirectionalDerivatives="false"
     providesAdjointDerivatives="false"

@@ -7,6 +7,9 @@
 #include "arm.h"
 #include "dynamics.h"
 
+/* ModelData owns no heap memory: the FMU state is a copy of it (canGetAndSetFMUstate). */
+#define MODEL_CAN_GET_AND_SET_STATE
+
 #define MODEL_IDENTIFIER "Link1DOF"
 #define INSTANTIATION_TOKEN "{6f54710a-a381-42e6-8586-1daf2f0b8663}"
 

@@ -192,25 +192,27 @@ fmi2Status fmi2SetString(fmi2Component c, const fmi2ValueReference vr[], size_t 
     return (fmi2Status)instance_no_variables(inst, "fmi2SetString", nvr);
 }
 
-/* ---- not provided (canGetAndSetFMUstate, providesDirectionalDerivative, ... are false) ---- */
+/* ---- FMU state: provided where the model defines MODEL_CAN_GET_AND_SET_STATE ---- */
 
 fmi2Status fmi2GetFMUstate(fmi2Component c, fmi2FMUstate *FMUstate)
 {
-    (void)FMUstate;
-    UNSUPPORTED("fmi2GetFMUstate");
+    INSTANCE_OR_ERROR;
+    return (fmi2Status)instance_get_state(inst, "fmi2GetFMUstate", (void **)FMUstate);
 }
 
 fmi2Status fmi2SetFMUstate(fmi2Component c, fmi2FMUstate FMUstate)
 {
-    (void)FMUstate;
-    UNSUPPORTED("fmi2SetFMUstate");
+    INSTANCE_OR_ERROR;
+    return (fmi2Status)instance_set_state(inst, "fmi2SetFMUstate", FMUstate);
 }
 
 fmi2Status fmi2FreeFMUstate(fmi2Component c, fmi2FMUstate *FMUstate)
 {
-    (void)FMUstate;
-    UNSUPPORTED("fmi2FreeFMUstate");
+    INSTANCE_OR_ERROR;
+    return (fmi2Status)instance_free_state(inst, "fmi2FreeFMUstate", (void **)FMUstate);
 }
+
+/* ---- not provided (canSerializeFMUstate, providesDirectionalDerivative, ... are false) ---- */
 
 fmi2Status fmi2SerializedFMUstateSize(fmi2Component c, fmi2FMUstate FMUstate, size_t *size)
 {

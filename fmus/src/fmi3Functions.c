@@ -361,20 +361,20 @@ fmi3Status fmi3GetVariableDependencies(fmi3Instance instance, fmi3ValueReference
 
 fmi3Status fmi3GetFMUState(fmi3Instance instance, fmi3FMUState *FMUState)
 {
-    (void)FMUState;
-    UNSUPPORTED("fmi3GetFMUState");
+    INSTANCE_OR_ERROR;
+    return (fmi3Status)instance_get_state(inst, "fmi3GetFMUState", (void **)FMUState);
 }
 
 fmi3Status fmi3SetFMUState(fmi3Instance instance, fmi3FMUState FMUState)
 {
-    (void)FMUState;
-    UNSUPPORTED("fmi3SetFMUState");
+    INSTANCE_OR_ERROR;
+    return (fmi3Status)instance_set_state(inst, "fmi3SetFMUState", FMUState);
 }
 
 fmi3Status fmi3FreeFMUState(fmi3Instance instance, fmi3FMUState *FMUState)
 {
-    (void)FMUState;
-    UNSUPPORTED("fmi3FreeFMUState");
+    INSTANCE_OR_ERROR;
+    return (fmi3Status)instance_free_state(inst, "fmi3FreeFMUState", (void **)FMUState);
 }
 
 fmi3Status fmi3SerializedFMUStateSize(fmi3Instance instance, fmi3FMUState FMUState, size_t *size)

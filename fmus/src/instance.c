@@ -287,6 +287,98 @@ Status instance_reset(ModelInstance *inst, const char *fname)
     return STATUS_OK;
 }
 
+/* ---- FMU state ---------------------------------------------------------------------- */
+
+#ifdef MODEL_CAN_GET_AND_SET_STATE
+/* Everything a step changes; the name, logger and log mask stay the instance's own. */
+typedef struct {
+    const ModelInstance *owner;
+    InstanceState state;
+    double start_time; /* [s] */
+    StepClock clock;
+    bool outputs_stale;
+    ModelData data;
+} Snapshot;
+
+static void snapshot_take(const ModelInstance *inst, Snapshot *snap)
+{
+    snap->owner = inst;
+    snap->state = inst->state;
+    snap->start_time = inst->start_time;
+    snap->clock = inst->clock;
+    snap->outputs_stale = inst->outputs_stale;
+    snap->data = inst->data;
+}
+
+Status instance_get_state(ModelInstance *inst, const char *fname, void **state)
+{
+    Snapshot *snap;
+
+    if (!state) {
+        instance_log(inst, STATUS_ERROR, "%s: no place for the FMU state given", fname);
+        return STATUS_ERROR;
+    }
+    snap = *state;
+    if (snap && snap->owner != inst) {
+        instance_log(inst, STATUS_ERROR, "%s: the FMU state is not one of this instance", fname);
+        return STATUS_ERROR;
+    }
+    if (!snap && !(snap = malloc(sizeof *snap))) {
+        instance_log(inst, STATUS_ERROR, "%s: out of memory", fname);
+        return STATUS_ERROR;
+    }
+    snapshot_take(inst, snap);
+    *state = snap;
+    return STATUS_OK;
+}
+
+Status instance_set_state(ModelInstance *inst, const char *fname, const void *state)
+{
+    const Snapshot *snap = state;
+
+    if (!snap || snap->owner != inst) {
+        instance_log(inst, STATUS_ERROR, "%s: %s", fname,
+                     snap ? "the FMU state is not one of this instance" : "no FMU state given");
+        return STATUS_ERROR;
+    }
+    inst->state = snap->state;
+    inst->start_time = snap->start_time;
+    inst->clock = snap->clock;
+    inst->outputs_stale = snap->outputs_stale;
+    inst->data = snap->data;
+    return STATUS_OK;
+}
+
+Status instance_free_state(ModelInstance *inst, const char *fname, void **state)
+{
+    (void)inst;
+    (void)fname;
+    if (state) {
+        free(*state);
+        *state = NULL;
+    }
+    return STATUS_OK;
+}
+#else
+Status instance_get_state(ModelInstance *inst, const char *fname, void **state)
+{
+    (void)state;
+    return instance_unsupported(inst, fname);
+}
+
+Status instance_set_state(ModelInstance *inst, const char *fname, const void *state)
+{
+    (void)state;
+    return instance_unsupported(inst, fname);
+}
+
+Status instance_free_state(ModelInstance *inst, const char *fname, void **state)
+{
+    (void)state;
+    return instance_unsupported(inst, fname);
+}
+#endif
+
 /* ---- variables ---------------------------------------------------------------------- */
 
 static const char *type_name(VariableType type)

@@ -98,6 +98,14 @@ Status instance_do_step(ModelInstance *inst, const char *fname, double t, double
 Status instance_terminate(ModelInstance *inst, const char *fname);
 Status instance_reset(ModelInstance *inst, const char *fname);
 
+/* FMU state (canGetAndSetFMUstate), for models whose config.h defines
+ * MODEL_CAN_GET_AND_SET_STATE (ModelData owns no heap memory, so a copy is the state):
+ * get allocates a snapshot of the instance (or overwrites *state if it is one already),
+ * set restores it, free releases it and sets *state to NULL. Other models: unsupported. */
+Status instance_get_state(ModelInstance *inst, const char *fname, void **state);
+Status instance_set_state(ModelInstance *inst, const char *fname, const void *state);
+Status instance_free_state(ModelInstance *inst, const char *fname, void **state);
+
 /* Current communication time [s]. */
 double instance_time(const ModelInstance *inst);
 

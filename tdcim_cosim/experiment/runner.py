@@ -90,6 +90,11 @@ class RunResult:
     delayed : tuple of str
         the FMU -> FMU connections at which Gauss–Seidel broke a loop: fed at t_k, one
         communication step of delay (``loop_break``)
+    iterated : tuple of str
+        ``loop_break: iterate``: the connections at which the loop was broken and iterated
+        to convergence at every step (no delay)
+    iterations : float
+        ``loop_break: iterate``: iterations per communication step, on average
     joints : tuple of str
         ``revolute`` or ``prismatic`` per joint: the metrics' error figures are in deg
         for a revolute joint, in mm for a prismatic one (and torques in N.m or N)
@@ -109,6 +114,8 @@ class RunResult:
     notes: tuple[str, ...] = ()
     delayed: tuple[str, ...] = ()
     joints: tuple[str, ...] = ()
+    iterated: tuple[str, ...] = ()
+    iterations: float = 0.0
 
     @property
     def joint_types(self) -> tuple[str, ...]:
@@ -357,11 +364,15 @@ def _run(experiment: Experiment, spec, model: FMUModel, components, progress,
                               observers=[recorder, guard], progress=progress,
                               mode=experiment.execution)
         outcome = execution.run(experiment.n_steps)
+    breaks = tuple(str(c) for c in system.breaks)
+    steps, iterations = system.iterations
     return replace(_result(spec, outcome.status, outcome.failure, recorder.recording(),
                            _extra_units(experiment, model, description), notes,
-                           tuple(str(c) for c in system.breaks),
+                           () if system.iterate else breaks,
                            joints=experiment.plant.joint_kinds),
-                   executor=outcome.executor, executor_reason=outcome.reason)
+                   executor=outcome.executor, executor_reason=outcome.reason,
+                   iterated=breaks if system.iterate else (),
+                   iterations=iterations / steps if steps else 0.0)
 
 
 def _extra_units(experiment: Experiment, model: FMUModel,

@@ -59,7 +59,10 @@ Example (all keys; defaults where marked)::
                                         # needs the plant's speed) under gauss_seidel is
                                         # broken at one connection, fed at t_k: auto (the
                                         # one out of the plant), none (refuse loops) or
-                                        # one of the connections, e.g. motor.w <- plant.qd
+                                        # one of the connections, e.g. motor.w <- plant.qd;
+                                        # iterate: broken as auto, then each step repeated
+                                        # (FMU states set back) until the broken value
+                                        # converges: no delay (canGetAndSetFMUstate needed)
     controllers:
       - {label: TDC, class: tdc, params: {Mbar: 1.0, KD: 20, KP: 100}}
       - {label: TDCIM, class: tdcim, params: {Mbar: 0.5}}
@@ -797,12 +800,12 @@ def _check_wiring(experiment: Experiment, info: ValidationInfo) -> None:
             raise _fail(info, f"connections[{i}]", f"{text!r}: {c.target} is already "
                         "connected")
         targets.append(str(c.target))
-    if experiment.loop_break not in ("auto", "none"):
+    if experiment.loop_break not in ("auto", "none", "iterate"):
         try:
             named = Connection.parse(experiment.loop_break)
         except SystemDescriptionError as err:
-            raise _fail(info, "loop_break", f"expected auto, none or a connection: {err}") \
-                from None
+            raise _fail(info, "loop_break",
+                        f"expected auto, iterate, none or a connection: {err}") from None
         if named not in [Connection.parse(t) for t in experiment.connections]:
             raise _fail(info, "loop_break", f"{experiment.loop_break!r} is not one of the "
                         f"connections {experiment.connections}")

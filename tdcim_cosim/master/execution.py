@@ -164,6 +164,12 @@ class Execution:
         """(the loop to run, 'native' or 'python', why) for ``mode``."""
         if self.mode == "python":
             return partial(self._loop, n_steps), "python", "execution: python"
+        if self.system.iterate:
+            if self.mode == "native":
+                from tdcim_cosim.master import native
+                raise native.NativeUnavailableError("execution: native: loop_break: iterate "
+                                                    "runs in Python; use 'auto' or 'python'")
+            return partial(self._loop, n_steps), "python", "auto: loop_break: iterate"
         from tdcim_cosim.master import native
 
         try:
@@ -195,6 +201,8 @@ class Execution:
         upstream = [(s.writes, s.do_step, s.read, s.forwards) for s in plan if s.forwards]
         writes = [w for s in plan if not s.forwards for w in s.writes]
         steps = [s.do_step for s in plan if not s.forwards]
+        if system.iterate:  # every slave stepped, iterated, before the observers (as upstream)
+            upstream, writes, steps = [([], system.iterated_step(), lambda: None, [])], [], []
         progress, every = self.progress, self.progress_every
         for k in range(n_steps + 1):
             t = t0 + k * L

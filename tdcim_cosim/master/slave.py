@@ -16,6 +16,7 @@ Loading and binding FMI is fmpy's job (:class:`fmpy.fmi2.FMU2Slave`,
 
 from __future__ import annotations
 
+import ctypes
 import shutil
 import warnings
 from collections import deque
@@ -650,6 +651,44 @@ class Slave:
             self._fail(self._fmi.do_step_name, status)
         self.time = board_time[0] = t + h
 
+    # -- FMU state (canGetAndSetFMUstate) ---------------------------------------------
+
+    @property
+    def can_get_and_set_state(self) -> bool:
+        """Whether the FMU declares canGetAndSetFMUstate (FMI 3.0: canGetAndSetFMUState)."""
+        cs = self.model._interface_description()
+        return bool(getattr(cs, "canGetAndSetFMUstate", False)
+                    or getattr(cs, "canGetAndSetFMUState", False))
+
+    def save_state(self) -> None:
+        """Keep the FMU's state (fmi2GetFMUstate / fmi3GetFMUState; one snapshot, reused)."""
+        prefix = "fmi2" if self.model.fmi_version == 2 else "fmi3"
+        name = f"{prefix}GetFMU{'s' if prefix == 'fmi2' else 'S'}tate"
+        if not hasattr(self, "_state"):
+            self._state = ctypes.c_void_p()
+            # FMI 3.0: doStep must allow the state to be set back (noSetFMUStatePriorTo...)
+            if hasattr(self._fmi, "_no_set_state"):
+                self._fmi._no_set_state.value = False
+        self._saved_time = self.time
+        self._check(self._call_state(name, ctypes.byref(self._state)), name)
+
+    def restore_state(self) -> None:
+        """Go back to the state kept by :meth:`save_state` (its time too)."""
+        name = "fmi2SetFMUstate" if self.model.fmi_version == 2 else "fmi3SetFMUState"
+        self._check(self._call_state(name, self._state), name)
+        self.time = self._saved_time
+
+    def _call_state(self, name: str, arg) -> int:
+        lib = self._fmi.fmu.dll
+        f = getattr(lib, name)
+        f.restype = ctypes.c_int
+        return int(f(ctypes.c_void_p(self._fmi.fmu.component), arg))
+
+    def _free_state(self) -> None:
+        if getattr(self, "_state", None) is not None and self._state.value:
+            name = "fmi2FreeFMUstate" if self.model.fmi_version == 2 else "fmi3FreeFMUState"
+            self._call_state(name, ctypes.byref(self._state))
+
     # -- status and log --------------------------------------------------------------
 
     def _check(self, status: int, function: str) -> None:
@@ -689,6 +728,7 @@ class Slave:
         if self._freed:
             return
         self._freed = True
+        self._free_state()
         with self._board.calling(self._code("fmi2Terminate/fmi2FreeInstance"
                                             if self.model.fmi_version == 2 else
                                             "fmi3Terminate/fmi3FreeInstance")):

@@ -55,7 +55,7 @@ from typing import Literal, get_args
 import numpy as np
 from numpy.typing import NDArray
 
-from tdcim_cosim.errors import UserError
+from tdcim_cosim.errors import SimulationError, UserError
 from tdcim_cosim.master.blocks import Block, read_only
 from tdcim_cosim.master.portunits import PortUnits, UnitError, master_unit, resolve_port
 from tdcim_cosim.master.slave import FMUModel, InputPort, Slave
@@ -463,17 +463,48 @@ class SystemDescription:
             when a slave cannot be instantiated or initialised
         """
         order = self.check()
-        breaks = self.loop_breaks(algorithm, loop_break)
+        iterate = loop_break == "iterate"
+        breaks = self.loop_breaks(algorithm, "auto" if iterate else loop_break)
+        if iterate and breaks:
+            self._check_states(breaks)
         slave_order = self.slave_order(algorithm, breaks)
         system = System(self, [self.blocks[name] for name in order if name in self.blocks],
                         algorithm=algorithm, slave_order=slave_order, evaluation_order=order,
-                        breaks=breaks)
+                        breaks=breaks, iterate=iterate and bool(breaks))
         try:
             system._instantiate(start_time, stop_time)
         except BaseException:
             system.close()
             raise
         return system
+
+
+    def loop_slaves(self) -> list[str]:
+        """The slaves connected FMU to FMU (those an iterated step sets back)."""
+        names = {e for c in self.slave_connections() for e in (c.source.element,
+                                                                c.target.element)}
+        return [n for n in self.slaves if n in names]
+
+    def _check_states(self, breaks: Sequence[Connection]) -> None:
+        """``loop_break: iterate`` needs every FMU of the loop to get and set its state."""
+        for name in self.loop_slaves():
+            model = self.slaves[name].model
+            cs = model._interface_description()
+            if not (getattr(cs, "canGetAndSetFMUstate", False)
+                    or getattr(cs, "canGetAndSetFMUState", False)):
+                raise SystemDescriptionError(
+                    f"loop_break: iterate: FMU {name!r} ({model.path}) cannot get and set its "
+                    f"state (canGetAndSetFMUstate is not true), which iterating the loop "
+                    f"broken at {', '.join(map(str, breaks))} needs; use loop_break: auto "
+                    "(one step of delay there)")
+
+
+LOOP_TOLERANCE = 1e-12
+"""``loop_break: iterate``: largest relative change |new - used| / (1 + |new|) of a broken
+connection's value accepted as converged."""
+
+LOOP_MAX_ITERATIONS = 50
+"""``loop_break: iterate``: iterations of one communication step before giving up."""
 
 
 def _loop_error(loop: Sequence[Connection], hint: str) -> SystemDescriptionError:
@@ -534,11 +565,13 @@ class System:
                  algorithm: Algorithm = "gauss_seidel",
                  slave_order: Sequence[str] | None = None,
                  evaluation_order: Sequence[str] | None = None,
-                 breaks: Sequence[Connection] = ()) -> None:
+                 breaks: Sequence[Connection] = (), iterate: bool = False) -> None:
         self.description = description
         self.blocks = blocks
         self.algorithm = algorithm
         self.breaks = list(breaks)
+        self.iterate = iterate
+        self.iterations = [0, 0]  # iterated steps: (steps, iterations in all)
         self.slaves: dict[str, Slave] = {}
         self._order = list(slave_order if slave_order is not None else description.slaves)
         self._evaluation_order = list(evaluation_order if evaluation_order is not None
@@ -665,6 +698,56 @@ class System:
     def slave_steps(self) -> list[SlaveStep]:
         """What each slave does in a step, in stepping order (see :class:`SlaveStep`)."""
         return list(self._steps)
+
+    def iterated_step(self) -> Callable[[float, float], None]:
+        """``step(t, h)`` of every slave with the loop breaks iterated (``loop_break:
+        iterate``): the loop's FMU states kept, the slaves stepped in order, the broken
+        connections' sources read at t + h; while they differ from the values the step used
+        (relative :data:`LOOP_TOLERANCE`), the states set back and the step repeated with
+        them, at most :data:`LOOP_MAX_ITERATIONS` times (then a SimulationError)."""
+        plan = self.slave_steps()
+        loop = [self.slaves[n] for n in self.description.loop_slaves()]
+        units = self.description._units
+        pairs = []
+        for c in self.breaks:
+            desc = self.description.slaves[c.source.element]
+            group = self.slaves[c.source.element].output_group(
+                {c.source.port: desc.ports[c.source.port]},
+                conversions={c.source.port: units[c.source].conversion})
+            pairs.append((self._inputs[c.target].values, group.values[c.source.port],
+                          group.read))
+        stats = self.iterations
+
+        def step(t: float, h: float) -> None:
+            for slave in loop:
+                slave.save_state()
+            for n in range(1, LOOP_MAX_ITERATIONS + 1):
+                for s in plan:
+                    for write in s.writes:
+                        write()
+                    s.do_step(t, h)
+                    if s.read is not None:
+                        s.read()
+                        for dst, src in s.forwards:
+                            dst[...] = src
+                change = 0.0
+                for used, new, read in pairs:
+                    read()
+                    change = max(change, float(np.max(np.abs(new - used)
+                                                      / (1.0 + np.abs(new)))))
+                    used[...] = new
+                if change <= LOOP_TOLERANCE:
+                    stats[0] += 1
+                    stats[1] += n
+                    return
+                for slave in loop:
+                    slave.restore_state()
+            raise SimulationError(
+                f"loop_break: iterate: the loop broken at {', '.join(map(str, self.breaks))} "
+                f"did not converge in {LOOP_MAX_ITERATIONS} iterations at t = {t:.6g} s "
+                f"(last relative change {change:.3g}); use loop_break: auto", time=t)
+
+        return step
 
     def slave_inputs(self) -> list[tuple[NDArray, NDArray]]:
         """(destination, source) pairs copied into the slaves' inputs at t_k, before the

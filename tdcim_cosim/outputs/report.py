@@ -74,6 +74,13 @@ def _setup(result: ExperimentResult) -> list[str]:
             lines.insert(-1, f"- loop of FMU -> FMU connections broken at "
                          f"{', '.join(f'`{c}`' for c in delayed)}: this connection is fed "
                          "the value at t_k (one communication step of delay)")
+        iterated = sorted({c for r in result.runs for c in r.iterated})
+        if iterated:
+            per_step = max(r.iterations for r in result.runs)
+            lines.insert(-1, f"- loop of FMU -> FMU connections broken at "
+                         f"{', '.join(f'`{c}`' for c in iterated)} and iterated (FMU states "
+                         f"set back, at most {per_step:.2f} iterations per step on average): "
+                         "no delay")
     for c in e.controllers:
         p = ", ".join(f"{k} = {v}" for k, v in c.params.items()) or "defaults"
         lines.append(f"  - {c.label}: `{c.kind}` ({p})")

@@ -228,6 +228,9 @@ def summary_dict(result: ExperimentResult, csv_names: list[str] | None = None) -
             entry["notes"] = list(run.notes)
         if run.delayed:
             entry["delayed_connections"] = list(run.delayed)
+        if run.iterated:
+            entry["iterated_connections"] = list(run.iterated)
+            entry["loop_iterations_per_step"] = round(run.iterations, 3)
         if csv_names is not None:
             entry["csv"] = csv_names[i]
         entry["units"] = run_table.units(run)  # of the CSV's columns, in their order

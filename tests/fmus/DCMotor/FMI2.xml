@@ -1,7 +1,7 @@
 <?xml version="1.0" encoding="UTF-8"?>
 <fmiModelDescription fmiVersion="2.0" modelName="DCMotor" description="DC motor drive: voltage in, speed in (back-EMF), torque out (test only)"
   guid="{4f2c8e71-6b3a-4d95-9e0f-8a1d7c5b2e64}" generationTool="VendorDrives 3.2" variableNamingConvention="structured">
-  <CoSimulation modelIdentifier="DCMotor" canHandleVariableCommunicationStepSize="true" canNotUseMemoryManagementFunctions="true"/>
+  <CoSimulation modelIdentifier="DCMotor" canHandleVariableCommunicationStepSize="true" canGetAndSetFMUstate="true" canNotUseMemoryManagementFunctions="true"/>
   <UnitDefinitions>
     <Unit name="s"><BaseUnit s="1"/></Unit>
     <Unit name="V"><BaseUnit kg="1" m="2" s="-3" A="-1"/></Unit>

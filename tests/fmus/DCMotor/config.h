@@ -5,6 +5,9 @@
 #ifndef CONFIG_H
 #define CONFIG_H
 
+/* ModelData owns no heap memory: the FMU state is a copy of it (canGetAndSetFMUstate). */
+#define MODEL_CAN_GET_AND_SET_STATE
+
 #define MODEL_IDENTIFIER "DCMotor"
 #define INSTANTIATION_TOKEN "{4f2c8e71-6b3a-4d95-9e0f-8a1d7c5b2e64}"
 
