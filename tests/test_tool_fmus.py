@@ -751,3 +751,20 @@ def test_dc_motor_loop_iterate_needs_fmu_states(tmp_path, paper_dict, work):
     assert done.returncode == 2 and "Traceback" not in done.stderr, done.stderr
     assert re.search(r"loop_break: iterate: FMU 'motor' \(.*PlainMotor.fmu\) cannot get and "
                      r"set its state", done.stderr), done.stderr
+
+
+def test_mapping_of_mixed_revolute_and_prismatic_joints(tmp_path, paper_dict, turn_slide):
+    """TurnSlide: both joints' ports proposed (the revolute one's and the prismatic one's),
+    in the FMU's order; the mapping pasted runs."""
+    done = cli("inspect", turn_slide, "--mapping")
+    assert done.returncode == 0, done.stderr
+    plant = yaml.safe_load(done.stdout)["plant"]
+    assert plant["ports"] == {"tau": ["tau", "F"], "q": ["phi", "x"], "qd": ["w", "v"]}
+    paper_dict["trajectory"] = {"type": "paper_ramp", "acceleration": [1.0, 0.1],
+                                "t_cross": 1.0}
+    paper_dict["controllers"][0]["params"]["Mbar"] = [1.0, 2.0]
+    paper_dict["controllers"][1]["params"]["Mbar"] = [0.5, 1.0]
+    plant.pop("fmu")
+    summary, _ = run_ok(write_experiment(tmp_path, paper_dict, turn_slide, plant),
+                        tmp_path / "out")
+    assert summary["runs"][0]["metric_units"]["max_abs_error_deg"] == ["deg", "mm"]

@@ -142,20 +142,33 @@ def guess_ports(variables: list[Variable], units: UnitCatalog | None = None
                 ) -> dict[str, list[Variable]]:
     """Port -> the variables that look like it: by quantity, else by declared unit (a
     revolute joint's; failing that a prismatic joint's: Force [N], Position [m], ...),
-    else by name; never an element of a matrix (``R[1,1]``)."""
+    else by name; never an element of a matrix (``R[1,1]``). Revolute and prismatic joints
+    mixed (as many positions [m] as forces [N] in): both, in the FMU's variable order."""
     units = units or UnitCatalog()
-    guesses: dict[str, list[Variable]] = {}
+    rotary: dict[str, list[Variable]] = {}
+    linear: dict[str, list[Variable]] = {}
+    named: dict[str, list[Variable]] = {}
     for port, (causality, quantities, pattern) in _GUESSES.items():
         candidates = [v for v in variables if v.causality == causality and v.kind == "real"
                       and not v.dimensions and not _MATRIX_ELEMENT.search(v.name)]
         linear_quantities, linear_unit = _LINEAR[port]
-        by_quantity = [v for v in candidates if v.quantity in quantities]
-        by_unit = [v for v in candidates if _fits(v.unit, _PORT_UNITS[port], units)]
-        linear = ([v for v in candidates if v.quantity in linear_quantities]
-                  or [v for v in candidates if _fits(v.unit, linear_unit, units)])
-        by_name = [v for v in candidates if pattern.search(v.name)
-                   and (v.unit is None or _fits(v.unit, _PORT_UNITS[port], units))]
-        chosen = by_quantity or by_unit or linear or by_name
+        rotary[port] = ([v for v in candidates if v.quantity in quantities]
+                        or [v for v in candidates if _fits(v.unit, _PORT_UNITS[port], units)])
+        linear[port] = ([v for v in candidates if v.quantity in linear_quantities]
+                        or [v for v in candidates if _fits(v.unit, linear_unit, units)])
+        named[port] = [v for v in candidates if pattern.search(v.name)
+                       and (v.unit is None or _fits(v.unit, _PORT_UNITS[port], units))]
+    # prismatic joints beside revolute ones: as many linear positions as force inputs (an
+    # arm's end-effector position, with no force in, is no joint)
+    mixed = bool(linear["tau"]) and len(linear["q"]) == len(linear["tau"])
+    order = {id(v): i for i, v in enumerate(variables)}
+    guesses: dict[str, list[Variable]] = {}
+    for port in _GUESSES:
+        if rotary[port] and mixed and (port in ("tau", "q")
+                                       or len(linear[port]) == len(linear["tau"])):
+            chosen = sorted(rotary[port] + linear[port], key=lambda v: order[id(v)])
+        else:
+            chosen = rotary[port] or linear[port] or named[port]
         if chosen:
             guesses[port] = chosen
     return guesses
