@@ -72,8 +72,10 @@ def _experiment(tmp_path: Path, plant: dict) -> Path:
 
 
 def test_urdf_plant_section(tmp_path: Path, urdf: Path) -> None:
-    with pytest.raises(ExperimentError, match=r"plant.urdf: joint\(s\) \['j2'\] are prismatic"):
-        load_experiment(_experiment(tmp_path, {"urdf": urdf.name, "tip": "tcp"}))
+    with pytest.raises(ExperimentError, match=r"plant.joint_types: \['revolute', 'revolute', "
+                       r"'revolute'\] contradicts the URDF's joints \['revolute', 'prismatic'"):
+        load_experiment(_experiment(tmp_path, {"urdf": urdf.name, "tip": "tcp",
+                                               "joint_types": ["revolute"] * 3}))
     e = load_experiment(_experiment(tmp_path, {"urdf": urdf.name, "tip": "tcp",
                                                "locked": {"j2": 0.1}}))
     assert e.plant.n == 2 and e.plant.label == "rpr_arm"
@@ -85,6 +87,37 @@ def test_urdf_plant_section(tmp_path: Path, urdf: Path) -> None:
         load_experiment(_experiment(tmp_path, {"urdf": "missing.urdf"}))
     with pytest.raises(ExperimentError, match=r"plant.tip: only with 'urdf'"):
         load_experiment(_experiment(tmp_path, {"builtin": "Link1DOF", "tip": "tcp"}))
+
+
+def test_urdf_plant_with_a_prismatic_joint_runs(tmp_path: Path, urdf: Path) -> None:
+    """The revolute-prismatic-revolute arm unlocked: joint 2 runs in m and N (its figures
+    in mm), joints 1 and 3 in rad and N.m (deg); TDC and TDCIM track it."""
+    import json
+    data = {"name": "rpr", "plant": {"urdf": urdf.name, "tip": "tcp"},
+            "controllers": [
+                {"label": "TDC", "class": "tdc", "params": {"Mbar": [0.05, 1.2, 0.0015],
+                                                            "KD": 20, "KP": 100}},
+                {"label": "TDCIM", "class": "tdcim", "params": {"Mbar": [0.05, 1.2, 0.0015],
+                                                                "KD": 20, "KP": 100}}],
+            "trajectory": {"type": "via_points", "joints": [
+                {"t": [0, 1], "q": [0, 0.3]}, {"t": [0, 1], "q": [0, 0.1]},
+                {"t": [0, 1], "q": [0, 0.5]}]},
+            "step": 0.001, "duration": 1.0, "outputs": {"plots": [], "csv": True}}
+    path = tmp_path / "exp.yaml"
+    path.write_text(yaml.safe_dump(data), encoding="utf-8")
+    assert load_experiment(path).plant.joint_kinds == ("revolute", "prismatic", "revolute")
+    done = cli("run", path, "-o", tmp_path / "out")
+    assert done.returncode == 0, done.stderr
+    summary = json.loads((tmp_path / "out" / "summary.json").read_text())
+    for run in summary["runs"]:
+        assert run["status"] == "ok"
+        assert run["metric_units"]["max_abs_error_deg"] == ["deg", "mm", "deg"]
+        assert run["metric_units"]["max_abs_torque"] == ["N.m", "N", "N.m"]
+        assert run["units"]["q[2]"] == "m" and run["units"]["q[1]"] == "rad"
+        assert max(run["max_abs_error_deg"]) < 0.5
+    tdc, tdcim = (r["max_abs_error_deg"] for r in summary["runs"])
+    assert all(b < a for a, b in zip(tdc, tdcim, strict=True)), (tdc, tdcim)
+    # seen: TDC [0.0374 deg, 0.187 mm, 0.0391 deg], TDCIM [0.00205 deg, 0.0117 mm, 0.00330 deg]
 
 
 @pytest.mark.parametrize("label", ["ur5", "panda", "rpr"])

@@ -456,9 +456,9 @@ class Plant(_Strict):
 
     @property
     def joint_kinds(self) -> tuple[str, ...]:
-        """``revolute`` or ``prismatic`` per joint: ``joint_types`` if given, else
-        prismatic where the FMU's q variable is in a unit of length (m, mm), else
-        revolute."""
+        """``revolute`` or ``prismatic`` per joint: ``joint_types`` if given, else a URDF
+        plant's joints (continuous as revolute), else prismatic where the FMU's q variable
+        is in a unit of length (m, mm), else revolute."""
         if self.joint_types is not None:
             return tuple(self.joint_types)
         return self._inferred_joints or ("revolute",) * self.n
@@ -468,11 +468,11 @@ class Plant(_Strict):
             self.arm_options()
         except UserError as err:
             raise _fail(info, "plant.urdf", str(err)) from None
-        prismatic = [j.name for j in self.chain().joints if j.kind == "prismatic"]
-        if prismatic:  # the master's ports q, qd, tau are in rad, rad/s, N.m per port
-            raise _fail(info, "plant.urdf", f"joint(s) {prismatic} are prismatic: experiments "
-                        "run arms of revolute joints only (the controller ports are in rad "
-                        "and N.m); lock them, or build the FMU with 'build-fmus --urdf'")
+        kinds = tuple(j.kind for j in self.chain().joints)
+        if self.joint_types is not None and tuple(self.joint_types) != kinds:
+            raise _fail(info, "plant.joint_types", f"{list(self.joint_types)} contradicts the "
+                        f"URDF's joints {list(kinds)}; leave it out for a URDF plant")
+        self._inferred_joints = kinds  # per-joint units: rad, N.m or m, N
 
     def chain(self) -> Chain:
         """The serial chain of a URDF plant (read once per file and settings)."""
