@@ -588,8 +588,9 @@ def test_inspect_shows_array_dimensions(array_link):
      r"mapped one by one yet"),
     ({"parameters": {"n": 3}}, r"plant.parameters.n: 'n' of FMU .* is a structural "
                                r"parameter .* does not enter Configuration Mode"),
-    ({"parameters": {"K": 2.0}}, r"plant.parameters.K: 'K' .* is an FMI 3.0 array \[n\]: "
-                                 r"array parameters cannot be set yet"),
+    ({"parameters": {"K": [2.0, 2.0]}}, r"plant.parameters.K: 'K' .* is an FMI 3.0 array "
+                                        r"\[n\] sized by a structural parameter: only "
+                                        r"arrays of fixed dimensions can be set"),
 ], ids=["array-input", "array-element", "structural-parameter", "array-parameter"])
 def test_arrays_refused_when_the_experiment_is_loaded(tmp_path, paper_dict, array_link,
                                                       change, message):
@@ -768,3 +769,55 @@ def test_mapping_of_mixed_revolute_and_prismatic_joints(tmp_path, paper_dict, tu
     summary, _ = run_ok(write_experiment(tmp_path, paper_dict, turn_slide, plant),
                         tmp_path / "out")
     assert summary["runs"][0]["metric_units"]["max_abs_error_deg"] == ["deg", "mm"]
+
+
+@pytest.fixture(scope="session")
+def array_parameter_link(work) -> Path:
+    """ArrayLink, FMI 3.0 CS: ForeignLink with J = m[1] + m[2] + m[3] [kg.m2], m [3] kg
+    an array parameter (start 1 1 1)."""
+    return shared_layer_fmu("ArrayLink", 3, work)
+
+
+FOREIGN_PORTS = {"ports": {"tau": ["joint.torque"], "q": ["joint.angle"],
+                           "qd": ["joint.speed"]},
+                 "start": {"q": ["angle0"], "qd": ["speed0"]}}
+
+
+def test_array_parameter_set_whole_or_by_element(tmp_path, paper_dict, work,
+                                                 array_parameter_link):
+    """m: [0.2, 0.3, 0.5] makes J = 1 kg.m2: the runs equal ForeignLink's with its inertia
+    1 (the same equations); by element the same; the start m (J = 3) differs."""
+    foreign = shared_layer_fmu("ForeignLink", 3, work)
+    reference, _ = run_ok(write_experiment(tmp_path, paper_dict, foreign, FOREIGN_PORTS,
+                                           name="foreign"), tmp_path / "foreign")
+    cases = {"whole": {"m": [0.2, 0.3, 0.5]},
+             "elements": {"m[1]": 0.2, "m[2]": 0.3, "m[3]": 0.5}, "start": {}}
+    errors = {}
+    for label, parameters in cases.items():
+        plant = {**FOREIGN_PORTS, "parameters": parameters}
+        summary, _ = run_ok(write_experiment(tmp_path, paper_dict, array_parameter_link, plant,
+                                             name=label), tmp_path / label)
+        errors[label] = max_errors(summary)
+    assert errors["whole"] == errors["elements"] == max_errors(reference), errors
+    assert errors["start"]["TDC"] != pytest.approx(errors["whole"]["TDC"], rel=0.01), errors
+    report = (tmp_path / "whole" / "report.md").read_text()
+    assert "m = [0.2, 0.3, 0.5]" in report
+
+
+@pytest.mark.parametrize(("parameters", "message"), [
+    ({"m": [1.0, 2.0]}, r"plant.parameters.m: 'm' of FMU .* is an FMI 3.0 array \[3\]: "
+                        r"expected a list of 3 numbers \(or one element m\[i\], i = 1..3\), "
+                        r"got 2"),
+    ({"m": 1.0}, r"expected a list of 3 numbers .* got 1"),
+    ({"m[4]": 1.0}, r"plant.parameters.m\[4\]: 'm\[4\]': 'm' .* an element is set by a "
+                    r"plain number, m\[i\] with i = 1..3"),
+    ({"coulomb": [1.0, 2.0]}, r"plant.parameters.coulomb: 'coulomb' of FMU .* is a scalar"),
+], ids=["short", "scalar-for-array", "element-out-of-range", "list-for-scalar"])
+def test_array_parameter_refused(tmp_path, paper_dict, array_parameter_link, parameters,
+                                 message):
+    plant = {**FOREIGN_PORTS, "parameters": parameters}
+    done = cli("run", write_experiment(tmp_path, paper_dict, array_parameter_link, plant),
+               "-o", tmp_path / "out")
+    assert done.returncode == 2 and "Traceback" not in done.stderr, done.stderr
+    assert len(done.stderr.strip().splitlines()) == 1, done.stderr
+    assert re.search(message, done.stderr), done.stderr

@@ -25,12 +25,23 @@ static void log_fmi3(const ModelInstance *inst, Status status, const char *categ
         return (fmi3Status)instance_unsupported(inst, fname); \
     } while (0)
 
-/* Scalar variables only: one value per value reference. */
+/* Integers are scalars: one value per value reference. */
 static bool one_value_each(ModelInstance *inst, const char *fname, size_t nvr, size_t nValues)
 {
     if (nValues == nvr) return true;
     instance_log(inst, STATUS_ERROR, "%s: nValues = %u but nValueReferences = %u (all variables are scalars)",
                  fname, (unsigned)nValues, (unsigned)nvr);
+    return false;
+}
+
+/* Float64: one value per scalar, an array's elements in order. */
+static bool values_match(ModelInstance *inst, const char *fname, const fmi3ValueReference vr[],
+                         size_t nvr, size_t nValues)
+{
+    const size_t wanted = vr ? instance_value_count(vr, nvr) : nvr;
+    if (nValues == wanted) return true;
+    instance_log(inst, STATUS_ERROR, "%s: nValues = %u but the %u variables hold %u values", fname,
+                 (unsigned)nValues, (unsigned)nvr, (unsigned)wanted);
     return false;
 }
 
@@ -164,7 +175,9 @@ fmi3Status fmi3GetFloat64(fmi3Instance instance, const fmi3ValueReference valueR
                           size_t nValueReferences, fmi3Float64 values[], size_t nValues)
 {
     INSTANCE_OR_ERROR;
-    if (!one_value_each(inst, "fmi3GetFloat64", nValueReferences, nValues)) return fmi3Error;
+    if (!values_match(inst, "fmi3GetFloat64", valueReferences, nValueReferences, nValues)) {
+        return fmi3Error;
+    }
     return (fmi3Status)instance_get_float64(inst, "fmi3GetFloat64", valueReferences, nValueReferences,
                                             values);
 }
@@ -173,7 +186,9 @@ fmi3Status fmi3SetFloat64(fmi3Instance instance, const fmi3ValueReference valueR
                           size_t nValueReferences, const fmi3Float64 values[], size_t nValues)
 {
     INSTANCE_OR_ERROR;
-    if (!one_value_each(inst, "fmi3SetFloat64", nValueReferences, nValues)) return fmi3Error;
+    if (!values_match(inst, "fmi3SetFloat64", valueReferences, nValueReferences, nValues)) {
+        return fmi3Error;
+    }
     return (fmi3Status)instance_set_float64(inst, "fmi3SetFloat64", valueReferences, nValueReferences,
                                             values);
 }

@@ -497,16 +497,35 @@ static bool in_range(ModelInstance *inst, const char *fname, const VariableInfo 
     return false;
 }
 
+static size_t count_of(const VariableInfo *v)
+{
+    return v->count ? v->count : 1;
+}
+
+size_t instance_value_count(const uint32_t vr[], size_t nvr)
+{
+    size_t i, n = 0;
+
+    for (i = 0; i < nvr; i++) {
+        n += vr[i] < N_VARIABLES && model_variables[vr[i]].name ? count_of(&model_variables[vr[i]])
+                                                                : 1;
+    }
+    return n;
+}
+
 /* Checks that every value can be set before setting any: a refused call changes nothing. */
 static bool can_set_all(ModelInstance *inst, const char *fname, const uint32_t vr[], size_t nvr,
                         VariableType type, const double values[], const int32_t ivalues[])
 {
-    size_t i;
+    size_t i, k, j = 0;
 
     for (i = 0; i < nvr; i++) {
         const VariableInfo *v = lookup(inst, fname, vr[i], type);
-        const double value = values ? values[i] : (double)ivalues[i];
-        if (!v || !settable(inst, fname, v) || !in_range(inst, fname, v, value)) return false;
+        if (!v || !settable(inst, fname, v)) return false;
+        for (k = 0; k < count_of(v); k++, j++) {
+            const double value = values ? values[j] : (double)ivalues[j];
+            if (!in_range(inst, fname, v, value)) return false;
+        }
     }
     return true;
 }
@@ -519,16 +538,19 @@ static void values_changed(ModelInstance *inst)
 Status instance_get_float64(ModelInstance *inst, const char *fname, const uint32_t vr[], size_t nvr,
                             double values[])
 {
-    size_t i;
+    size_t i, j, k;
 
     if (!instance_allowed(inst, fname, GET_STATES) || !arrays_given(inst, fname, nvr, vr, values)) {
         return STATUS_ERROR;
     }
-    for (i = 0; i < nvr; i++) {
+    for (i = 0, j = 0; i < nvr; i++) {
         const VariableInfo *v = readable(inst, fname, vr[i], TYPE_FLOAT64);
         if (!v) return STATUS_ERROR;
-        values[i] = v->causality == CAUSALITY_INDEPENDENT ? instance_time(inst)
-                                                          : *(const double *)address_of(inst, v);
+        if (v->causality == CAUSALITY_INDEPENDENT) {
+            values[j++] = instance_time(inst);
+            continue;
+        }
+        for (k = 0; k < count_of(v); k++) values[j++] = ((const double *)address_of(inst, v))[k];
     }
     return STATUS_OK;
 }
@@ -536,13 +558,16 @@ Status instance_get_float64(ModelInstance *inst, const char *fname, const uint32
 Status instance_set_float64(ModelInstance *inst, const char *fname, const uint32_t vr[], size_t nvr,
                             const double values[])
 {
-    size_t i;
+    size_t i, j, k;
 
     if (!instance_allowed(inst, fname, SET_STATES) || !arrays_given(inst, fname, nvr, vr, values) ||
         !can_set_all(inst, fname, vr, nvr, TYPE_FLOAT64, values, NULL)) {
         return STATUS_ERROR;
     }
-    for (i = 0; i < nvr; i++) *(double *)address_of(inst, &model_variables[vr[i]]) = values[i];
+    for (i = 0, j = 0; i < nvr; i++) {
+        const VariableInfo *v = &model_variables[vr[i]];
+        for (k = 0; k < count_of(v); k++) ((double *)address_of(inst, v))[k] = values[j++];
+    }
     values_changed(inst);
     return STATUS_OK;
 }

@@ -109,6 +109,9 @@ Status instance_free_state(ModelInstance *inst, const char *fname, void **state)
 /* Current communication time [s]. */
 double instance_time(const ModelInstance *inst);
 
+/* Values held by the variables vr[0..nvr) (an array counts its elements; unknown: 1). */
+size_t instance_value_count(const uint32_t vr[], size_t nvr);
+
 Status instance_get_float64(ModelInstance *inst, const char *fname, const uint32_t vr[], size_t nvr,
                             double values[]);
 Status instance_set_float64(ModelInstance *inst, const char *fname, const uint32_t vr[], size_t nvr,

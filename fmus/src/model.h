@@ -34,6 +34,7 @@ typedef struct {
     Causality causality;
     Range range;
     size_t offset;        /* of the double (TYPE_FLOAT64) or int32_t (TYPE_INT32) in ModelData */
+    size_t count;         /* FMI 3.0 array of this many doubles from offset; 0: a scalar */
 } VariableInfo;
 
 /* Indexed by value reference; the entry of VR_TIME has offset 0 and is not used. */
@@ -43,6 +44,9 @@ extern const VariableInfo model_variables[N_VARIABLES];
 #define VAR_TIME {"time", TYPE_FLOAT64, CAUSALITY_INDEPENDENT, RANGE_ANY, 0}
 #define VAR_PARAMETER(name, range, field) \
     {name, TYPE_FLOAT64, CAUSALITY_PARAMETER, range, offsetof(ModelData, field)}
+/* An FMI 3.0 Float64 array parameter of n elements (a double field[n]), FMI 3.0 only. */
+#define VAR_ARRAY_PARAMETER(name, range, field, n) \
+    {name, TYPE_FLOAT64, CAUSALITY_PARAMETER, range, offsetof(ModelData, field), n}
 #define VAR_INPUT(name, field) {name, TYPE_FLOAT64, CAUSALITY_INPUT, RANGE_ANY, offsetof(ModelData, field)}
 #define VAR_OUTPUT(name, field) {name, TYPE_FLOAT64, CAUSALITY_OUTPUT, RANGE_ANY, offsetof(ModelData, field)}
 #define VAR_INT32_OUTPUT(name, field) \

@@ -4,6 +4,7 @@ and type. Run when the FMU is opened, before any simulation."""
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -97,19 +98,68 @@ def _array_hint(variables: dict[str, Any], name: str) -> str:
             "cannot be mapped one by one yet")
 
 
+def array_size(var: Any) -> int | None:
+    """Elements of an FMI 3.0 array of fixed dimensions; None for a scalar or for an
+    array sized by a structural parameter."""
+    dims = getattr(var, "dimensions", ())
+    if not dims or not all(d.isdigit() for d in dims):
+        return None
+    return math.prod(int(d) for d in dims)
+
+
+def _check_array_parameter(var: Any, name: str, value: Any, key: str, fmu: str) -> None:
+    """An array parameter: fixed dimensions, set whole (a list of its size) or by element."""
+    dims = ", ".join(var.dimensions)
+    size = array_size(var)
+    if size is None:
+        raise ExperimentError(f"{key}: {name!r} of FMU {fmu!r} is an FMI 3.0 array [{dims}] "
+                              "sized by a structural parameter: only arrays of fixed "
+                              "dimensions can be set")
+    if isinstance(value, dict):
+        raise ExperimentError(f"{key}: give the FMI 3.0 array {name!r} of FMU {fmu!r} as "
+                              f"plain numbers in its unit ({var.unit or 'none'})")
+    count = len(value) if isinstance(value, list) else 1
+    if count != size:
+        raise ExperimentError(f"{key}: {name!r} of FMU {fmu!r} is an FMI 3.0 array [{dims}]: "
+                              f"expected a list of {size} numbers (or one element "
+                              f"{name}[i], i = 1..{size}), got {count}")
+
+
+def _array_element(variables: dict[str, Any], name: str) -> tuple[Any, int] | None:
+    """(the array, 1-based index) when ``name`` is ``a[i]`` of a 1-D array ``a``."""
+    base, _, rest = name.partition("[")
+    var = variables.get(base)
+    if var is None or not rest.endswith("]") or not rest[:-1].strip().isdigit() \
+            or len(getattr(var, "dimensions", ())) != 1:
+        return None
+    return var, int(rest[:-1])
+
+
 def _check_parameter_names(variables: dict[str, Any], parameters: dict[str, Any], where: str,
                            fmu: str, *, indexed: bool = False) -> None:
     for j, name in enumerate(parameters):
         var = variables.get(name)
         key = f"{where}[{j}]" if indexed else f"{where}.parameters.{name}"
+        element = None if var is not None else _array_element(variables, name)
+        if element is not None:
+            array, index = element
+            size = array_size(array)
+            if size is None or isinstance(parameters[name], (dict, list)) \
+                    or not 1 <= index <= size:
+                raise ExperimentError(
+                    f"{key}: {name!r}: {array.name!r} of FMU {fmu!r} is an FMI 3.0 array "
+                    f"[{', '.join(array.dimensions)}]; an element is set by a plain number, "
+                    f"{array.name}[i] with i = 1..{size or 'n'} (fixed dimensions only)")
+            continue
         if var is not None and var.causality == "structuralParameter":
             raise ExperimentError(f"{key}: {name!r} of FMU {fmu!r} is a structural "
                                   "parameter (it sets array sizes): tdcim-cosim does not "
                                   "enter Configuration Mode to set it; leave it at its start")
         if var is not None and getattr(var, "dimensions", ()):
-            raise ExperimentError(f"{key}: {name!r} of FMU {fmu!r} is an FMI 3.0 array "
-                                  f"[{', '.join(var.dimensions)}]: array parameters cannot "
-                                  "be set yet")
+            _check_array_parameter(var, name, parameters[name], key, fmu)
+        elif isinstance(parameters[name], list):
+            raise ExperimentError(f"{key}: {name!r} of FMU {fmu!r} is a scalar; a list is "
+                                  "for an FMI 3.0 array parameter")
         if var is None or not var.settable_before_initialization:
             why = ("" if var is None else f" ({name!r} is {var.causality}, initial "
                    f"{var.initial or 'calculated'}: FMI does not allow setting it before "

@@ -292,8 +292,12 @@ def _check_parameters(value: dict[str, Any], info: ValidationInfo, where: str
                 continue
         elif isinstance(v, (int, float, bool)):
             continue
-        raise _fail(info, f"{where}.parameters.{name}", "expected a number, true/false or "
-                    f"{{value: <number>, unit: <unit>}}, got {short_repr(v)}")
+        elif isinstance(v, list) and v and all(isinstance(x, (int, float))
+                                               and not isinstance(x, bool) for x in v):
+            continue  # an FMI 3.0 array parameter, in the FMU's unit
+        raise _fail(info, f"{where}.parameters.{name}", "expected a number, true/false, a "
+                    f"list of numbers (an FMI 3.0 array) or {{value: <number>, unit: <unit>}}"
+                    f", got {short_repr(v)}")
     return value
 
 
@@ -306,8 +310,14 @@ def parameter_items(parameters: dict[str, Any]) -> list[tuple[str, float | int |
 
 def parameters_text(parameters: dict[str, Any]) -> str:
     """``tau_c = 5, tau_s = 5000 mN.m``: the parameters of a section as a user wrote them."""
-    return ", ".join(f"{name} = {value:g}{f' {unit}' if unit else ''}"
-                     if not isinstance(value, bool) else f"{name} = {str(value).lower()}"
+    def text(value) -> str:
+        if isinstance(value, bool):
+            return str(value).lower()
+        if isinstance(value, list):
+            return f"[{', '.join(f'{x:g}' for x in value)}]"
+        return f"{value:g}"
+
+    return ", ".join(f"{name} = {text(value)}{f' {unit}' if unit else ''}"
                      for name, value, unit in parameter_items(parameters))
 
 

@@ -563,7 +563,7 @@ class Slave:
             when the FMU rejects a value or fails to initialise
         """
         self.time = start_time
-        parameters = parameters or {}
+        parameters = self._whole_arrays(parameters or {})
         for name, value in parameters.items():
             self.set_value(name, value)
         self._board.time[0] = start_time
@@ -583,17 +583,49 @@ class Slave:
                                             and var.initial in (None, "exact")):
                 self.set_value(name, value)
 
-    def set_value(self, name: str, value: float | int | bool) -> None:
-        """Set one variable (parameter or start value) by name; not for the stepping loop."""
+    def _whole_arrays(self, parameters: Mapping[str, object]) -> dict[str, object]:
+        """``parameters`` with the elements ``a[i]`` of an FMI 3.0 array ``a`` gathered into
+        the whole array (its other elements at their start values)."""
+        out: dict[str, object] = {}
+        for name, value in parameters.items():
+            base, _, rest = name.partition("[")
+            var = self.model.variables.get(base)
+            if name in self.model.variables or var is None or not var.dimensions:
+                out[name] = value
+                continue
+            if base not in out:
+                md = next(v for v in self.model.description.modelVariables if v.name == base)
+                out[base] = [float(x) for x in str(md.start).split()]
+            out[base][int(rest.rstrip("]")) - 1] = float(value)  # type: ignore[index]
+        return out
+
+    def set_value(self, name: str, value: float | int | bool | Sequence[float]) -> None:
+        """Set one variable (parameter or start value) by name, an FMI 3.0 array by the
+        list of its values; not for the stepping loop."""
         var = self.variable(name)
         if not var.settable_before_initialization:
             raise FMUError(f"FMU {self.model.model_name!r}: {name!r} is {_a(var.causality)} "
                            f"({var.variability}, initial {var.initial or 'calculated'}) and "
                            "cannot be set")
+        if var.dimensions:
+            self._set_array(var, [float(x) for x in value])  # type: ignore[union-attr]
+            return
         call, function, buf = self._bind("set", [name], var.kind)
         buf[0] = value
         with self._board.calling(self._code(function)):
             status = call()
+        self._check(status, function)
+
+    def _set_array(self, var: Variable, values: list[float]) -> None:
+        """fmi3SetFloat64 of an array variable (nValues = its size)."""
+        function = "fmi3SetFloat64"
+        f = getattr(self._fmi.fmu.dll, function)
+        f.restype = ctypes.c_int
+        vr = (ctypes.c_uint32 * 1)(var.valueReference)
+        buf = (ctypes.c_double * len(values))(*values)
+        with self._board.calling(self._code(function)):
+            status = f(ctypes.c_void_p(self._fmi.fmu.component), vr, ctypes.c_size_t(1), buf,
+                       ctypes.c_size_t(len(values)))
         self._check(status, function)
 
     def variable(self, name: str) -> Variable:
