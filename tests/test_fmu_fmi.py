@@ -399,3 +399,24 @@ def test_fmi2_status_queries() -> None:
         assert inst.slave.getBooleanStatus(3) is False  # fmi2Terminated
         assert status_of(inst.slave.getStatus, 0) == 2  # fmi2DoStepStatus: fmi2Discard
         assert "status kind 0 is not available" in inst.messages(2)
+
+
+@pytest.mark.parametrize("fmi_version", [2, 3])
+def test_link1dof_fmu_state_round_trip(fmi_version: int) -> None:
+    """Link1DOF gets and sets its FMU state: a step repeated after setting the state back
+    ends where the first one did (time too); another torque from the same state does not."""
+    with Instance(built("Link1DOF", fmi_version)) as inst:
+        inst.initialize(tau_c=0.0)
+        inst.set({"tau": 2.0})
+        inst.do_step(0.0, H)
+        state = inst.slave.getFMUState()
+        inst.do_step(H, H)
+        first = inst.get(["q", "qd"])
+        inst.slave.setFMUState(state)
+        inst.do_step(H, H)  # at the time of the state again, not 2 H
+        assert inst.get(["q", "qd"]) == first
+        inst.slave.setFMUState(state)
+        inst.set({"tau": -2.0})
+        inst.do_step(H, H)
+        assert inst.get(["qd"])[0] < first[1]
+        inst.slave.freeFMUState(state)
