@@ -821,3 +821,19 @@ def test_array_parameter_refused(tmp_path, paper_dict, array_parameter_link, par
     assert done.returncode == 2 and "Traceback" not in done.stderr, done.stderr
     assert len(done.stderr.strip().splitlines()) == 1, done.stderr
     assert re.search(message, done.stderr), done.stderr
+
+
+def test_dc_motor_loop_iteration_that_does_not_converge(tmp_path, paper_dict, dc_motor):
+    """A back-EMF loop gain k^2 h / (R J) = 2.5 per step (k = 50 N.m/A): the fixed-point
+    iteration diverges; the run fails at t = 0 saying so, and what was computed is kept."""
+    path = motor_experiment(tmp_path, paper_dict, dc_motor, loop_break="iterate")
+    data = yaml.safe_load(path.read_text())
+    data["components"][0]["parameters"] = {"k": 50.0}
+    path.write_text(yaml.safe_dump(data, sort_keys=False), encoding="utf-8")
+    done = cli("run", path, "-o", tmp_path / "out")
+    assert done.returncode != 0 and "Traceback" not in done.stderr
+    summary = json.loads((tmp_path / "out" / "summary.json").read_text())
+    for run in summary["runs"]:
+        assert run["status"] == "failed"
+        assert re.search(r"loop_break: iterate: the loop broken at motor.w <- plant.qd did not "
+                         r"converge in 50 iterations at t = 0 s", run["failure"]["cause"]), run
