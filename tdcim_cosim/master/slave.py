@@ -185,6 +185,13 @@ class FMUModel:
         return md.coSimulation if self.interface == "co-simulation" else md.modelExchange
 
     @property
+    def can_get_and_set_state(self) -> bool:
+        """Whether the FMU declares canGetAndSetFMUstate (FMI 3.0: canGetAndSetFMUState)."""
+        cs = self._interface_description()
+        return bool(getattr(cs, "canGetAndSetFMUstate", False)
+                    or getattr(cs, "canGetAndSetFMUState", False))
+
+    @property
     def unzip_dir(self) -> Path:
         """The folder the FMU was extracted into (extracted on first use)."""
         if self._unzip_dir is None:
@@ -522,6 +529,8 @@ class Slave:
         self.messages: deque[str] = deque(maxlen=20)
         self._failed = False
         self._freed = False
+        self._state: ctypes.c_void_p | None = None  # FMU state kept by save_state
+        self._saved_time = 0.0
         self._board = calls.BOARD
         prefix = "fmi2" if model.fmi_version == 2 else "fmi3"
         try:
@@ -685,18 +694,11 @@ class Slave:
 
     # -- FMU state (canGetAndSetFMUstate) ---------------------------------------------
 
-    @property
-    def can_get_and_set_state(self) -> bool:
-        """Whether the FMU declares canGetAndSetFMUstate (FMI 3.0: canGetAndSetFMUState)."""
-        cs = self.model._interface_description()
-        return bool(getattr(cs, "canGetAndSetFMUstate", False)
-                    or getattr(cs, "canGetAndSetFMUState", False))
-
     def save_state(self) -> None:
         """Keep the FMU's state (fmi2GetFMUstate / fmi3GetFMUState; one snapshot, reused)."""
         prefix = "fmi2" if self.model.fmi_version == 2 else "fmi3"
         name = f"{prefix}GetFMU{'s' if prefix == 'fmi2' else 'S'}tate"
-        if not hasattr(self, "_state"):
+        if self._state is None:
             self._state = ctypes.c_void_p()
             # FMI 3.0: doStep must allow the state to be set back (noSetFMUStatePriorTo...)
             if hasattr(self._fmi, "_no_set_state"):
@@ -717,7 +719,7 @@ class Slave:
         return int(f(ctypes.c_void_p(self._fmi.fmu.component), arg))
 
     def _free_state(self) -> None:
-        if getattr(self, "_state", None) is not None and self._state.value:
+        if self._state is not None and self._state.value:
             name = "fmi2FreeFMUstate" if self.model.fmi_version == 2 else "fmi3FreeFMUState"
             self._call_state(name, ctypes.byref(self._state))
 

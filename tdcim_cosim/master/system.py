@@ -489,9 +489,7 @@ class SystemDescription:
         """``loop_break: iterate`` needs every FMU of the loop to get and set its state."""
         for name in self.loop_slaves():
             model = self.slaves[name].model
-            cs = model._interface_description()
-            if not (getattr(cs, "canGetAndSetFMUstate", False)
-                    or getattr(cs, "canGetAndSetFMUState", False)):
+            if not model.can_get_and_set_state:
                 raise SystemDescriptionError(
                     f"loop_break: iterate: FMU {name!r} ({model.path}) cannot get and set its "
                     f"state (canGetAndSetFMUstate is not true), which iterating the loop "

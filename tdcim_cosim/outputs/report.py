@@ -78,9 +78,9 @@ def _setup(result: ExperimentResult) -> list[str]:
         if iterated:
             per_step = max(r.iterations for r in result.runs)
             lines.insert(-1, f"- loop of FMU -> FMU connections broken at "
-                         f"{', '.join(f'`{c}`' for c in iterated)} and iterated (FMU states "
-                         f"set back, at most {per_step:.2f} iterations per step on average): "
-                         "no delay")
+                         f"{', '.join(f'`{c}`' for c in iterated)} and iterated to convergence at "
+                         f"every step (FMU states set back; {per_step:.2f} iterations per "
+                         "step on average): no delay")
     for c in e.controllers:
         p = ", ".join(f"{k} = {v}" for k, v in c.params.items()) or "defaults"
         lines.append(f"  - {c.label}: `{c.kind}` ({p})")
