@@ -588,8 +588,9 @@ def test_inspect_shows_array_dimensions(array_link):
      r"mapped one by one yet"),
     ({"parameters": {"n": 3}}, r"plant.parameters.n: 'n' of FMU .* is a structural "
                                r"parameter .* does not enter Configuration Mode"),
-    ({"parameters": {"K": 2.0}}, r"plant.parameters.K: 'K' .* is an FMI 3.0 array \[n\]: "
-                                 r"array parameters cannot be set yet"),
+    ({"parameters": {"K": [2.0, 2.0]}}, r"plant.parameters.K: 'K' .* is an FMI 3.0 array "
+                                        r"\[n\] sized by a structural parameter: only "
+                                        r"arrays of fixed dimensions can be set"),
 ], ids=["array-input", "array-element", "structural-parameter", "array-parameter"])
 def test_arrays_refused_when_the_experiment_is_loaded(tmp_path, paper_dict, array_link,
                                                       change, message):
@@ -693,3 +694,146 @@ def test_mapping_of_a_prismatic_joint(slider_link):
     plant = yaml.safe_load(done.stdout)["plant"]
     assert plant["ports"] == {"tau": ["F"], "q": ["x"], "qd": ["v"]}
     assert plant["start"] == {"q": ["x_start"], "qd": ["v_start"]}
+
+
+def _q_of(outdir: Path, label: str):
+    """Time and q of run ``label`` from its CSV."""
+    import numpy as np
+    summary = json.loads((outdir / "summary.json").read_text())
+    csv = next(r["csv"] for r in summary["runs"] if r["label"] == label)
+    data = np.genfromtxt(outdir / csv, delimiter=",", names=True)
+    return data["time"], data["q"]
+
+
+def test_dc_motor_loop_iterated(tmp_path, paper_dict, dc_motor):
+    """loop_break: iterate (DCMotor and Link1DOF get and set their FMU states): no delay at
+    motor.w <- plant.qd, said in the report and summary.json; the plant's motion is closer
+    to that under the ideal drive (no motor) than with the one-step-delayed break."""
+    import numpy as np
+    iterated, _ = run_ok(motor_experiment(tmp_path, paper_dict, dc_motor, loop_break="iterate"),
+                         tmp_path / "it")
+    run_ok(motor_experiment(tmp_path, paper_dict, dc_motor), tmp_path / "delayed")
+    ideal = copy.deepcopy(paper_dict)
+    ideal["outputs"] = {"plots": [], "csv": True, "report": False}
+    (tmp_path / "ideal.yaml").write_text(yaml.safe_dump(ideal), encoding="utf-8")
+    run_ok(tmp_path / "ideal.yaml", tmp_path / "ideal")
+    for run in iterated["runs"]:
+        assert run["iterated_connections"] == ["motor.w <- plant.qd"]
+        assert "delayed_connections" not in run
+        assert 1.0 < run["loop_iterations_per_step"] < 10.0
+    assert "broken at `motor.w <- plant.qd` and iterated" in (tmp_path / "it" / "report.md") \
+        .read_text()
+    for label in ("TDC",):  # TDCIM: both 6.06e-07 rad, equal to the CSV's digits
+        _, q_ideal = _q_of(tmp_path / "ideal", label)
+        gaps = {name: float(np.max(np.abs(_q_of(tmp_path / name, label)[1] - q_ideal)))
+                for name in ("it", "delayed")}
+        print(label, gaps)  # seen: TDC 8.596e-06 < 8.605e-06 rad (the rest is the back-EMF)
+        assert gaps["it"] < gaps["delayed"], (label, gaps)
+    # no delay: the speed the motor used over [t_k, t_k+1] is the plant's qd at t_k+1
+    for name, shift in (("it", 1), ("delayed", 0)):
+        data = np.genfromtxt(tmp_path / name / "TDCIM.csv", delimiter=",", names=True)
+        np.testing.assert_allclose(data["motorw"][:-1], data["qd"][shift:len(data) - 1 + shift],
+                                   rtol=1e-9, atol=1e-12)
+
+
+def test_dc_motor_loop_iterate_needs_fmu_states(tmp_path, paper_dict, work):
+    """An FMU of the loop without canGetAndSetFMUstate: a one-line error naming it."""
+    import zipfile
+
+    from foreign_fmus import rewritten
+
+    fmu = shared_layer_fmu("DCMotor", 2, work)
+    with zipfile.ZipFile(fmu) as zf:
+        xml = zf.read("modelDescription.xml").decode()
+    plain = rewritten(fmu, tmp_path / "PlainMotor.fmu", replace={"modelDescription.xml": xml
+                      .replace(' canGetAndSetFMUstate="true"', "").encode()})
+    done = cli("run", motor_experiment(tmp_path, paper_dict, plain, loop_break="iterate"),
+               "-o", tmp_path / "out")
+    assert done.returncode == 2 and "Traceback" not in done.stderr, done.stderr
+    assert re.search(r"loop_break: iterate: FMU 'motor' \(.*PlainMotor.fmu\) cannot get and "
+                     r"set its state", done.stderr), done.stderr
+
+
+def test_mapping_of_mixed_revolute_and_prismatic_joints(tmp_path, paper_dict, turn_slide):
+    """TurnSlide: both joints' ports proposed (the revolute one's and the prismatic one's),
+    in the FMU's order; the mapping pasted runs."""
+    done = cli("inspect", turn_slide, "--mapping")
+    assert done.returncode == 0, done.stderr
+    plant = yaml.safe_load(done.stdout)["plant"]
+    assert plant["ports"] == {"tau": ["tau", "F"], "q": ["phi", "x"], "qd": ["w", "v"]}
+    paper_dict["trajectory"] = {"type": "paper_ramp", "acceleration": [1.0, 0.1],
+                                "t_cross": 1.0}
+    paper_dict["controllers"][0]["params"]["Mbar"] = [1.0, 2.0]
+    paper_dict["controllers"][1]["params"]["Mbar"] = [0.5, 1.0]
+    plant.pop("fmu")
+    summary, _ = run_ok(write_experiment(tmp_path, paper_dict, turn_slide, plant),
+                        tmp_path / "out")
+    assert summary["runs"][0]["metric_units"]["max_abs_error_deg"] == ["deg", "mm"]
+
+
+@pytest.fixture(scope="session")
+def array_parameter_link(work) -> Path:
+    """ArrayLink, FMI 3.0 CS: ForeignLink with J = m[1] + m[2] + m[3] [kg.m2], m [3] kg
+    an array parameter (start 1 1 1)."""
+    return shared_layer_fmu("ArrayLink", 3, work)
+
+
+FOREIGN_PORTS = {"ports": {"tau": ["joint.torque"], "q": ["joint.angle"],
+                           "qd": ["joint.speed"]},
+                 "start": {"q": ["angle0"], "qd": ["speed0"]}}
+
+
+def test_array_parameter_set_whole_or_by_element(tmp_path, paper_dict, work,
+                                                 array_parameter_link):
+    """m: [0.2, 0.3, 0.5] makes J = 1 kg.m2: the runs equal ForeignLink's with its inertia
+    1 (the same equations); by element the same; the start m (J = 3) differs."""
+    foreign = shared_layer_fmu("ForeignLink", 3, work)
+    reference, _ = run_ok(write_experiment(tmp_path, paper_dict, foreign, FOREIGN_PORTS,
+                                           name="foreign"), tmp_path / "foreign")
+    cases = {"whole": {"m": [0.2, 0.3, 0.5]},
+             "elements": {"m[1]": 0.2, "m[2]": 0.3, "m[3]": 0.5}, "start": {}}
+    errors = {}
+    for label, parameters in cases.items():
+        plant = {**FOREIGN_PORTS, "parameters": parameters}
+        summary, _ = run_ok(write_experiment(tmp_path, paper_dict, array_parameter_link, plant,
+                                             name=label), tmp_path / label)
+        errors[label] = max_errors(summary)
+    assert errors["whole"] == errors["elements"] == max_errors(reference), errors
+    assert errors["start"]["TDC"] != pytest.approx(errors["whole"]["TDC"], rel=0.01), errors
+    report = (tmp_path / "whole" / "report.md").read_text()
+    assert "m = [0.2, 0.3, 0.5]" in report
+
+
+@pytest.mark.parametrize(("parameters", "message"), [
+    ({"m": [1.0, 2.0]}, r"plant.parameters.m: 'm' of FMU .* is an FMI 3.0 array \[3\]: "
+                        r"expected a list of 3 numbers \(or one element m\[i\], i = 1..3\), "
+                        r"got 2"),
+    ({"m": 1.0}, r"expected a list of 3 numbers .* got 1"),
+    ({"m[4]": 1.0}, r"plant.parameters.m\[4\]: 'm\[4\]': 'm' .* an element is set by a "
+                    r"plain number, m\[i\] with i = 1..3"),
+    ({"coulomb": [1.0, 2.0]}, r"plant.parameters.coulomb: 'coulomb' of FMU .* is a scalar"),
+], ids=["short", "scalar-for-array", "element-out-of-range", "list-for-scalar"])
+def test_array_parameter_refused(tmp_path, paper_dict, array_parameter_link, parameters,
+                                 message):
+    plant = {**FOREIGN_PORTS, "parameters": parameters}
+    done = cli("run", write_experiment(tmp_path, paper_dict, array_parameter_link, plant),
+               "-o", tmp_path / "out")
+    assert done.returncode == 2 and "Traceback" not in done.stderr, done.stderr
+    assert len(done.stderr.strip().splitlines()) == 1, done.stderr
+    assert re.search(message, done.stderr), done.stderr
+
+
+def test_dc_motor_loop_iteration_that_does_not_converge(tmp_path, paper_dict, dc_motor):
+    """A back-EMF loop gain k^2 h / (R J) = 2.5 per step (k = 50 N.m/A): the fixed-point
+    iteration diverges; the run fails at t = 0 saying so, and what was computed is kept."""
+    path = motor_experiment(tmp_path, paper_dict, dc_motor, loop_break="iterate")
+    data = yaml.safe_load(path.read_text())
+    data["components"][0]["parameters"] = {"k": 50.0}
+    path.write_text(yaml.safe_dump(data, sort_keys=False), encoding="utf-8")
+    done = cli("run", path, "-o", tmp_path / "out")
+    assert done.returncode != 0 and "Traceback" not in done.stderr
+    summary = json.loads((tmp_path / "out" / "summary.json").read_text())
+    for run in summary["runs"]:
+        assert run["status"] == "failed"
+        assert re.search(r"loop_break: iterate: the loop broken at motor.w <- plant.qd did not "
+                         r"converge in 50 iterations at t = 0 s", run["failure"]["cause"]), run

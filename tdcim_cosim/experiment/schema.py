@@ -59,7 +59,10 @@ Example (all keys; defaults where marked)::
                                         # needs the plant's speed) under gauss_seidel is
                                         # broken at one connection, fed at t_k: auto (the
                                         # one out of the plant), none (refuse loops) or
-                                        # one of the connections, e.g. motor.w <- plant.qd
+                                        # one of the connections, e.g. motor.w <- plant.qd;
+                                        # iterate: broken as auto, then each step repeated
+                                        # (FMU states set back) until the broken value
+                                        # converges: no delay (canGetAndSetFMUstate needed)
     controllers:
       - {label: TDC, class: tdc, params: {Mbar: 1.0, KD: 20, KP: 100}}
       - {label: TDCIM, class: tdcim, params: {Mbar: 0.5}}
@@ -289,8 +292,12 @@ def _check_parameters(value: dict[str, Any], info: ValidationInfo, where: str
                 continue
         elif isinstance(v, (int, float, bool)):
             continue
-        raise _fail(info, f"{where}.parameters.{name}", "expected a number, true/false or "
-                    f"{{value: <number>, unit: <unit>}}, got {short_repr(v)}")
+        elif isinstance(v, list) and v and all(isinstance(x, (int, float))
+                                               and not isinstance(x, bool) for x in v):
+            continue  # an FMI 3.0 array parameter, in the FMU's unit
+        raise _fail(info, f"{where}.parameters.{name}", "expected a number, true/false, a "
+                    f"list of numbers (an FMI 3.0 array) or {{value: <number>, unit: <unit>}}"
+                    f", got {short_repr(v)}")
     return value
 
 
@@ -303,8 +310,14 @@ def parameter_items(parameters: dict[str, Any]) -> list[tuple[str, float | int |
 
 def parameters_text(parameters: dict[str, Any]) -> str:
     """``tau_c = 5, tau_s = 5000 mN.m``: the parameters of a section as a user wrote them."""
-    return ", ".join(f"{name} = {value:g}{f' {unit}' if unit else ''}"
-                     if not isinstance(value, bool) else f"{name} = {str(value).lower()}"
+    def text(value) -> str:
+        if isinstance(value, bool):
+            return str(value).lower()
+        if isinstance(value, list):
+            return f"[{', '.join(f'{x:g}' for x in value)}]"
+        return f"{value:g}"
+
+    return ", ".join(f"{name} = {text(value)}{f' {unit}' if unit else ''}"
                      for name, value, unit in parameter_items(parameters))
 
 
@@ -453,9 +466,9 @@ class Plant(_Strict):
 
     @property
     def joint_kinds(self) -> tuple[str, ...]:
-        """``revolute`` or ``prismatic`` per joint: ``joint_types`` if given, else
-        prismatic where the FMU's q variable is in a unit of length (m, mm), else
-        revolute."""
+        """``revolute`` or ``prismatic`` per joint: ``joint_types`` if given, else a URDF
+        plant's joints (continuous as revolute), else prismatic where the FMU's q variable
+        is in a unit of length (m, mm), else revolute."""
         if self.joint_types is not None:
             return tuple(self.joint_types)
         return self._inferred_joints or ("revolute",) * self.n
@@ -465,11 +478,11 @@ class Plant(_Strict):
             self.arm_options()
         except UserError as err:
             raise _fail(info, "plant.urdf", str(err)) from None
-        prismatic = [j.name for j in self.chain().joints if j.kind == "prismatic"]
-        if prismatic:  # the master's ports q, qd, tau are in rad, rad/s, N.m per port
-            raise _fail(info, "plant.urdf", f"joint(s) {prismatic} are prismatic: experiments "
-                        "run arms of revolute joints only (the controller ports are in rad "
-                        "and N.m); lock them, or build the FMU with 'build-fmus --urdf'")
+        kinds = tuple(j.kind for j in self.chain().joints)
+        if self.joint_types is not None and tuple(self.joint_types) != kinds:
+            raise _fail(info, "plant.joint_types", f"{list(self.joint_types)} contradicts the "
+                        f"URDF's joints {list(kinds)}; leave it out for a URDF plant")
+        self._inferred_joints = kinds  # per-joint units: rad, N.m or m, N
 
     def chain(self) -> Chain:
         """The serial chain of a URDF plant (read once per file and settings)."""
@@ -797,12 +810,12 @@ def _check_wiring(experiment: Experiment, info: ValidationInfo) -> None:
             raise _fail(info, f"connections[{i}]", f"{text!r}: {c.target} is already "
                         "connected")
         targets.append(str(c.target))
-    if experiment.loop_break not in ("auto", "none"):
+    if experiment.loop_break not in ("auto", "none", "iterate"):
         try:
             named = Connection.parse(experiment.loop_break)
         except SystemDescriptionError as err:
-            raise _fail(info, "loop_break", f"expected auto, none or a connection: {err}") \
-                from None
+            raise _fail(info, "loop_break",
+                        f"expected auto, iterate, none or a connection: {err}") from None
         if named not in [Connection.parse(t) for t in experiment.connections]:
             raise _fail(info, "loop_break", f"{experiment.loop_break!r} is not one of the "
                         f"connections {experiment.connections}")

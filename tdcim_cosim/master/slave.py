@@ -16,6 +16,7 @@ Loading and binding FMI is fmpy's job (:class:`fmpy.fmi2.FMU2Slave`,
 
 from __future__ import annotations
 
+import ctypes
 import shutil
 import warnings
 from collections import deque
@@ -182,6 +183,13 @@ class FMUModel:
     def _interface_description(self):
         md = self.description
         return md.coSimulation if self.interface == "co-simulation" else md.modelExchange
+
+    @property
+    def can_get_and_set_state(self) -> bool:
+        """Whether the FMU declares canGetAndSetFMUstate (FMI 3.0: canGetAndSetFMUState)."""
+        cs = self._interface_description()
+        return bool(getattr(cs, "canGetAndSetFMUstate", False)
+                    or getattr(cs, "canGetAndSetFMUState", False))
 
     @property
     def unzip_dir(self) -> Path:
@@ -521,6 +529,8 @@ class Slave:
         self.messages: deque[str] = deque(maxlen=20)
         self._failed = False
         self._freed = False
+        self._state: ctypes.c_void_p | None = None  # FMU state kept by save_state
+        self._saved_time = 0.0
         self._board = calls.BOARD
         prefix = "fmi2" if model.fmi_version == 2 else "fmi3"
         try:
@@ -562,7 +572,7 @@ class Slave:
             when the FMU rejects a value or fails to initialise
         """
         self.time = start_time
-        parameters = parameters or {}
+        parameters = self._whole_arrays(parameters or {})
         for name, value in parameters.items():
             self.set_value(name, value)
         self._board.time[0] = start_time
@@ -582,17 +592,49 @@ class Slave:
                                             and var.initial in (None, "exact")):
                 self.set_value(name, value)
 
-    def set_value(self, name: str, value: float | int | bool) -> None:
-        """Set one variable (parameter or start value) by name; not for the stepping loop."""
+    def _whole_arrays(self, parameters: Mapping[str, object]) -> dict[str, object]:
+        """``parameters`` with the elements ``a[i]`` of an FMI 3.0 array ``a`` gathered into
+        the whole array (its other elements at their start values)."""
+        out: dict[str, object] = {}
+        for name, value in parameters.items():
+            base, _, rest = name.partition("[")
+            var = self.model.variables.get(base)
+            if name in self.model.variables or var is None or not var.dimensions:
+                out[name] = value
+                continue
+            if base not in out:
+                md = next(v for v in self.model.description.modelVariables if v.name == base)
+                out[base] = [float(x) for x in str(md.start).split()]
+            out[base][int(rest.rstrip("]")) - 1] = float(value)  # type: ignore[index]
+        return out
+
+    def set_value(self, name: str, value: float | int | bool | Sequence[float]) -> None:
+        """Set one variable (parameter or start value) by name, an FMI 3.0 array by the
+        list of its values; not for the stepping loop."""
         var = self.variable(name)
         if not var.settable_before_initialization:
             raise FMUError(f"FMU {self.model.model_name!r}: {name!r} is {_a(var.causality)} "
                            f"({var.variability}, initial {var.initial or 'calculated'}) and "
                            "cannot be set")
+        if var.dimensions:
+            self._set_array(var, [float(x) for x in value])  # type: ignore[union-attr]
+            return
         call, function, buf = self._bind("set", [name], var.kind)
         buf[0] = value
         with self._board.calling(self._code(function)):
             status = call()
+        self._check(status, function)
+
+    def _set_array(self, var: Variable, values: list[float]) -> None:
+        """fmi3SetFloat64 of an array variable (nValues = its size)."""
+        function = "fmi3SetFloat64"
+        f = getattr(self._fmi.fmu.dll, function)
+        f.restype = ctypes.c_int
+        vr = (ctypes.c_uint32 * 1)(var.valueReference)
+        buf = (ctypes.c_double * len(values))(*values)
+        with self._board.calling(self._code(function)):
+            status = f(ctypes.c_void_p(self._fmi.fmu.component), vr, ctypes.c_size_t(1), buf,
+                       ctypes.c_size_t(len(values)))
         self._check(status, function)
 
     def variable(self, name: str) -> Variable:
@@ -650,6 +692,37 @@ class Slave:
             self._fail(self._fmi.do_step_name, status)
         self.time = board_time[0] = t + h
 
+    # -- FMU state (canGetAndSetFMUstate) ---------------------------------------------
+
+    def save_state(self) -> None:
+        """Keep the FMU's state (fmi2GetFMUstate / fmi3GetFMUState; one snapshot, reused)."""
+        prefix = "fmi2" if self.model.fmi_version == 2 else "fmi3"
+        name = f"{prefix}GetFMU{'s' if prefix == 'fmi2' else 'S'}tate"
+        if self._state is None:
+            self._state = ctypes.c_void_p()
+            # FMI 3.0: doStep must allow the state to be set back (noSetFMUStatePriorTo...)
+            if hasattr(self._fmi, "_no_set_state"):
+                self._fmi._no_set_state.value = False
+        self._saved_time = self.time
+        self._check(self._call_state(name, ctypes.byref(self._state)), name)
+
+    def restore_state(self) -> None:
+        """Go back to the state kept by :meth:`save_state` (its time too)."""
+        name = "fmi2SetFMUstate" if self.model.fmi_version == 2 else "fmi3SetFMUState"
+        self._check(self._call_state(name, self._state), name)
+        self.time = self._saved_time
+
+    def _call_state(self, name: str, arg) -> int:
+        lib = self._fmi.fmu.dll
+        f = getattr(lib, name)
+        f.restype = ctypes.c_int
+        return int(f(ctypes.c_void_p(self._fmi.fmu.component), arg))
+
+    def _free_state(self) -> None:
+        if self._state is not None and self._state.value:
+            name = "fmi2FreeFMUstate" if self.model.fmi_version == 2 else "fmi3FreeFMUState"
+            self._call_state(name, ctypes.byref(self._state))
+
     # -- status and log --------------------------------------------------------------
 
     def _check(self, status: int, function: str) -> None:
@@ -689,6 +762,7 @@ class Slave:
         if self._freed:
             return
         self._freed = True
+        self._free_state()
         with self._board.calling(self._code("fmi2Terminate/fmi2FreeInstance"
                                             if self.model.fmi_version == 2 else
                                             "fmi3Terminate/fmi3FreeInstance")):
