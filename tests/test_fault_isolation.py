@@ -40,8 +40,7 @@ def experiment(folder: Path, fmu: Path, *, name: str = "faulty", duration: float
                controllers: list | None = None, execution: str = "python",
                **parameters) -> Path:
     """An experiment on FaultLink with ``parameters`` (fault, fault_at, fault_from); the
-    Python loop, which marks each FMI call (the compiled one does not: see
-    test_a_crash_in_the_compiled_loop_is_contained_too)."""
+    Python loop unless ``execution`` says otherwise."""
     data = {"name": name,
             "plant": {"fmu": str(fmu), "ports": {"tau": ["tau"], "q": ["q"], "qd": ["qd"]},
                       "parameters": parameters},
@@ -147,6 +146,50 @@ def test_a_crashing_fmu_fails_only_its_runs(tmp_path, fault_fmu, fault, death):
         assert death in failure["cause"] and f"(instance {instance})" in failure["cause"]
     assert csv_rows(tmp_path / "out" / "TDC.csv") == 51
     assert csv_rows(tmp_path / "out" / "TDCIM.csv") == 21
+    assert cmd.leftovers() == ([], [])
+
+
+PID_CONTROLLER = """
+import os
+
+from tdcim_cosim.controllers.tdc import TDC
+
+
+class PidTDC(TDC):
+    \"\"\"TDC that notes which process made it (in the file PIDS_FILE).\"\"\"
+
+    def __init__(self, **kwargs):
+        super().__init__(**kwargs)
+        with open(os.environ["PIDS_FILE"], "a") as f:
+            f.write(f"{os.getpid()}\\n")
+"""
+
+
+@pytest.mark.parametrize("fault, crashed", [(0, False), (SEGFAULT, True)],
+                         ids=["no-crash", "crash"])
+def test_the_runs_of_an_experiment_share_one_child(tmp_path, fault_fmu, fault, crashed,
+                                                   monkeypatch):
+    """The runs go one after another to one child process (one fork per experiment); a
+    crash (the 2nd run, from FaultLink's 2nd instance on) gets the next run a new child."""
+    (tmp_path / "pidctl.py").write_text(PID_CONTROLLER)
+    pids_file = tmp_path / "pids"
+    monkeypatch.setenv("PIDS_FILE", str(pids_file))
+    controllers = [{"label": f"R{i}", "class": "pidctl:PidTDC", "params": {"Mbar": 1.0}}
+                   for i in range(3)]
+    path = experiment(tmp_path, fault_fmu, fault=fault, fault_at=0.02, fault_from=2,
+                      controllers=controllers)
+    cmd = Command(tmp_path, "run", path, "-o", tmp_path / "out")
+    code, _, err = cmd.wait()
+    assert code == (1 if crashed else 0), err
+    made = [int(line) for line in pids_file.read_text().split()]
+    in_runs = [pid for pid in made if pid != cmd.proc.pid]  # not the validation's
+    assert len(made) == 6 and len(in_runs) == 3, made
+    if crashed:
+        assert in_runs[0] == in_runs[1] != in_runs[2]
+    else:
+        assert in_runs[0] == in_runs[1] == in_runs[2]
+    statuses = [r["status"] for r in summary_runs(tmp_path / "out").values()]
+    assert statuses == (["ok", "failed", "failed"] if crashed else ["ok"] * 3)
     assert cmd.leftovers() == ([], [])
 
 
