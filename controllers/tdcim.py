@@ -28,6 +28,7 @@ from __future__ import annotations
 from typing import Literal
 
 import numpy as np
+
 from tdcim_cosim.controllers.base import Vector
 from tdcim_cosim.controllers.tde import JointSpaceController
 

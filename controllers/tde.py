@@ -14,6 +14,7 @@ takes the floats directly, see ``_step_floats``).
 from __future__ import annotations
 
 import numpy as np
+
 from tdcim_cosim.controllers.base import DiscreteController, Sample, Vector, as_diagonal
 from tdcim_cosim.controllers.estimators import (
     AccelerationEstimator,

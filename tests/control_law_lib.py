@@ -8,11 +8,11 @@ import subprocess
 from pathlib import Path
 
 import numpy as np
+
 from tdcim_cosim.controllers.base import DiscreteController
 from tdcim_cosim.controllers.pid import PD, PID
 from tdcim_cosim.controllers.tdc import TDC
 from tdcim_cosim.controllers.tdcim import TDCIM
-
 from tdcim_cosim.experiment import fmubuild
 from tdcim_cosim.paths import FMU_SOURCES
 

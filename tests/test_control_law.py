@@ -10,11 +10,11 @@ import itertools
 import numpy as np
 import pytest
 from numpy.testing import assert_allclose, assert_array_equal
+
 from tdcim_cosim.controllers.base import Sample
 from tdcim_cosim.controllers.pid import PD, PID
 from tdcim_cosim.controllers.tdc import TDC
 from tdcim_cosim.controllers.tdcim import TDCIM
-
 from tests.control_law_lib import NativeLaw, build, parameters_type
 
 L = 1e-3

@@ -10,8 +10,8 @@ import pytest
 from fmpy import extract, read_model_description
 from fmpy.fmi2 import FMU2Slave
 from numpy.testing import assert_allclose, assert_array_equal
-from tdcim_cosim.controllers.tdc import TDC
 
+from tdcim_cosim.controllers.tdc import TDC
 from tdcim_cosim.errors import ExperimentError
 from tdcim_cosim.experiment.controller_fmus import fmu_parameters
 from tdcim_cosim.experiment.fmubuild import builtin_fmu

@@ -18,11 +18,11 @@ from fmpy.fmi2 import (
 from fmpy.fmi3 import FMU3Slave
 from fmpy.validation import validate_fmu
 from numpy.testing import assert_array_equal
+
 from tdcim_cosim.controllers.base import Sample
 from tdcim_cosim.controllers.pid import PD, PID
 from tdcim_cosim.controllers.tdc import TDC
 from tdcim_cosim.controllers.tdcim import TDCIM
-
 from tdcim_cosim.experiment import controller_fmus
 from tdcim_cosim.experiment.controller_fmus import CONTROLLER_FMUS, INPUTS, fmu_parameters
 from tdcim_cosim.experiment.fmubuild import builtin_fmu

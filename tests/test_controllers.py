@@ -6,12 +6,12 @@ from __future__ import annotations
 import numpy as np
 import pytest
 from numpy.testing import assert_allclose
+
 from tdcim_cosim.controllers.base import Sample, as_diagonal
 from tdcim_cosim.controllers.estimators import VelocityFromPosition, make_estimator
 from tdcim_cosim.controllers.registry import make_controller, resolve_controller
 from tdcim_cosim.controllers.tdc import TDC
 from tdcim_cosim.controllers.tdcim import TDCIM
-
 from tdcim_cosim.master.blocks import ControllerBlock
 
 L = 1e-3

@@ -7,8 +7,8 @@ estimator; what cannot run compiled runs in Python under ``auto`` and is refused
 from __future__ import annotations
 
 import pytest
-from tdcim_cosim.controllers.base import DiscreteController
 
+from tdcim_cosim.controllers.base import DiscreteController
 from tdcim_cosim.experiment.runner import RunResult, run_controller
 from tdcim_cosim.experiment.schema import Experiment, load_experiment
 from tdcim_cosim.master.native import NativeUnavailableError

@@ -10,10 +10,10 @@ import numpy as np
 import pytest
 import yaml
 from cli_helpers import cli
-from tdcim_cosim.controllers.base import as_diagonal
 
 from tdcim_cosim.analysis.stability import along
 from tdcim_cosim.analysis.stability_check import reference_masses
+from tdcim_cosim.controllers.base import as_diagonal
 from tdcim_cosim.experiment.runner import run_experiment
 from tdcim_cosim.experiment.schema import load_experiment
 from tdcim_cosim.paths import EXPERIMENTS
