@@ -324,6 +324,15 @@ def fmi3_xml(name: str, m: int) -> str:
     return modelica_fmi3_xml(_controller_identity(name), variables(name, m))
 
 
+def _start_and_range(v: ControllerVariable, m: int) -> tuple[str, str]:
+    """The ``start`` attribute and the other value attributes (unit, range) of ``v``, as
+    both FMI versions write them; ``m`` is the number of joints the ports hold."""
+    start = f' start="{v.start}"' if v.start is not None else ""
+    if v.integer:
+        return start, f' min="1" max="{m}"' if v.range == "RANGE_AT_LEAST_ONE" else ""
+    return start, _attr(v)
+
+
 def modelica_fmi2_xml(identity: Identity, vs: list[ControllerVariable]) -> str:
     """The FMI 2.0 modelDescription of a co-simulation FMU with variables ``vs`` (value
     references 1, 2, ...); every output depends on every input (none: no dependency)."""
@@ -335,10 +344,7 @@ def modelica_fmi2_xml(identity: Identity, vs: list[ControllerVariable]) -> str:
             '\n      <Real declaredType="Time"/>\n    </ScalarVariable>']
     for vr, v in enumerate(vs, start=1):
         element = "Integer" if v.integer else "Real"
-        start = f' start="{v.start}"' if v.start is not None else ""
-        attrs = "" if v.integer else _attr(v)
-        if v.integer and v.range == "RANGE_AT_LEAST_ONE":
-            attrs = f' min="1" max="{m}"'
+        start, attrs = _start_and_range(v, m)
         rows.append(f"    <!-- index {vr + 1} -->\n    <ScalarVariable {_common(v, vr)} "
                     f'description="{v.description}">\n      <{element}{start}{attrs}/>\n'
                     f"    </ScalarVariable>")
@@ -387,10 +393,7 @@ def modelica_fmi3_xml(identity: Identity, vs: list[ControllerVariable]) -> str:
             'variability="continuous" declaredType="Time" description="Simulation time"/>']
     for vr, v in enumerate(vs, start=1):
         element = "Int32" if v.integer else "Float64"
-        start = f' start="{v.start}"' if v.start is not None else ""
-        attrs = "" if v.integer else _attr(v)
-        if v.integer and v.range == "RANGE_AT_LEAST_ONE":
-            attrs = f' min="1" max="{m}"'
+        start, attrs = _start_and_range(v, m)
         rows.append(f'    <{element} {_common(v, vr)}{attrs}{start} '
                     f'description="{v.description}"/>')
     inputs = " ".join(str(vr) for vr, v in enumerate(vs, start=1) if v.causality == "input")

@@ -100,8 +100,10 @@ class CallBoard:
     def calling(self, code: int) -> Iterator[None]:
         """Mark a (set-up, not per-step) call as in progress for the block."""
         self.ints[_CODE] = code
-        yield
-        self.ints[_CODE] = 0
+        try:
+            yield
+        finally:  # a call that raised is not in progress any more
+            self.ints[_CODE] = 0
 
     def log(self, text: str) -> None:
         """Keep an FMU log message (the last :data:`LOG_SLOTS` are kept)."""
