@@ -52,11 +52,21 @@ def _cpu() -> float:
     return own.ru_utime + own.ru_stime
 
 
-def _process_cpu(pid: int) -> float:
-    """CPU seconds (user + system) of process ``pid`` so far."""
-    with open(f"/proc/{pid}/stat") as f:
-        fields = f.read().rsplit(")", 1)[1].split()
-    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+def _process_cpu(pid: int, *, children: bool = True) -> float:
+    """CPU seconds (user + system) of process ``pid`` so far, with those of its children
+    (the isolation child that runs the runs of a worker's points): living ones read from
+    ``/proc``, ended and waited-for ones from the process's own counters of them."""
+    try:
+        with open(f"/proc/{pid}/stat") as f:
+            fields = f.read().rsplit(")", 1)[1].split()
+        kids = []
+        for task in os.listdir(f"/proc/{pid}/task") if children else ():
+            with open(f"/proc/{pid}/task/{task}/children") as f:
+                kids += [int(c) for c in f.read().split()]
+    except FileNotFoundError:  # ended meanwhile
+        return 0.0
+    own = sum(int(x) for x in fields[11:15 if children else 13]) / os.sysconf("SC_CLK_TCK")
+    return own + sum(_process_cpu(c) for c in kids)
 
 
 def _server_cpu() -> float:
@@ -64,7 +74,7 @@ def _server_cpu() -> float:
     from multiprocessing import forkserver
 
     pid = forkserver._forkserver._forkserver_pid
-    return _process_cpu(pid) if pid else 0.0
+    return _process_cpu(pid, children=False) if pid else 0.0  # the workers are its children
 
 
 def _workers_cpu(backend: Backend) -> float:
