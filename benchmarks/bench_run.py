@@ -1,18 +1,26 @@
 """Wall time of ``tdcim-cosim run`` on the paper experiments, by phase (issue 15).
 
-For ``paper_1dof_coulomb.yaml`` and ``paper_2dof_circle.yaml``: each phase of a run in a
-fresh interpreter (``python -c``, so that the imports are measured as a user meets them):
+For ``paper_1dof_coulomb.yaml`` and ``paper_2dof_circle.yaml``, two measures, each in
+fresh processes, interleaved:
 
-* imports: what the run command imports before it plots (``tdcim_cosim.commands.run``,
-  the experiment schema, the runner, the results writer);
-* load and build check: the experiment file validated, the built-in FMU found in the cache;
-* simulation: ``run_experiment`` (every controller);
-* outputs: CSVs, summary.json, report.md (``write_results`` with no plots);
-* plots: the experiment's figures (``write_plots``), matplotlib's import included;
-* the whole command, ``tdcim-cosim run ... --force``, in its own process.
+* the whole command, ``tdcim-cosim run ... --force -q``, as a user runs it;
+* the same command run by ``tdcim_cosim.cli.entry`` in ``python -c`` with a clock on
+  the functions that bound its phases (the wall clock, shared with this process):
 
-Each is the min (median) of ``--repeat`` fresh processes. Target: the 2-DOF paper run,
-plots included, under a second.
+  - start and imports: from the launch of the process to the experiment file's loading
+    (the interpreter, the CLI, the run command's modules);
+  - load: the experiment file validated;
+  - build check: the built-in FMU found in the cache (``fmu_source``);
+  - simulation: ``run_experiment`` (every controller; the build check left out);
+  - outputs: the CSVs and summary.json;
+  - plots and report: the figures and report.md (what is left of matplotlib's import
+    after the simulation, the figures drawn side by side by forked helpers);
+  - other: the rest up to the written folder (options, locks, the folder renamed);
+  - exit: from the written folder to the end of the process;
+  - total (timed): launch to end, the sum of the above.
+
+Each is the min (median) of ``--repeat`` runs. Target: the 2-DOF paper run, plots
+included, under a second.
 
 Usage: ``python benchmarks/bench_run.py [--repeat R]``
 """
@@ -30,43 +38,55 @@ import time
 
 from tdcim_cosim.paths import EXPERIMENTS
 
-PHASES = r"""
+TIMED = r"""
 import json, sys, time
-t = {}
-start = time.perf_counter()
-import tdcim_cosim.commands.run
-from pathlib import Path
-from dataclasses import replace
-from tdcim_cosim.experiment.schema import load_experiment
-from tdcim_cosim.experiment.runner import fmu_source, run_experiment
-from tdcim_cosim.outputs.results import write_results
-t["imports"] = time.perf_counter() - start
-start = time.perf_counter()
-e = load_experiment(sys.argv[1])
-fmu_source(e.plant)
-t["load and build check"] = time.perf_counter() - start
-start = time.perf_counter()
-result = run_experiment(e)
-t["simulation"] = time.perf_counter() - start
-out = Path(sys.argv[2])
-no_plots = replace(result, experiment=e.model_copy(update={"outputs": e.outputs.model_copy(
-    update={"plots": []})}))
-start = time.perf_counter()
-write_results(no_plots, out / "a", force=True)
-t["outputs"] = time.perf_counter() - start
-start = time.perf_counter()
-from tdcim_cosim.outputs.plots import write_plots
-(out / "b").mkdir(exist_ok=True)
-write_plots(result, out / "b", e.outputs.plots)
-t["plots"] = time.perf_counter() - start
-print(json.dumps(t))
+clock = {}
+import tdcim_cosim.experiment.runner as runner
+import tdcim_cosim.experiment.schema as schema
+import tdcim_cosim.outputs.results as results
+from tdcim_cosim import cli
+
+def timed(module, name, key):
+    function = getattr(module, name)
+    def wrapper(*args, **kwargs):
+        start = time.time()
+        try:
+            return function(*args, **kwargs)
+        finally:
+            clock.setdefault(key, []).append((start, time.time()))
+    setattr(module, name, wrapper)
+
+for module, name in [(schema, "load_experiment"), (runner, "fmu_source"),
+                     (runner, "run_experiment"), (results, "_write_data"),
+                     (results, "_write_documents"), (results, "write_results")]:
+    timed(module, name, name)
+sys.argv = ["tdcim-cosim", "run", sys.argv[1], "--force", "-q", "-o", sys.argv[2]]
+try:
+    cli.entry()
+finally:
+    print(json.dumps(clock), flush=True)
 """
 
 
-def phases(path: str, folder: str) -> dict[str, float]:
-    out = subprocess.run([sys.executable, "-c", PHASES, path, folder], check=True,
+def timed_phases(path: str, folder: str) -> dict[str, float]:
+    launch = time.time()
+    out = subprocess.run([sys.executable, "-c", TIMED, path, folder], check=True,
                          capture_output=True, text=True).stdout
-    return json.loads(out.strip().splitlines()[-1])
+    end = time.time()
+    clock = json.loads(out.strip().splitlines()[-1])
+
+    def span(key: str) -> float:
+        return sum(b - a for a, b in clock[key])
+
+    written = clock["write_results"][0][1]
+    phases = {"start and imports": clock["load_experiment"][0][0] - launch,
+              "load": span("load_experiment"), "build check": span("fmu_source"),
+              "simulation": span("run_experiment") - span("fmu_source"),
+              "outputs": span("_write_data"), "plots and report": span("_write_documents")}
+    phases["other"] = written - launch - sum(phases.values())
+    phases["exit"] = end - written
+    phases["total (timed)"] = end - launch
+    return phases
 
 
 def whole(path: str, folder: str) -> float:
@@ -87,10 +107,10 @@ def main() -> None:
         for _ in range(args.repeat):  # interleaved
             for name in names:
                 path = str(EXPERIMENTS / name)
-                for phase, seconds in phases(path, folder).items():
+                for phase, seconds in timed_phases(path, os.path.join(folder, "a")).items():
                     times[name].setdefault(phase, []).append(seconds)
                 times[name].setdefault("whole command", []).append(
-                    whole(path, os.path.join(folder, "cmd")))
+                    whole(path, os.path.join(folder, "b")))
     for name in names:
         print(f"{name}: wall s, min (median) of {args.repeat} fresh processes")
         for phase, values in times[name].items():

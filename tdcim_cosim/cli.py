@@ -14,6 +14,7 @@ shown under the logger ``tdcim_cosim.fmu``.
 from __future__ import annotations
 
 import argparse
+import gc
 import importlib
 import logging
 import os
@@ -122,5 +123,14 @@ def main(argv: list[str] | None = None) -> int:
         return 1
 
 
+def entry() -> None:
+    """The ``tdcim-cosim`` program: :func:`main`, then exit without the collector's last
+    passes over every object left (0.2-0.3 s once matplotlib is loaded; ``gc.freeze``
+    keeps them from it, the memory goes back with the process; atexit handlers run)."""
+    status = main()
+    gc.freeze()
+    sys.exit(status)
+
+
 if __name__ == "__main__":
-    sys.exit(main())
+    entry()

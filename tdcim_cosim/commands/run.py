@@ -83,6 +83,10 @@ def run(args: argparse.Namespace) -> int:
     need = check_memory(experiment)
     if not args.quiet:
         print(f"memory: {len(experiment.controllers)} run(s) recording {need} each")
+    if experiment.outputs.plots:
+        from tdcim_cosim.outputs import preload
+
+        preload.during_runs()  # matplotlib imported while the child simulates
     with OutdirLock(outdir, "run"):
         total = experiment.n_steps * len(experiment.controllers)
         with tqdm(total=total, unit="step", desc=experiment.name, file=sys.stderr,

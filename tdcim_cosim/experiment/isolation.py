@@ -291,7 +291,7 @@ def _serve(target: Callable, jobs: int, done: int, board: CallBoard, folder: Pat
     the end of file (the parent closed it or ended)."""
     code = 70
     try:
-        _die_with(parent)
+        die_with(parent)
         os.setpgid(0, 0)
         signal.signal(signal.SIGINT, signal.default_int_handler)
         signal.signal(signal.SIGTERM, signal.default_int_handler)
@@ -330,7 +330,7 @@ def _run_job(target: Callable, shared, job, folder: Path, board: CallBoard) -> b
     return _pickled(outcome, caught)
 
 
-def _die_with(parent: int) -> None:
+def die_with(parent: int) -> None:
     """Have the kernel kill this process when its parent ends (Linux)."""
     with contextlib.suppress(Exception):
         libc = ctypes.CDLL(None, use_errno=True)

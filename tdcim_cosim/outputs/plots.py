@@ -6,6 +6,7 @@ figure state is touched.
 
 from __future__ import annotations
 
+import functools
 import textwrap
 from collections.abc import Sequence
 from pathlib import Path
@@ -19,6 +20,7 @@ from matplotlib.ticker import NullLocator
 from tdcim_cosim.experiment.joints import effort_units, shown
 from tdcim_cosim.experiment.runner import ExperimentResult, RunResult
 from tdcim_cosim.experiment.schema import parameters_text
+from tdcim_cosim.outputs.forked import do_all
 
 DPI = 120
 
@@ -271,10 +273,19 @@ PLOTS = {"error": plot_errors, "torque": plot_torques, "friction": plot_friction
 """Plot name (experiment ``outputs.plots``) -> function(result, path)."""
 
 
+COSTS = {"error": 3.0, "torque": 1.0, "friction": 1.0, "tracking": 1.0, "joints": 2.5}
+"""Drawing time of a plot per joint, relative (measured); ``xy``: :data:`XY_COST`."""
+XY_COST = 2.0
+
+
 def write_plots(result: ExperimentResult, folder: Path, names: Sequence[str]) -> list[Path]:
-    """Write the plots ``names`` as ``<name>.png`` into ``folder``; the files written."""
-    written = [PLOTS[name](result, folder / f"{name}.png") for name in names]
-    return [p for p in written if p is not None]
+    """Write the plots ``names`` as ``<name>.png`` into ``folder``; the files written.
+    The figures are drawn side by side by this process and forked helpers, one per
+    further CPU (:mod:`tdcim_cosim.outputs.forked`)."""
+    n = result.experiment.plant.n
+    tasks = [functools.partial(PLOTS[name], result, folder / f"{name}.png") for name in names]
+    costs = [COSTS[name] * n if name in COSTS else XY_COST for name in names]
+    return [p for p in do_all(tasks, costs) if p is not None]
 
 
 def _save(fig: Figure, path: Path) -> Path:

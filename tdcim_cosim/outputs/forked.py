@@ -1,0 +1,141 @@
+"""Independent tasks (the figures of a results folder) shared out between this process and
+forked helper processes, one per further CPU, so that they are done side by side.
+
+Each task is done once and its result (small, picklable: the file written) comes back in
+order. A helper does its share, then sends back the results of the tasks it finished; a
+task it did not finish (it raised, the helper crashed, was killed or did not answer in
+time) is done again here, so that it fails here as it would without helpers, with its
+own error and traceback. Ctrl-C reaches the helpers too (same process group); whatever
+way this process leaves, its helpers are killed and reaped first (no zombie), and a
+helper dies with this process (``PR_SET_PDEATHSIG``).
+"""
+
+from __future__ import annotations
+
+import contextlib
+import os
+import pickle
+import select
+import signal
+import sys
+import time
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from typing import TypeVar
+
+from tdcim_cosim.experiment.isolation import die_with
+from tdcim_cosim.interrupts import deferred_interrupt
+
+R = TypeVar("R")
+
+PATIENCE = 30.0
+"""Seconds a helper may take beyond this process's own share before its tasks are done
+here instead (a helper that hangs)."""
+
+
+@dataclass
+class _Helper:
+    pid: int
+    pipe: int  # read end: the pickled {task index: result} of what it did
+    tasks: list[int]
+
+
+def do_all(tasks: Sequence[Callable[[], R]], costs: Sequence[float]) -> list[R]:
+    """``[task() for task in tasks]``, the tasks shared out by their ``costs`` (relative
+    times) between this process and forked helpers (none where fork is not available,
+    one CPU or one task)."""
+    groups = _groups(costs, min(len(tasks), _cpus()) if hasattr(os, "fork") else 1)
+    results: dict[int, R] = {}
+    helpers: list[_Helper] = []
+    try:
+        for group in groups[1:]:
+            with deferred_interrupt():  # a helper forked is a helper ended
+                helpers.append(_fork(tasks, group))
+        start = time.monotonic()
+        results.update((i, tasks[i]()) for i in groups[0])
+        patience = PATIENCE + 10 * (time.monotonic() - start)
+        for helper in helpers:
+            results.update(_collect(helper, patience))
+    finally:
+        for helper in helpers:
+            _end(helper)
+    return [results[i] if i in results else tasks[i]() for i in range(len(tasks))]
+
+
+def _cpus() -> int:
+    try:
+        return len(os.sched_getaffinity(0))
+    except (AttributeError, OSError):
+        return os.cpu_count() or 1
+
+
+def _groups(costs: Sequence[float], n: int) -> list[list[int]]:
+    """Task indices in ``n`` groups of about equal cost (the costliest first, each to the
+    group with the least so far); no empty group; each group in task order."""
+    groups: list[list[int]] = [[] for _ in range(max(1, n))]
+    totals = [0.0] * len(groups)
+    for i in sorted(range(len(costs)), key=lambda i: -costs[i]):
+        g = totals.index(min(totals))
+        groups[g].append(i)
+        totals[g] += costs[i]
+    return [sorted(g) for g in groups if g]
+
+
+def _fork(tasks: Sequence[Callable[[], R]], group: list[int]) -> _Helper:
+    read, write = os.pipe()
+    for stream in (sys.stdout, sys.stderr):  # nothing buffered is written twice
+        with contextlib.suppress(Exception):
+            stream.flush()
+    pid = os.fork()
+    if pid == 0:  # the helper: never returns
+        os.close(read)
+        _serve(tasks, group, write)
+    os.close(write)
+    return _Helper(pid, read, group)
+
+
+def _serve(tasks: Sequence[Callable[[], R]], group: list[int], pipe: int) -> None:
+    try:
+        die_with(os.getppid())
+        done = {}
+        for i in group:
+            try:
+                done[i] = tasks[i]()
+            except BaseException:  # noqa: BLE001 -- done again (and raised) by the parent
+                break
+        data = pickle.dumps(done)
+        while data:
+            data = data[os.write(pipe, data):]
+    finally:
+        os._exit(0)  # no atexit handler, no flush of the parent's buffers
+
+
+def _collect(helper: _Helper, patience: float) -> dict:
+    """The results the helper sent, {} if it sent none within ``patience`` s."""
+    parts, deadline = [], time.monotonic() + patience
+    try:
+        while select.select([helper.pipe], [], [], max(0.0, deadline - time.monotonic()))[0]:
+            part = os.read(helper.pipe, 1 << 16)
+            if not part:
+                return pickle.loads(b"".join(parts))
+            parts.append(part)
+    except (OSError, pickle.UnpicklingError, EOFError, ValueError):
+        pass
+    return {}
+
+
+def _end(helper: _Helper) -> None:
+    with contextlib.suppress(OSError):
+        os.close(helper.pipe)
+    with contextlib.suppress(ProcessLookupError):
+        os.kill(helper.pid, signal.SIGKILL)
+    while True:
+        try:
+            os.waitpid(helper.pid, 0)
+            return
+        except InterruptedError:
+            continue
+        except ChildProcessError:
+            return
+        except KeyboardInterrupt:  # again: it is killed, reap it all the same
+            continue
