@@ -43,6 +43,9 @@ from tdcim_cosim.experiment.fmu_checks import check_component_variables, check_p
 from tdcim_cosim.experiment.initial_state import check_initial_state
 from tdcim_cosim.experiment.joints import block_units, effort_units, port_units, shown
 from tdcim_cosim.experiment.metrics import TrackingMetrics, tracking_metrics
+from tdcim_cosim.experiment.reuse import keep as keep_system
+from tdcim_cosim.experiment.reuse import reusable
+from tdcim_cosim.experiment.reuse import start as start_system
 from tdcim_cosim.experiment.schema import Component, Experiment, Plant, parameter_items
 from tdcim_cosim.experiment.trajectories import Trajectory
 from tdcim_cosim.master.blocks import ControllerBlock, TrajectoryBlock
@@ -361,16 +364,15 @@ def _run(experiment: Experiment, spec, model: FMUModel, components, progress,
     description = describe_system(experiment, model, trajectory, controller,
                                   components=components, spec=spec)
     signals = _signals(experiment, description)
+    reuse = reusable(experiment, controller_fmu=ctrl_model is not None)
     try:
-        system = description.build(start_time=experiment.start_time,
-                                   stop_time=experiment.start_time + experiment.duration,
-                                   algorithm=experiment.algorithm,
-                                   loop_break=experiment.loop_break)
+        system = start_system(experiment, description, reuse=reuse)
     except SimulationError as err:  # the FMU refused a parameter or failed to initialise
         return _result(spec, "failed", Failure(experiment.start_time, err.cause),
                        _empty_recording(signals, description), _extra_units(experiment, model),
                        joints=experiment.plant.joint_kinds)
-    with system:
+    outcome = None
+    try:
         q_d, qd_d, _ = trajectory.sample(experiment.start_time)
         notes = check_initial_state(experiment, system, model, q_d, qd_d)
         every = experiment.outputs.record_every
@@ -380,6 +382,9 @@ def _run(experiment: Experiment, spec, model: FMUModel, components, progress,
                               observers=[recorder, guard], progress=progress,
                               mode=experiment.execution)
         outcome = execution.run(experiment.n_steps)
+    finally:
+        keep_system(system, reuse=reuse,
+                    ended_well=outcome is not None and outcome.status != "interrupted")
     breaks = tuple(str(c) for c in system.breaks)
     steps, iterations = system.iterations
     return replace(_result(spec, outcome.status, outcome.failure, recorder.recording(),

@@ -704,6 +704,7 @@ class Process(_Strict):
     that an FMU crash or hang fails only that run; limits end a run as failed."""
 
     isolated: bool = True
+    reuse_instances: Literal["auto", "always", "never"] = "auto"
     timeout: PositiveFinite | None = None
     call_timeout: PositiveFinite | None = 30.0
     memory: PositiveFinite | None = None

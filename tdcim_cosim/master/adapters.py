@@ -44,6 +44,7 @@ class Adapter:
     """What :class:`Slave` needs from an FMI version."""
 
     do_step_name: str
+    reset_name: str
     _terminate_name: str
     _functions_by_kind: dict[tuple[str, Kind], str]
     _ctypes_by_kind: dict[Kind, type]
@@ -99,6 +100,10 @@ class Adapter:
     def do_step(self, t: float, h: float) -> int:
         raise NotImplementedError
 
+    def reset(self) -> int:
+        """fmi2Reset / fmi3Reset of the instance: its status."""
+        return self.fmu._functions[self.reset_name](self.fmu.component)
+
     def close(self, *, terminate: bool) -> None:
         """Terminate and free the instance; the fmpy object (library still loaded) goes
         back to the model for its next slave (:meth:`FMUModel.close` unloads it)."""
@@ -114,6 +119,7 @@ class Adapter:
 class FMI2Adapter(Adapter):
     _fmu_class = FMU2Slave
     do_step_name = "fmi2DoStep"
+    reset_name = "fmi2Reset"
     _terminate_name = "fmi2Terminate"
     _free_name = "fmi2FreeInstance"
     _functions_by_kind = {
@@ -158,6 +164,7 @@ class FMI2Adapter(Adapter):
 class FMI3Adapter(Adapter):
     _fmu_class = FMU3Slave
     do_step_name = "fmi3DoStep"
+    reset_name = "fmi3Reset"
     _terminate_name = "fmi3Terminate"
     _free_name = "fmi3FreeInstance"
     _functions_by_kind = {

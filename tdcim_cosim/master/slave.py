@@ -179,6 +179,7 @@ class FMUModel:
         # next slave of the same class takes one instead of loading the library again
         # (1-3 ms per instance, most of a short run's setup)
         self._idle: dict[type, list] = {}
+        self._on_close: list[Callable[[], None]] = []
 
     def _interface_description(self):
         md = self.description
@@ -212,9 +213,18 @@ class FMUModel:
             adapter_cls = CS_ADAPTERS[self.fmi_version]
         return Slave(self, instance_name, adapter_cls, logging_on=logging_on)
 
+    def on_close(self, callback: Callable[[], None]) -> None:
+        """Have :meth:`close` call ``callback()`` first (to free the slaves kept by their
+        user while the library is loaded)."""
+        if callback not in self._on_close:
+            self._on_close.append(callback)
+
     def close(self) -> None:
         """Unload the FMU's library and delete the unpacked folder (after all slaves are
-        freed)."""
+        freed, and the :meth:`on_close` callbacks called)."""
+        callbacks, self._on_close = self._on_close, []
+        for callback in callbacks:
+            callback()
         for objects in self._idle.values():
             for fmu in objects:
                 fmu.freeLibrary()
@@ -558,6 +568,11 @@ class Slave:
             raise FMUError(f"FMU {self.model.model_name!r} ({self.model.path}): "
                            f"SetDebugLogging({categories}) failed: {err}{messages}") from None
 
+    @property
+    def failed(self) -> bool:
+        """Whether an FMI call of this instance returned an error (or fatal) status."""
+        return self._failed
+
     # -- setup -----------------------------------------------------------------------
 
     def setup(self, *, start_time: float = 0.0, stop_time: float | None = None,
@@ -582,6 +597,26 @@ class Slave:
             with self._board.calling(self._code(function)):
                 status = call()
             self._check(status, function)
+
+    def reset(self) -> None:
+        """Back to the state of a new instance (fmi2Reset / fmi3Reset), its ports kept
+        bound: :meth:`setup` then starts another run on it.
+
+        Raises
+        ------
+        FMUCallError
+            when the FMU rejects the reset
+        """
+        self._free_state()
+        self._state = None
+        if hasattr(self._fmi, "_no_set_state"):  # as a new instance has it (save_state)
+            self._fmi._no_set_state.value = True
+        self.messages.clear()
+        self.time = 0.0
+        function = self._fmi.reset_name
+        with self._board.calling(self._code(function)):
+            status = self._fmi.reset()
+        self._check(status, function)
 
     def _set_in_initialization(self, parameters: Mapping[str, float | int | bool]) -> None:
         """Set the values again in Initialization Mode, where FMI allows it: some FMUs

@@ -335,6 +335,18 @@ class SystemDescription:
                 f"connection {c}: sizes differ ({c.source} has {source_size} values, "
                 f"{c.target} {target_size})")
 
+    def structure(self) -> tuple:
+        """What a :class:`System` built from this description and one built from another
+        must share for :meth:`System.restart`: the slaves (names, FMU models, ports,
+        units, scaling, feedthrough), the blocks' names, types and port sizes and units,
+        and the connections — not the parameter values nor the block objects."""
+        slaves = tuple((d.name, d.model, repr(d.ports), repr(d.units), repr(d.port_units),
+                        repr(d.scaling), d.feedthrough) for d in self.slaves.values())
+        blocks = tuple((b.name, type(b), tuple((p, v.size) for p, v in b.inputs.items()),
+                        tuple((p, v.size) for p, v in b.outputs.items()),
+                        repr(self.block_units[name])) for name, b in self.blocks.items())
+        return slaves, blocks, tuple(self.connections)
+
     def feedthrough_slaves(self) -> list[str]:
         """The slaves evaluated with the blocks (direct feedthrough, module docstring)."""
         return [name for name, slave in self.slaves.items() if slave.is_feedthrough]
@@ -470,7 +482,8 @@ class SystemDescription:
         slave_order = self.slave_order(algorithm, breaks)
         system = System(self, [self.blocks[name] for name in order if name in self.blocks],
                         algorithm=algorithm, slave_order=slave_order, evaluation_order=order,
-                        breaks=breaks, iterate=iterate and bool(breaks))
+                        breaks=breaks, iterate=iterate and bool(breaks),
+                        loop_break=loop_break)
         try:
             system._instantiate(start_time, stop_time)
         except BaseException:
@@ -563,13 +576,16 @@ class System:
                  algorithm: Algorithm = "gauss_seidel",
                  slave_order: Sequence[str] | None = None,
                  evaluation_order: Sequence[str] | None = None,
-                 breaks: Sequence[Connection] = (), iterate: bool = False) -> None:
+                 breaks: Sequence[Connection] = (), iterate: bool = False,
+                 loop_break: str = "none") -> None:
         self.description = description
+        self.loop_break = loop_break
         self.blocks = blocks
         self.algorithm = algorithm
         self.breaks = list(breaks)
         self.iterate = iterate
         self.iterations = [0, 0]  # iterated steps: (steps, iterations in all)
+        self._closed = False
         self.slaves: dict[str, Slave] = {}
         self._order = list(slave_order if slave_order is not None else description.slaves)
         self._evaluation_order = list(evaluation_order if evaluation_order is not None
@@ -602,14 +618,62 @@ class System:
                 if port not in outputs:
                     self._inputs[PortRef(desc.name, port)] = slave.input_port(
                         names, conversion=conversions[port])
-        for read in [*self._reads, *(r for rs in self._feedthrough_reads.values() for r in rs)]:
-            read()  # outputs at the start time, before the first step
+        self._read_all()
         self._connect_blocks()
         self._steps = [self._slave_step(name, units) for name in self._order]
+        self._evaluations = self._evaluation_calls()
+
+    def _read_all(self) -> None:
+        """Get every output port (values at the start time, before the first step)."""
+        for read in [*self._reads, *(r for rs in self._feedthrough_reads.values() for r in rs)]:
+            read()
+
+    def _evaluation_calls(self) -> list[Callable[[float], None]]:
         blocks = {b.name: b for b in self.blocks}
-        self._evaluations = [blocks[name].do_step if name in blocks
-                             else self._feedthrough_evaluation(name)
-                             for name in self._evaluation_order]
+        return [blocks[name].do_step if name in blocks else self._feedthrough_evaluation(name)
+                for name in self._evaluation_order]
+
+    @property
+    def can_restart(self) -> bool:
+        """Whether :meth:`restart` can run it again: every slave is a co-simulation FMU
+        (a model-exchange slave's integrator is not reset)."""
+        return all(s.model.interface == "co-simulation" for s in self.slaves.values())
+
+    def restart(self, description: SystemDescription, *, start_time: float = 0.0,
+                stop_time: float | None = None) -> None:
+        """Start again at ``start_time`` [s] on the same FMU instances, as if ``description``
+        had been built: each slave reset (fmi2Reset / fmi3Reset) and set up with
+        ``description``'s parameters, the blocks replaced by ``description``'s (bound to
+        the same buffers), every port buffer as a new system has it.
+
+        ``description`` must have this system's :meth:`SystemDescription.structure`; it
+        then takes its place (its units are this system's, already resolved).
+
+        Raises
+        ------
+        SystemDescriptionError
+            when the structure differs or a slave is not co-simulation
+        FMUError, FMUCallError
+            when a slave rejects the reset, a parameter, or fails to initialise
+        """
+        if not self.can_restart or description.structure() != self.description.structure():
+            raise SystemDescriptionError("restart: the description has another structure "
+                                         "than the system's (or a model-exchange slave)")
+        description._units = self.description._units
+        self.description = description
+        self.blocks = [description.blocks[name] for name in self._evaluation_order
+                       if name in description.blocks]
+        self.iterations[:] = [0, 0]
+        for port in self._inputs.values():
+            port.values[...] = 0.0
+            port._raw[...] = 0
+        for desc in description.slaves.values():
+            slave = self.slaves[desc.name]
+            slave.reset()
+            slave.setup(start_time=start_time, stop_time=stop_time, parameters=desc.parameters)
+        self._read_all()
+        self._connect_blocks()
+        self._evaluations = self._evaluation_calls()
 
     def _feedthrough_evaluation(self, name: str) -> Callable[[float], None]:
         """``evaluate(t)`` of feedthrough slave ``name``: set its connected inputs from
@@ -756,8 +820,14 @@ class System:
                 if c.target in self._inputs and c.target not in forwarded
                 and c.target.element not in self._feedthrough]
 
+    @property
+    def closed(self) -> bool:
+        """Whether :meth:`close` was called."""
+        return self._closed
+
     def close(self) -> None:
-        """Terminate and free every slave."""
+        """Terminate and free every slave; safe to call twice."""
+        self._closed = True
         for slave in self.slaves.values():
             slave.close()
 

@@ -1,0 +1,110 @@
+"""FMU instances reused between runs of the same system (tdcim_cosim.experiment.reuse):
+bit for bit the results of new instances, and only where they may be."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from foreign_fmus import shared_layer_fmu
+
+from tdcim_cosim.experiment import reuse
+from tdcim_cosim.experiment.runner import plant_model, run_controller
+from tdcim_cosim.experiment.schema import Experiment, load_experiment
+from tdcim_cosim.paths import EXPERIMENTS
+from tdcim_cosim.sweep import load_sweep
+from tdcim_cosim.sweep.points import prepare
+
+OM_PLANT = {"fmu": None, "parameters": {"J": 1.0, "tau_c": 5.0, "d": 0.1},
+            "ports": {"tau": ["M_A"], "q": ["phiA"], "qd": ["wA"]},
+            "start": {"q": ["phi_start"], "qd": ["w_start"]}}
+
+
+def _with(e: Experiment, setting: str) -> Experiment:
+    return e.model_copy(update={"process": e.process.model_copy(
+        update={"reuse_instances": setting, "isolated": False})})
+
+
+def _map_points() -> list[Experiment]:
+    """Points of the shipped stability map: stable and diverging runs, with and without
+    Coulomb friction, the three estimators."""
+    base, _ = load_sweep(EXPERIMENTS / "stability_map_1dof.yaml")
+    picks = [{"controllers[*].params.Mbar": m, "plant.parameters.tau_c": c,
+              "controllers[*].params.acceleration": a}
+             for m, c, a in [(0.5, 5.0, "velocity_difference"), (2.4, 0.0, "plant"),
+                             (1.0, 5.0, "position_difference"), (1.9, 5.0, "plant"),
+                             (0.3, 0.0, "velocity_difference")]]
+    return [prepare(base, p).experiment for p in picks]
+
+
+def _runs(experiments: list[Experiment], setting: str) -> tuple[list, list]:
+    """Every run of the experiments on one loaded FMU; and the slaves of each run's kept
+    system (None where none was kept)."""
+    runs, kept = [], []
+    experiments = [_with(e, setting) for e in experiments]
+    with plant_model(experiments[0]) as model:
+        for e in experiments:
+            for i in range(len(e.controllers)):
+                runs.append(run_controller(e, i, model=model))
+                system = reuse._KEPT.system
+                kept.append(None if system is None else system.slaves["plant"])
+    return runs, kept
+
+
+def _same(a, b) -> bool:
+    return (a.status == b.status and str(a.failure) == str(b.failure)
+            and np.array_equal(a.recording.time, b.recording.time)
+            and a.recording.signals.keys() == b.recording.signals.keys()
+            and all(np.array_equal(a.recording.signals[k], b.recording.signals[k])
+                    for k in a.recording.signals))
+
+
+def test_reused_instances_give_the_results_of_new_ones():
+    fresh, none_kept = _runs(_map_points(), "never")
+    reused, kept = _runs(_map_points(), "auto")
+    assert none_kept == [None] * len(fresh)
+    assert {r.status for r in fresh} == {"ok", "failed"}  # diverged runs are reused too
+    assert all(_same(a, b) for a, b in zip(fresh, reused, strict=True))
+    # one instance of the built-in plant served every run after the first
+    assert all(s is kept[0] for s in kept) and kept[0] is not None
+
+
+def test_the_kept_system_is_freed_with_its_fmu():
+    e = _with(_map_points()[0], "auto")
+    with plant_model(e) as model:
+        run_controller(e, 0, model=model)
+        system = reuse._KEPT.system
+        assert system is not None and not system.closed
+    assert system.closed  # closed before the FMU's library was unloaded
+
+
+def test_a_run_whose_fmu_failed_is_not_kept(paper_dict):
+    paper_dict["plant"]["parameters"]["m"] = -1.0  # refused by the FMU at set-up
+    e = _with(Experiment.from_dict(paper_dict, source="bad.yaml"), "auto")
+    good = _with(load_experiment(EXPERIMENTS / "paper_1dof_coulomb.yaml"), "auto")
+    with plant_model(good) as model:
+        ok = run_controller(good, 0, model=model)
+        assert reuse._KEPT.system is not None
+        failed = run_controller(e, 0, model=model)
+        again = run_controller(good, 0, model=model)
+    assert ok.status == "ok" and failed.status == "failed"
+    assert "m = -1 refused" in failed.failure.cause
+    assert _same(ok, again)
+
+
+@pytest.fixture(scope="module")
+def om_link(tmp_path_factory):
+    return shared_layer_fmu("OMLink", 2, tmp_path_factory.mktemp("reuse"))
+
+
+@pytest.mark.parametrize("setting, reused", [("auto", False), ("always", True)])
+def test_other_tools_fmus_are_reused_only_when_asked(paper_dict, om_link, setting, reused):
+    paper_dict["plant"] = {**OM_PLANT, "fmu": str(om_link)}
+    points = []
+    for tau_c in (5.0, 2.0):
+        paper_dict["plant"]["parameters"]["tau_c"] = tau_c
+        points.append(Experiment.from_dict(paper_dict, source="om.yaml"))
+    fresh, _ = _runs(points, "never")
+    runs, kept = _runs(points, setting)
+    assert all(_same(a, b) for a, b in zip(fresh, runs, strict=True))
+    assert (kept[-1] is not None and kept[-1] is kept[0]) == reused
+    assert fresh[0].metrics.max_abs_error_deg != fresh[2].metrics.max_abs_error_deg  # tau_c matters
