@@ -11,7 +11,10 @@ preparing the points, the workers starting (a fresh pool per sweep), running and
 returning them. CPU time is the parent's plus that of the worker processes (read from
 ``/proc`` before the pool closes, their start-up included).
 
-Usage: ``python benchmarks/bench_stability_map.py [--points N] [--dask]``
+The machine is shared and its speed moves: ``--repeat`` rounds, each the ideal and every
+backend in turn, the min of each shown.
+
+Usage: ``python benchmarks/bench_stability_map.py [--points N] [--dask] [--repeat R]``
 """
 
 from __future__ import annotations
@@ -107,26 +110,37 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--points", type=int, default=None, help="first N points only")
     parser.add_argument("--dask", action="store_true", help="also a local Dask cluster")
+    parser.add_argument("--repeat", type=int, default=2,
+                        help="rounds (ideal and every backend in each, interleaved); the "
+                             "min of each is shown")
     args = parser.parse_args()
     base, spec = load_sweep(EXPERIMENTS / "stability_map_1dof.yaml")
     points = expand(spec)[:args.points]
-    ideal, ideal_steps = ideal_cpu(base, points)
     backends = {"local, 1 worker": (1, lambda: LocalBackend(1)),
                 "local, 2 workers": (2, lambda: LocalBackend(2))}
     if args.dask:
         backends["dask, 1 worker"] = (1, lambda: DaskBackend(n_workers=1))
         backends["dask, 2 workers"] = (2, lambda: DaskBackend(n_workers=2))
-    print(f"stability map: {len(points)} points; C-loop limit {ideal:.2f} s CPU for "
-          f"{ideal_steps} steps ({ideal / ideal_steps * 1e6:.2f} us/step)")
+    ideals, rows = [], {name: [] for name in backends}
+    for _ in range(args.repeat):
+        ideal, ideal_steps = ideal_cpu(base, points)
+        ideals.append(ideal)
+        for name, (_, make) in backends.items():
+            wall, parent, worker_cpu, steps = sweep(make, base, points)
+            assert steps == ideal_steps, (steps, ideal_steps)  # the same runs, stopped alike
+            rows[name].append((wall, parent, worker_cpu))
+    ideal, n = min(ideals), len(points)
+    print(f"stability map: {n} points; C-loop limit {ideal:.2f} s CPU for {ideal_steps} "
+          f"steps ({ideal / ideal_steps * 1e6:.2f} us/step); min of {args.repeat} rounds "
+          f"(ideal: {', '.join(f'{x:.2f}' for x in ideals)} s)")
     print(f"{'':<18} {'wall [s]':>9} {'CPU [s]':>8} {'wall/pt [ms]':>13} {'CPU/pt [ms]':>12} "
           f"{'ideal/pt [ms]':>14} {'CPU/ideal':>10} {'wall/ideal':>11}")
     walls = {}
-    for name, (workers, make) in backends.items():
-        wall, parent, worker_cpu, steps = sweep(make, base, points)
+    for name, (workers, _) in backends.items():
+        wall = min(r[0] for r in rows[name])
+        parent, worker_cpu = min((r[1] + r[2], r[1], r[2]) for r in rows[name])[1:]
         cpu = parent + worker_cpu
-        assert steps == ideal_steps, (steps, ideal_steps)  # the same runs, stopped alike
         walls[name] = wall
-        n = len(points)
         print(f"{name:<18} {wall:9.2f} {cpu:8.2f} {wall / n * 1e3:13.2f} {cpu / n * 1e3:12.2f} "
               f"{ideal / n * 1e3:14.2f} {cpu / ideal:10.2f} {wall / (ideal / workers):11.2f}"
               f"   (parent {parent:.2f} s, workers {worker_cpu:.2f} s)")

@@ -339,11 +339,13 @@ def test_a_crashing_sweep_point_fails_only_itself(tmp_path, fault_fmu, backend):
     assert cmd.leftovers()[0] == []
 
 
-def test_a_point_that_kills_its_worker_is_the_only_error(tmp_path, fault_fmu):
+@pytest.mark.parametrize("workers", ["2", "1"], ids=["single points", "batches of 2"])
+def test_a_point_that_kills_its_worker_is_the_only_error(tmp_path, fault_fmu, workers):
     """Without isolation the segfault kills the worker process: it is replaced and every
-    other point is computed in the same invocation."""
+    other point is computed in the same invocation (one worker gets its 10 points in
+    batches of 2 (engine.batches): the batch is split and run again point by point)."""
     cmd = Command(tmp_path, "sweep", sweep_experiment(tmp_path, fault_fmu, SEGFAULT), "-o",
-                  tmp_path / "out", "-q", "--workers", "2", "--no-isolation")
+                  tmp_path / "out", "-q", "--workers", workers, "--no-isolation")
     code, _, err = cmd.wait()
     assert code == 1
     statuses = point_statuses(tmp_path / "out")

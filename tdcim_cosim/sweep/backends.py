@@ -91,7 +91,8 @@ class Backend(ABC):
         self.close()
 
 
-def _describe(err: BaseException) -> str:
+def describe(err: BaseException) -> str:
+    """An error as ``ExceptionType: message`` (a point's error)."""
     return f"{type(err).__name__}: {err}"
 
 
@@ -181,7 +182,7 @@ class LocalBackend(Backend):
                 lost.append(futures[future])
                 continue
             yield Done(futures[future], None if err else future.result(),
-                       None if err is None else _describe(err))
+                       None if err is None else describe(err))
         if lost:
             self._kill()
         return lost
@@ -348,12 +349,12 @@ class DaskBackend(Backend):
             except (CommClosedError, OSError):  # computed, but the scheduler went away
                 return Done(i, None, self._lost())
             except Exception as err:  # noqa: BLE001 -- lost on the way: say how
-                return Done(i, None, _describe(err))
+                return Done(i, None, describe(err))
         if future.status == "error":
             err = future.exception()
             if isinstance(err, KilledWorker):
                 return Done(i, None, _killed(err))
-            return Done(i, None, _describe(err))
+            return Done(i, None, describe(err))
         return Done(i, None, self._lost())
 
     def _lost(self) -> str:

@@ -31,7 +31,7 @@ from tdcim_cosim.sweep.backends import Backend, Done, LocalBackend
 from tdcim_cosim.sweep.files import FileBundle, PointTask, pack
 from tdcim_cosim.sweep.points import PreparedPoint, prepare, result_data
 from tdcim_cosim.sweep.store import PointStore
-from tdcim_cosim.sweep.worker import run_point
+from tdcim_cosim.sweep.worker import run_points
 
 log = logging.getLogger(__name__)
 
@@ -199,25 +199,54 @@ def _known_results(prepared: list[PreparedPoint], store: PointStore | None
     return found
 
 
+BATCH = 8
+"""Most points sent to a worker at once (fewer, larger messages; a batch is split into
+single points when its worker dies)."""
+
+
+def batches(n_points: int, workers: int) -> list[list[int]]:
+    """The point indices 0 ... n_points - 1 in batches of at most :data:`BATCH`, small
+    enough that every worker gets about four (the last ones end together)."""
+    size = max(1, min(BATCH, n_points // (4 * max(workers, 1))))
+    return [list(range(i, min(i + size, n_points))) for i in range(0, n_points, size)]
+
+
 def _compute(plan: Plan, backend: Backend | None, progress: bool, *, done: int,
              results: dict[str, PointResult]) -> None:
-    """Run the points, adding each result to ``results`` as it arrives."""
+    """Run the points in batches, adding each result to ``results`` as it arrives; the
+    points of a batch whose worker died (or that failed as a whole) are run again one by
+    one, so that only the point at fault is in error."""
     own = backend is None
     if backend is None:
         backend = LocalBackend(min(os.cpu_count() or 1, len(plan.todo)))
     try:
         with _Progress(done + len(plan.todo), done, enabled=progress) as bar:
-            for outcome in backend.map(run_point, plan.tasks, bundle=plan.bundle):
-                point = plan.todo[outcome.index]
-                result = _result(point, outcome)
-                if plan.store is not None and result.status != "error" \
-                        and not result.contained:
-                    plan.store.save(point.key, _record(point, result))
-                results[point.key] = result
-                bar.add(result)
+            todo = batches(len(plan.todo), backend.workers)
+            while todo:
+                again = []
+                tasks = [[plan.tasks[i] for i in batch] for batch in todo]
+                for outcome in backend.map(run_points, tasks, bundle=plan.bundle):
+                    batch = todo[outcome.index]
+                    if outcome.error is not None and len(batch) > 1:
+                        again += [[i] for i in batch]
+                        continue
+                    values = outcome.value or [(None, outcome.error)] * len(batch)
+                    for i, (value, error) in zip(batch, values, strict=True):
+                        _arrived(plan, plan.todo[i], Done(i, value, error), results, bar)
+                todo = again
     finally:
         if own:
             backend.close()
+
+
+def _arrived(plan: Plan, point: PreparedPoint, outcome: Done,
+             results: dict[str, PointResult], bar: _Progress) -> None:
+    """Store (unless in error or contained) and count a point's outcome."""
+    result = _result(point, outcome)
+    if plan.store is not None and result.status != "error" and not result.contained:
+        plan.store.save(point.key, _record(point, result))
+    results[point.key] = result
+    bar.add(result)
 
 
 def _result(point: PreparedPoint, outcome: Done) -> PointResult:

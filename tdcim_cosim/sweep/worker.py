@@ -24,6 +24,7 @@ from tdcim_cosim.experiment.runner import (
 from tdcim_cosim.experiment.schema import Experiment
 from tdcim_cosim.master.slave import FMUModel
 from tdcim_cosim.outputs.results import summary_dict
+from tdcim_cosim.sweep.backends import describe
 from tdcim_cosim.sweep.files import PLANT, PointTask, import_controllers, localise
 
 _MODELS: dict[tuple[Path, tuple[tuple[str, Any], ...]], FMUModel] = {}
@@ -59,6 +60,20 @@ def run_point(task: PointTask) -> list[dict[str, Any]]:
                 break
     entries = summary_dict(ExperimentResult(experiment, runs))["runs"]
     return [{"failure": None, **entry} for entry in entries]
+
+
+def run_points(tasks: list[PointTask]) -> list[tuple[list[dict[str, Any]] | None,
+                                                     str | None]]:
+    """:func:`run_point` of each task, one after another (a batch of points sent to a
+    worker at once); per task (summary entries, None) or, when it raised, (None, the
+    error as ``ExceptionType: message``)."""
+    out: list[tuple[list[dict[str, Any]] | None, str | None]] = []
+    for task in tasks:
+        try:
+            out.append((run_point(task), None))
+        except Exception as err:  # noqa: BLE001 -- the point's error, the others go on
+            out.append((None, describe(err)))
+    return out
 
 
 def _model(experiment: Experiment, path: Path | None = None) -> FMUModel:
