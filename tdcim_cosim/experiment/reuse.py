@@ -54,11 +54,12 @@ def start(experiment: Experiment, description: SystemDescription, *, reuse: bool
     """
     kept, _KEPT.system = _KEPT.system, None
     stop = experiment.start_time + experiment.duration
-    if kept is not None and reuse and not kept.closed and _fits(kept, experiment, description):
+    if kept is not None and reuse and not kept.closed and _fits(kept, experiment):
         try:
             kept.restart(description, start_time=experiment.start_time, stop_time=stop)
             return kept
-        except Exception:  # noqa: BLE001 -- a new build gives the FMU's error, if any
+        except Exception:  # noqa: BLE001 -- another structure; or a new build gives the
+            # FMU's error, if any
             pass
     if kept is not None:
         kept.close()
@@ -66,11 +67,10 @@ def start(experiment: Experiment, description: SystemDescription, *, reuse: bool
                              algorithm=experiment.algorithm, loop_break=experiment.loop_break)
 
 
-def _fits(system: System, experiment: Experiment, description: SystemDescription) -> bool:
+def _fits(system: System, experiment: Experiment) -> bool:
+    """Built with the experiment's options (restart checks the structure)."""
     return (system.algorithm == experiment.algorithm
-            and system.loop_break == experiment.loop_break
-            and system.can_restart
-            and system.description.structure() == description.structure())
+            and system.loop_break == experiment.loop_break and system.can_restart)
 
 
 def keep(system: System, *, reuse: bool, ended_well: bool) -> None:

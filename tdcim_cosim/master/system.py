@@ -586,6 +586,7 @@ class System:
         self.iterate = iterate
         self.iterations = [0, 0]  # iterated steps: (steps, iterations in all)
         self._closed = False
+        self._structure: tuple | None = None  # of the description, for restart
         self.slaves: dict[str, Slave] = {}
         self._order = list(slave_order if slave_order is not None else description.slaves)
         self._evaluation_order = list(evaluation_order if evaluation_order is not None
@@ -656,7 +657,9 @@ class System:
         FMUError, FMUCallError
             when a slave rejects the reset, a parameter, or fails to initialise
         """
-        if not self.can_restart or description.structure() != self.description.structure():
+        if self._structure is None:
+            self._structure = self.description.structure()
+        if not self.can_restart or description.structure() != self._structure:
             raise SystemDescriptionError("restart: the description has another structure "
                                          "than the system's (or a model-exchange slave)")
         description._units = self.description._units
