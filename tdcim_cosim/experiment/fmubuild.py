@@ -23,7 +23,8 @@ import sys
 import tempfile
 import xml.etree.ElementTree as ET
 import zipfile
-from collections.abc import Iterable, Sequence
+from collections.abc import Iterable, Iterator, Sequence
+from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -270,7 +271,8 @@ def builtin_fmu(name: str, fmi_version: int = 2, *, source_root: Path | None = N
     """
     key = (name, fmi_version, str(source_root), os.environ.get("CC"), str(cache_dir()))
     known = _BUILT.get(key)
-    if known is not None and known[0].is_file() and _stats(known[1]) == known[2]:
+    if known is not None and (_FIXED[0] or (known[0].is_file()
+                                            and _stats(known[1]) == known[2])):
         return known[0]  # nothing it was built from has changed: no hashing again
     sources = collect_sources(name, fmi_version, source_root)
     cache = cache_dir()
@@ -292,6 +294,22 @@ def builtin_fmu(name: str, fmi_version: int = 2, *, source_root: Path | None = N
 _BUILT: dict[tuple, tuple[Path, tuple[Path, ...], tuple]] = {}
 """builtin_fmu's answers in this process: (FMU, the files it was built from, their size
 and modification time), so that a sweep point costs a few stat calls, not a hash."""
+
+
+_FIXED = [0]
+"""Depth of :func:`sources_fixed` blocks: inside one, a built FMU is not checked again."""
+
+
+@contextmanager
+def sources_fixed() -> Iterator[None]:
+    """Within the block, :func:`builtin_fmu` takes an FMU it has built or checked in this
+    process as it is, without looking at its sources again (the many look-ups of one
+    step, e.g. preparing the points of a sweep)."""
+    _FIXED[0] += 1
+    try:
+        yield
+    finally:
+        _FIXED[0] -= 1
 
 
 def _stats(paths: Sequence[Path]) -> tuple:

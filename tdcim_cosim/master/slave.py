@@ -540,6 +540,7 @@ class Slave:
         self._failed = False
         self._freed = False
         self._state: ctypes.c_void_p | None = None  # FMU state kept by save_state
+        self._setters: dict[str, tuple] = {}  # set_value's bound calls, by variable
         self._saved_time = 0.0
         self._board = calls.BOARD
         prefix = "fmi2" if model.fmi_version == 2 else "fmi3"
@@ -654,7 +655,9 @@ class Slave:
         if var.dimensions:
             self._set_array(var, [float(x) for x in value])  # type: ignore[union-attr]
             return
-        call, function, buf = self._bind("set", [name], var.kind)
+        if name not in self._setters:  # bound once per instance (runs reuse instances)
+            self._setters[name] = self._bind("set", [name], var.kind)
+        call, function, buf = self._setters[name]
         buf[0] = value
         with self._board.calling(self._code(function)):
             status = call()

@@ -26,6 +26,7 @@ from typing import Any, Literal
 from tqdm import tqdm
 
 from tdcim_cosim import __version__
+from tdcim_cosim.experiment.fmubuild import sources_fixed
 from tdcim_cosim.experiment.schema import Experiment
 from tdcim_cosim.sweep.backends import Backend, Done, LocalBackend
 from tdcim_cosim.sweep.files import FileBundle, PointTask, pack
@@ -139,12 +140,13 @@ def plan(base: Experiment, points: Sequence[Mapping[str, Any]], *,
          store: Path | None = None) -> Plan:
     """Prepare the points, take what the store holds and read the files of the rest
     (the first half of :func:`evaluate`)."""
-    prepared = [prepare(base, p) for p in points]
-    point_store = PointStore(store) if store is not None else None
-    found = _known_results(prepared, point_store)
-    todo = list({p.key: p for p in prepared if p.key not in found}.values())
-    bundle = FileBundle()
-    tasks = [pack(p.experiment, bundle) for p in todo]
+    with sources_fixed():  # the built-in FMUs' sources are checked once, not per point
+        prepared = [prepare(base, p) for p in points]
+        point_store = PointStore(store) if store is not None else None
+        found = _known_results(prepared, point_store)
+        todo = list({p.key: p for p in prepared if p.key not in found}.values())
+        bundle = FileBundle()
+        tasks = [pack(p.experiment, bundle) for p in todo]
     return Plan(prepared, found, todo, tasks, bundle, point_store)
 
 
