@@ -75,6 +75,10 @@ class Backend(ABC):
         """Put ``bundle`` on the workers, submit ``fn(item)`` for all items; yield a
         :class:`Done` per call as it ends."""
 
+    def start(self, fn: Callable[[Any], Any]) -> None:  # noqa: B027 -- optional
+        """Start the workers for ``fn`` now, in the background (the caller prepares the
+        points meanwhile); ``map`` would start them otherwise."""
+
     @property
     def description(self) -> str:
         """Where the points run, with the number of workers (for summaries)."""
@@ -138,6 +142,11 @@ class LocalBackend(Backend):
             self._pool = ProcessPoolExecutor(max_workers=self._workers, mp_context=context,
                                              initializer=use_cache, initargs=(self._files,))
         return self._pool
+
+    def start(self, fn: Callable[[Any], Any]) -> None:
+        pool = self._executor(fn.__module__)
+        for _ in range(self._workers):  # a call each: the pool starts its processes
+            pool.submit(os.getpid)
 
     def map(self, fn: Callable[[Any], Any], items: Iterable[Any], *,
             bundle: FileBundle | None = None) -> Iterator[Done]:

@@ -133,6 +133,8 @@ def evaluate(base: Experiment, points: Sequence[Mapping[str, Any]], *,
     list of PointResult
         in the order of ``points``
     """
+    if backend is not None:
+        backend.start(run_points)  # the workers start while the points are prepared
     return execute(plan(base, points, store=store), backend=backend, progress=progress)
 
 
