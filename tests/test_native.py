@@ -1,15 +1,17 @@
 """The native executor (tdcim_cosim.master.native) against the Python loop: the same bits
 on every shipped experiment (FMI 2 and 3, the Drive component under Gauss-Seidel and
-Jacobi), on a diverging run (same stop, cause and recording), for every built-in law and
-estimator; what cannot run compiled runs in Python under ``auto`` and is refused under
-``native``, with the reason."""
+Jacobi), with the controller FMUs (direct feedthrough), on a diverging run and on an FMU
+error (same stop, cause and recording), for every built-in law and estimator; what cannot
+run compiled runs in Python under ``auto`` and is refused under ``native``, with the
+reason."""
 
 from __future__ import annotations
 
+import numpy as np
 import pytest
 
 from tdcim_cosim.controllers.base import DiscreteController
-from tdcim_cosim.experiment.runner import RunResult, run_controller
+from tdcim_cosim.experiment.runner import RunResult, open_fmu, run_controller, run_in_process
 from tdcim_cosim.experiment.schema import Experiment, load_experiment
 from tdcim_cosim.master.native import NativeUnavailableError
 from tdcim_cosim.paths import EXPERIMENTS
@@ -143,17 +145,71 @@ def test_native_reports_progress_as_the_python_loop_does():
     assert calls["python"] == calls["native"] == [500, 100]
 
 
-def test_a_controller_fmu_with_feedthrough_runs_in_python_and_gives_the_block_torques():
-    """A controller FMU is evaluated with the blocks at t_k (direct feedthrough), which the
-    C loop does not do: ``auto`` runs it in Python, ``native`` refuses it."""
-    e = _short(load_experiment(EXPERIMENTS / "paper_1dof_coulomb.yaml"), 2, duration=0.05)
-    spec = e.controllers[0].model_copy(update={"fmu": "builtin", "fmi_version": 2})
-    with_fmu = e.model_copy(update={"controllers": [spec]})
-    run = run_controller(with_fmu, 0)
-    assert (run.executor, run.executor_reason) == (
-        "python", "auto: slave 'ctrl' has direct feedthrough (evaluated with the blocks at "
-        "t_k), which the native loop does not do")
-    block = run_controller(e.model_copy(update={"execution": "python"}), 0)
-    assert run.recording.signals["tau"].tobytes() == block.recording.signals["tau"].tobytes()
-    with pytest.raises(NativeUnavailableError, match=r"slave 'ctrl' has direct feedthrough"):
-        run_controller(with_fmu.model_copy(update={"execution": "native"}), 0)
+def _with_controller_fmu(e: Experiment, index: int, fmi_version: int) -> Experiment:
+    """``e`` with only its controller ``index``, as the built-in controller FMU."""
+    spec = e.controllers[index].model_copy(update={"fmu": "builtin",
+                                                   "fmi_version": fmi_version})
+    return e.model_copy(update={"controllers": [spec]})
+
+
+CONTROLLER_FMU_CASES = [
+    ("paper_1dof_coulomb.yaml", {}),          # Link1DOF
+    ("paper_2dof_circle.yaml", {}),           # Scara2DOF
+    ("drive_link1dof.yaml", {}),              # the Drive between ctrl and plant, Gauss-Seidel
+    ("drive_link1dof.yaml", {"algorithm": "jacobi"}),
+]
+
+
+@pytest.mark.parametrize("fmi_version", [2, 3], ids=["FMI2", "FMI3"])
+@pytest.mark.parametrize(("name", "changes"), CONTROLLER_FMU_CASES,
+                         ids=["Link1DOF", "Scara2DOF", "drive-gauss-seidel", "drive-jacobi"])
+def test_controller_fmus_with_feedthrough_run_natively_with_the_same_bits(name, changes,
+                                                                          fmi_version):
+    """The TDC and TDCIM controller FMUs (direct feedthrough: inputs set and torque got
+    at t_k with the blocks) run compiled under ``auto``, bit for bit as in Python."""
+    e = _short(load_experiment(EXPERIMENTS / name), fmi_version, **changes)
+    for index in range(len(e.controllers)):
+        with_fmu = _with_controller_fmu(e, index, fmi_version)
+        python = run_controller(with_fmu.model_copy(update={"execution": "python"}), 0)
+        native = run_controller(with_fmu, 0)
+        assert (native.executor_reason, python.status) == (
+            "auto: every part of the system runs compiled", "ok")
+        assert_same_bits(python, native)
+
+
+class _NaNFrom:
+    """A trajectory that is ``trajectory`` until ``t_nan`` [s], NaN from then on."""
+
+    def __init__(self, trajectory, t_nan: float) -> None:
+        self.trajectory, self.t_nan, self.n = trajectory, t_nan, trajectory.n
+
+    def __getattr__(self, name: str):
+        return getattr(self.trajectory, name)
+
+    def sample_times(self, t):
+        nan = (np.asarray(t) >= self.t_nan)[:, None]
+        return tuple(np.where(nan, np.nan, v) for v in self.trajectory.sample_times(t))
+
+
+@pytest.mark.parametrize(("fmi_version", "function"), [(2, "fmi2SetReal"),
+                                                       (3, "fmi3SetFloat64")])
+def test_an_error_of_the_controller_fmu_stops_alike_in_both_loops(fmi_version, function,
+                                                                   monkeypatch):
+    """The controller FMU refuses a NaN reference (set at t_k, with the blocks): both
+    loops stop at that point with the same cause, naming the function and the time,
+    and keep the same rows."""
+    e = _with_controller_fmu(_short(load_experiment(EXPERIMENTS / "paper_1dof_coulomb.yaml"),
+                                    fmi_version, duration=0.05), 0, fmi_version)
+    build = type(e.trajectory).build
+    monkeypatch.setattr(type(e.trajectory), "build",
+                        lambda self: _NaNFrom(build(self), 0.0195))
+    with open_fmu(e.plant) as plant:
+        python, native = (run_in_process(e.model_copy(update={"execution": mode}), 0,
+                                         model=plant) for mode in ("python", "native"))
+    assert python.status == "failed"
+    assert python.failure.time == pytest.approx(0.02)
+    assert python.failure.cause.startswith(f"FMU 'ctrl': {function} returned Error at "
+                                           "t = 0.02 s; FMU log: ")
+    assert "q_d[1] = nan refused: not a finite number" in python.failure.cause
+    assert len(python.recording) == 20
+    assert_same_bits(python, native)

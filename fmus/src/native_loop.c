@@ -13,7 +13,10 @@
 #include "fmi3FunctionTypes.h"
 #include "native_loop.h"
 
-enum { LIST_READS = 0, LIST_UP_WRITES = 1, LIST_UP_READS = 2, LIST_WRITES = 3 };
+enum {
+    LIST_READS = 0, LIST_UP_WRITES = 1, LIST_UP_READS = 2, LIST_WRITES = 3,
+    LIST_THROUGH_WRITES = 4, LIST_THROUGH_READS = 5
+};
 
 static int failed(NativeOutcome *out, const NativePort *port, int call, int status, int list,
                   int index)
@@ -172,6 +175,19 @@ static void controller_step(NativeController *c)
     control_law_commit(c->law);
 }
 
+/* FeedthroughEvaluation.evaluate: each input copied from its source and set, then the
+ * outputs got; 0 when an FMI call failed */
+static int feedthrough_step(const NativePlan *p, const NativeFeedthrough *f, NativeOutcome *out)
+{
+    int32_t i;
+    for (i = f->w0; i < f->w1; i++) {
+        copy_all(p->through_inputs, i, i + 1);
+        if (!set_all(p->slaves, p->through_writes, i, i + 1, LIST_THROUGH_WRITES, out))
+            return 0;
+    }
+    return get_all(p->slaves, p->through_reads, f->r0, f->r1, LIST_THROUGH_READS, out);
+}
+
 /* Recorder.observe then DivergenceGuard.observe; 0 when a bound is broken */
 static int observe(const NativePlan *p, int64_t k, double t, NativeOutcome *out)
 {
@@ -215,8 +231,10 @@ void native_run(NativePlan *p, int64_t k_begin, int64_t k_end, int64_t n_steps,
         for (i = 0; i < p->n_blocks; i++) {
             if (p->blocks[i].type == NATIVE_BLOCK_REFERENCE)
                 reference_step(p->blocks[i].block, k);
-            else
+            else if (p->blocks[i].type == NATIVE_BLOCK_CONTROLLER)
                 controller_step(p->blocks[i].block);
+            else if (!feedthrough_step(p, p->blocks[i].block, out))
+                return;
         }
         copy_all(p->copies, 0, p->n_copies);
         if (k < n_steps) {

@@ -9,7 +9,8 @@
  *
  * At each communication point k (t_k = t0 + k L, one double multiply and add):
  *   1. reads: get every slave output, convert (value = scale * raw + offset);
- *   2. blocks in order: the reference (row k of the samples taken ahead), controllers;
+ *   2. blocks in order: the reference (row k of the samples taken ahead), controllers,
+ *      slaves with direct feedthrough (set their inputs, get their outputs at t_k);
  *   3. copies into the slave inputs;
  *   4. unless k is the last point, Gauss-Seidel upstream slaves: writes, doStep, reads,
  *      forwards;
@@ -97,13 +98,20 @@ typedef struct {
     int64_t k;               /* the block's own step count (ControllerBlock._k) */
 } NativeController;
 
+/* A slave with direct feedthrough, evaluated with the blocks (FeedthroughEvaluation):
+ * for i in [w0, w1) copy through_inputs[i] (its source into the port's values) and set
+ * through_writes[i]; then get through_reads [r0, r1). Its doStep is among the others'. */
 typedef struct {
-    int32_t type;            /* NATIVE_BLOCK_REFERENCE or NATIVE_BLOCK_CONTROLLER */
+    int32_t w0, w1, r0, r1;
+} NativeFeedthrough;
+
+typedef struct {
+    int32_t type;            /* NATIVE_BLOCK_REFERENCE, _CONTROLLER or _FEEDTHROUGH */
     int32_t pad;
     void *block;
 } NativeBlock;
 
-enum { NATIVE_BLOCK_REFERENCE = 0, NATIVE_BLOCK_CONTROLLER = 1 };
+enum { NATIVE_BLOCK_REFERENCE = 0, NATIVE_BLOCK_CONTROLLER = 1, NATIVE_BLOCK_FEEDTHROUGH = 2 };
 
 typedef struct {
     const double *src;
@@ -120,6 +128,9 @@ typedef struct {
     NativeSlave *slaves;
     NativePort *reads;        int32_t n_reads;
     NativeBlock *blocks;      int32_t n_blocks;
+    NativePort *through_writes; /* the feedthrough slaves' input sets ... */
+    NativeCopy *through_inputs; /* ... each after the copy of its source, same index */
+    NativePort *through_reads;  /* their output gets */
     NativeCopy *copies;       int32_t n_copies;
     NativeUpstream *upstream; int32_t n_upstream;
     NativePort *up_writes;
@@ -143,7 +154,8 @@ typedef struct {
     int32_t status;   /* the FMI status (or NATIVE_TERMINATED) */
     int64_t points;   /* communication points seen by every observer */
     int64_t recorded; /* rows recorded */
-    int32_t list;     /* the failed port's list: 0 reads, 1 up_writes, 2 up_reads, 3 writes */
+    int32_t list;     /* the failed port's list: 0 reads, 1 up_writes, 2 up_reads, 3 writes,
+                         4 through_writes, 5 through_reads */
     int32_t port;     /* its index in that list */
     double value;     /* the value that broke the bound */
     double time;      /* t_k of the stop [s] */

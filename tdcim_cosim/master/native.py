@@ -1,9 +1,11 @@
 """Native execution: the whole fixed-step loop of an :class:`~tdcim_cosim.master.execution.
 Execution` in compiled code (``fmus/src/native_loop.c``).
 
-When every part of a system can run compiled — co-simulation FMU slaves (FMI 2 and 3),
-the built-in reference block (sampled ahead at the exact step times t0 + k L, as the
-Python block samples it), the built-in controllers TDC, TDCIM, PD and PID (their C laws,
+When every part of a system can run compiled — co-simulation FMU slaves (FMI 2 and 3;
+those with direct feedthrough, such as the controller FMUs, evaluated with the blocks at
+t_k as :class:`~tdcim_cosim.master.system.FeedthroughEvaluation` does), the built-in
+reference block (sampled ahead at the exact step times t0 + k L, as the Python block
+samples it), the built-in controllers TDC, TDCIM, PD and PID (their C laws,
 ``fmus/src/control_law.c``), one :class:`~tdcim_cosim.master.observers.Recorder` and its
 :class:`~tdcim_cosim.master.observers.DivergenceGuard` — the loop runs in C on the same
 memory the Python loop uses: the slaves' ctypes value arrays, the port buffers and the
@@ -12,11 +14,11 @@ recorder's table, through the function pointers of the FMU binaries that fmpy lo
 are the Python loop's, in the same order, and so is every floating-point operation:
 results are bit-identical (tests/test_native.py).
 
-:func:`native_plan` says why a system cannot run natively (Python blocks, user
-controllers, manipulators, model-exchange slaves, other observers); :class:`NativeLoop`
-runs it in chunks of steps, between which Python calls ``progress`` and sees
-KeyboardInterrupt. A divergence or an FMU error ends the run with the exception the
-Python loop raises (same cause, same time).
+:class:`NativeLoop` says why a system cannot run natively (Python blocks, user
+controllers, manipulators, model-exchange slaves, other observers; ``loop_break:
+iterate`` is refused before, by the execution) or runs it in chunks of steps, between
+which Python calls ``progress`` and sees KeyboardInterrupt. A divergence or an FMU error
+ends the run with the exception the Python loop raises (same cause, same time).
 
 The library is compiled on first use with the compiler checks and cache of
 :mod:`tdcim_cosim.compiler` (those of the FMUs).
@@ -37,6 +39,7 @@ from tdcim_cosim.master.adapters import FMI2Adapter, FMI3Adapter
 from tdcim_cosim.master.blocks import ControllerBlock, TrajectoryBlock
 from tdcim_cosim.master.observers import DivergenceGuard, Recorder
 from tdcim_cosim.master.slave import InputPort, OutputPort, Slave
+from tdcim_cosim.master.system import FeedthroughEvaluation
 
 if TYPE_CHECKING:
     from tdcim_cosim.master.execution import Execution
@@ -47,7 +50,7 @@ SOURCES = ("native_loop.c", "control_law.c")
 REAL, INT32 = 0, 1
 DONE, DIVERGED, CALL_FAILED = 0, 1, 2
 GET, SET, DO_STEP = 0, 1, 2
-BLOCK_REFERENCE, BLOCK_CONTROLLER = 0, 1
+BLOCK_REFERENCE, BLOCK_CONTROLLER, BLOCK_FEEDTHROUGH = 0, 1, 2
 
 
 class NotNativeError(Exception):
@@ -93,6 +96,10 @@ class _Controller(Structure):
                 ("every", c_int64), ("k", c_int64)]
 
 
+class _Feedthrough(Structure):
+    _fields_ = [(name, c_int32) for name in ("w0", "w1", "r0", "r1")]
+
+
 class _Block(Structure):
     _fields_ = [("type", c_int32), ("pad", c_int32), ("block", c_void_p)]
 
@@ -110,6 +117,8 @@ class _Plan(Structure):
         ("slaves", POINTER(_Slave)),
         ("reads", POINTER(_Port)), ("n_reads", c_int32),
         ("blocks", POINTER(_Block)), ("n_blocks", c_int32),
+        ("through_writes", POINTER(_Port)), ("through_inputs", POINTER(_Copy)),
+        ("through_reads", POINTER(_Port)),
         ("copies", POINTER(_Copy)), ("n_copies", c_int32),
         ("upstream", POINTER(_Upstream)), ("n_upstream", c_int32),
         ("up_writes", POINTER(_Port)), ("up_reads", POINTER(_Port)),
@@ -313,10 +322,6 @@ class NativeLoop:
     def __init__(self, execution: Execution, n_steps: int) -> None:
         if execution.manipulators:
             raise NotNativeError("manipulators are Python code")
-        through = execution.system.description.feedthrough_slaves()
-        if through:
-            raise NotNativeError(f"slave {through[0]!r} has direct feedthrough (evaluated with "
-                                 "the blocks at t_k), which the native loop does not do")
         self.execution = execution
         self.n_steps = n_steps
         self._keep: list = []  # everything the C plan points to
@@ -329,8 +334,15 @@ class NativeLoop:
         p = self._plan
         p.slaves = self._keep_array(_Slave, c_slaves)
         p.reads, p.n_reads = self._ports(self._read_ports), len(self._read_ports)
-        blocks = [self._block(b, n_steps) for b in system.blocks]
+        self._through_writes: list[InputPort] = []
+        self._through_inputs: list[tuple[np.ndarray, np.ndarray]] = []
+        self._through_reads: list[OutputPort] = []
+        blocks = [self._block(e, n_steps) for e in system.evaluations()]
         p.blocks, p.n_blocks = self._keep_array(_Block, blocks), len(blocks)
+        p.through_writes = self._ports(self._through_writes)
+        p.through_inputs = self._keep_array(_Copy, _copies(self._through_inputs,
+                                                           "a feedthrough slave's input"))
+        p.through_reads = self._ports(self._through_reads)
         copies = _copies(system.slave_inputs(), "a slave input")
         p.copies, p.n_copies = self._keep_array(_Copy, copies), len(copies)
         self._steps(system.slave_steps())
@@ -346,7 +358,12 @@ class NativeLoop:
     def _ports(self, ports: list) -> ctypes._Pointer:
         return self._keep_array(_Port, [_port(port, self.slaves) for port in ports])
 
-    def _block(self, block, n_steps: int) -> _Block:
+    def _block(self, evaluate, n_steps: int) -> _Block:
+        """The C block of one of the system's evaluations (a block's ``do_step`` or a
+        feedthrough slave's ``evaluate``)."""
+        block = getattr(evaluate, "__self__", None)
+        if type(block) is FeedthroughEvaluation:
+            return self._feedthrough(block)
         if type(block) is TrajectoryBlock:
             e = self.execution
             rows = _reference_rows(block, n_steps + 1, e.start_time, e.step)
@@ -365,7 +382,24 @@ class NativeLoop:
                             _address(block._tau, "the torque"), block._every, block._k)
             self._keep.append(c)
             return _Block(BLOCK_CONTROLLER, 0, ctypes.addressof(c))
-        raise NotNativeError(f"block {block.name!r} ({type(block).__name__}) is Python code")
+        name = getattr(block, "name", getattr(evaluate, "__name__", "?"))
+        raise NotNativeError(f"block {name!r} ({type(block).__name__}) is Python code")
+
+    def _feedthrough(self, evaluation: FeedthroughEvaluation) -> _Block:
+        """A slave with direct feedthrough: its input sets (each after the copy of its
+        source) and output gets at t_k, into the plan's ``through_*`` lists."""
+        w0, r0 = len(self._through_writes), len(self._through_reads)
+        for port, source in evaluation.inputs:
+            if type(port) is not InputPort:
+                raise NotNativeError(f"an input of slave {evaluation.name!r} is not an "
+                                     "InputPort")
+            self._through_writes.append(port)
+            self._through_inputs.append((port.values, source))
+        self._through_reads += [_owner(r, OutputPort, f"an output read of "
+                                       f"{evaluation.name!r}") for r in evaluation.reads]
+        f = _Feedthrough(w0, len(self._through_writes), r0, len(self._through_reads))
+        self._keep.append(f)
+        return _Block(BLOCK_FEEDTHROUGH, 0, ctypes.addressof(f))
 
     def _steps(self, plan) -> None:
         """Gauss–Seidel upstream slaves (write, doStep, read, forward) and the others."""
@@ -464,5 +498,6 @@ class NativeLoop:
         slave = self.slaves[outcome.which]
         if outcome.call == DO_STEP:
             slave._fail(slave._fmi.do_step_name, outcome.status)
-        lists = (self._read_ports, *self._write_lists)  # the C loop's list numbers
+        lists = (self._read_ports, *self._write_lists, self._through_writes,
+                 self._through_reads)  # the C loop's list numbers
         slave._fail(lists[outcome.list][outcome.port]._function, outcome.status)

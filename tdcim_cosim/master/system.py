@@ -543,6 +543,34 @@ class SlaveStep:
         default_factory=list)
 
 
+@dataclass(frozen=True)
+class FeedthroughEvaluation:
+    """A feedthrough slave's part of a communication point, evaluated with the blocks.
+
+    Attributes
+    ----------
+    name : str
+        the slave
+    inputs : list of (InputPort, ndarray)
+        each connected input port and its source's buffer (the value at t_k)
+    reads : list of callable
+        the gets of its outputs (one per base type)
+    """
+
+    name: str
+    inputs: list[tuple[InputPort, NDArray[np.float64]]]
+    reads: list[Callable[[], object]]
+
+    def evaluate(self, t: float) -> None:
+        """At t_k [s]: set the inputs from their sources, one port after the other, then
+        get the outputs (at t_k, computed from those inputs)."""
+        for port, source in self.inputs:
+            port.values[...] = source
+            port.write()
+        for read in self.reads:
+            read()
+
+
 class System:
     """The running instance of a :class:`SystemDescription` (made by ``build``).
 
@@ -612,20 +640,11 @@ class System:
                              for name in self._evaluation_order]
 
     def _feedthrough_evaluation(self, name: str) -> Callable[[float], None]:
-        """``evaluate(t)`` of feedthrough slave ``name``: set its connected inputs from
-        their sources (values at t_k), then get its outputs (at t_k)."""
+        """``evaluate(t)`` of feedthrough slave ``name`` (:class:`FeedthroughEvaluation`)."""
         ports = [(self._inputs[c.target], self.port(c.source))
                  for c in self.description.connections if c.target.element == name]
-        reads = self._feedthrough_reads.get(name, [])
-
-        def evaluate(t: float) -> None:
-            for port, source in ports:
-                port.values[...] = source
-                port.write()
-            for read in reads:
-                read()
-
-        return evaluate
+        return FeedthroughEvaluation(name, ports,
+                                     list(self._feedthrough_reads.get(name, []))).evaluate
 
     def _connect_blocks(self) -> None:
         """Every block input shares its source's buffer (read-only view)."""
