@@ -11,9 +11,18 @@ import numpy as np
 import pytest
 
 from tdcim_cosim.controllers.base import DiscreteController
-from tdcim_cosim.experiment.runner import RunResult, open_fmu, run_controller, run_in_process
+from tdcim_cosim.experiment.controller_slaves import open_controller_fmu
+from tdcim_cosim.experiment.runner import (
+    RunResult,
+    describe_system,
+    open_fmu,
+    run_controller,
+    run_in_process,
+)
 from tdcim_cosim.experiment.schema import Experiment, load_experiment
+from tdcim_cosim.master.execution import Execution, ExecutionResult
 from tdcim_cosim.master.native import NativeUnavailableError
+from tdcim_cosim.master.observers import Recorder
 from tdcim_cosim.paths import EXPERIMENTS
 
 SHIPPED = sorted(p.name for p in EXPERIMENTS.glob("*.yaml"))
@@ -175,6 +184,51 @@ def test_controller_fmus_with_feedthrough_run_natively_with_the_same_bits(name, 
         assert (native.executor_reason, python.status) == (
             "auto: every part of the system runs compiled", "ok")
         assert_same_bits(python, native)
+
+
+FMU_LAWS = [(c, p) for c, p in LAWS if "period" not in p]  # an FMU samples every step
+
+
+@pytest.mark.parametrize(("class_", "params"), FMU_LAWS,
+                         ids=[f"{c}-{'-'.join(p)}" for c, p in FMU_LAWS])
+def test_every_builtin_law_as_controller_fmu_gives_the_same_bits(class_, params):
+    e = _with_controller_fmu(_short(_with_controller(class_, params), 3), 0, 3)
+    python, native = _both(e, 0)
+    assert python.status == "ok"
+    assert_same_bits(python, native)
+
+
+def _execute(e: Experiment, mode: str, scaling: dict
+             ) -> tuple[ExecutionResult, dict[str, np.ndarray]]:
+    """(outcome, recorded signals) of ``e`` with its controller FMU, ``scaling`` on the
+    FMU's ports, run in ``mode``."""
+    spec = e.controllers[0]
+    with open_fmu(e.plant) as plant, open_controller_fmu(spec, e.plant.n) as ctrl:
+        description = describe_system(e, plant, e.trajectory.build(), ctrl, spec=spec)
+        description.slaves["ctrl"].scaling = scaling
+        with description.build(stop_time=e.duration) as system:
+            recorder = Recorder(system, {"tau": "ctrl.tau", "q": "plant.q",
+                                         "q_d": "ctrl.q_d", "q_ctrl": "ctrl.q"})
+            outcome = Execution(system, step=e.step, observers=[recorder],
+                                mode=mode).run(e.n_steps)
+    return outcome, recorder.recording().signals
+
+
+def test_a_feedthrough_slave_with_converted_ports_gives_the_same_bits():
+    """Gains and offsets on the controller FMU's inputs and output (set: (x - offset) /
+    scale, get: scale y + offset, into and out of the FMU) run compiled, bit for bit."""
+    e = _with_controller_fmu(_short(load_experiment(EXPERIMENTS / "paper_1dof_coulomb.yaml"),
+                                    2, duration=0.2), 1, 2)
+    scaling = {"q_d": [(1.0, 0.125)], "q": [(1.0, 0.125)], "qd": [(0.5, 0.0)],
+               "tau": [(0.75, 0.01)]}
+    (python, a), (native, b) = (_execute(e, mode, scaling) for mode in ("python", "native"))
+    assert (python.status, python.executor, native.executor) == ("ok", "python", "native")
+    assert a.keys() == b.keys()
+    for name in a:
+        assert np.array_equal(a[name], b[name]), name
+    unscaled = _execute(e, "native", {})[1]
+    assert not np.array_equal(a["tau"], unscaled["tau"])  # the conversions did something
+    assert np.array_equal(a["q_d"], unscaled["q_d"])      # master side: SI values
 
 
 class _NaNFrom:
