@@ -7,8 +7,11 @@ reason."""
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pytest
+from foreign_fmus import shared_layer_fmu
 
 from tdcim_cosim.controllers.base import DiscreteController
 from tdcim_cosim.experiment.controller_slaves import open_controller_fmu
@@ -229,6 +232,57 @@ def test_a_feedthrough_slave_with_converted_ports_gives_the_same_bits():
     unscaled = _execute(e, "native", {})[1]
     assert not np.array_equal(a["tau"], unscaled["tau"])  # the conversions did something
     assert np.array_equal(a["q_d"], unscaled["q_d"])      # master side: SI values
+
+
+@pytest.fixture(scope="module")
+def dc_motor(tmp_path_factory) -> Path:
+    """DCMotor (FMI 2.0 CS, tests/fmus): v [V], w [rad/s] in, tau [N.m] out."""
+    return shared_layer_fmu("DCMotor", 2, tmp_path_factory.mktemp("dc-motor"))
+
+
+def _motor_experiment(dc_motor: Path, fmi_version: int, **changes) -> Experiment:
+    """The 1-DOF paper experiment with the DC motor between controller and link (motor ->
+    plant -> motor: a loop of FMU -> FMU connections, broken at motor.w <- plant.qd)."""
+    data = load_experiment(EXPERIMENTS / "paper_1dof_coulomb.yaml").model_dump(by_alias=True)
+    data["components"] = [{"name": "motor", "fmu": str(dc_motor), "ports": {
+        "v": [{"name": "v", "unit": "N.m", "gain": 2.0}], "w": ["w"], "tau": ["tau"]}}]
+    data["connections"] = ["motor.v <- ctrl.tau", "motor.w <- plant.qd",
+                           "plant.tau <- motor.tau"]
+    e = Experiment.model_validate(data)
+    plant = e.plant.model_copy(update={"fmi_version": fmi_version})
+    return e.model_copy(update={"plant": plant, "duration": 0.3, **changes})
+
+
+@pytest.mark.parametrize("fmi_version", [2, 3], ids=["FMI2", "FMI3"])
+def test_controller_fmus_with_a_broken_loop_of_fmus_run_natively_with_the_same_bits(
+        dc_motor, fmi_version):
+    """Controller FMU -> motor -> plant, the plant's speed back to the motor (loop broken,
+    one step of delay there): Gauss-Seidel upstream motor, feedthrough ctrl, natively."""
+    e = _motor_experiment(dc_motor, fmi_version)
+    for index in range(len(e.controllers)):
+        with_fmu = _with_controller_fmu(e, index, fmi_version)
+        python = run_controller(with_fmu.model_copy(update={"execution": "python"}), 0)
+        native = run_controller(with_fmu, 0)
+        assert python.delayed == ("motor.w <- plant.qd",)
+        assert native.executor_reason == "auto: every part of the system runs compiled"
+        assert_same_bits(python, native)
+
+
+def test_an_iterated_loop_steps_the_controller_fmu_once_per_step(dc_motor):
+    """loop_break: iterate: the loop's FMUs (motor, plant) are set back and stepped again
+    until the speed converges; the controller FMU, outside the loop, is stepped once per
+    step (it failed at the first repeated doStep) and gives the block's torques bit for
+    bit."""
+    e = _motor_experiment(dc_motor, 2, loop_break="iterate")
+    for index in range(len(e.controllers)):
+        block = run_controller(e.model_copy(update={"controllers": [e.controllers[index]]}),
+                               0)
+        fmu = run_controller(_with_controller_fmu(e, index, 2), 0)
+        assert (block.status, fmu.status) == ("ok", "ok"), fmu.failure
+        assert fmu.iterated == ("motor.w <- plant.qd",) and fmu.iterations > 1.0
+        assert fmu.iterations == block.iterations
+        for name in block.recording.signals:
+            assert np.array_equal(fmu.recording.signals[name], block.recording.signals[name])
 
 
 class _NaNFrom:

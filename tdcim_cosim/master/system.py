@@ -718,12 +718,16 @@ class System:
 
     def iterated_step(self) -> Callable[[float, float], None]:
         """``step(t, h)`` of every slave with the loop breaks iterated (``loop_break:
-        iterate``): the loop's FMU states kept, the slaves stepped in order, the broken
+        iterate``): the loop's FMU states kept, its slaves stepped in order, the broken
         connections' sources read at t + h; while they differ from the values the step used
         (relative :data:`LOOP_TOLERANCE`), the states set back and the step repeated with
-        them, at most :data:`LOOP_MAX_ITERATIONS` times (then a SimulationError)."""
-        plan = self.slave_steps()
-        loop = [self.slaves[n] for n in self.description.loop_slaves()]
+        them, at most :data:`LOOP_MAX_ITERATIONS` times (then a SimulationError). The
+        slaves outside the loop (no FMU -> FMU connection: a controller FMU, evaluated with
+        the blocks) are stepped once, after."""
+        names = self.description.loop_slaves()
+        plan = [s for s in self.slave_steps() if s.name in names]
+        once = [s for s in self.slave_steps() if s.name not in names]
+        loop = [self.slaves[n] for n in names]
         units = self.description._units
         pairs = []
         for c in self.breaks:
@@ -756,6 +760,10 @@ class System:
                 if change <= LOOP_TOLERANCE:
                     stats[0] += 1
                     stats[1] += n
+                    for s in once:
+                        for write in s.writes:
+                            write()
+                        s.do_step(t, h)
                     return
                 for slave in loop:
                     slave.restore_state()
