@@ -268,21 +268,40 @@ def test_controller_fmus_with_a_broken_loop_of_fmus_run_natively_with_the_same_b
         assert_same_bits(python, native)
 
 
-def test_an_iterated_loop_steps_the_controller_fmu_once_per_step(dc_motor):
-    """loop_break: iterate: the loop's FMUs (motor, plant) are set back and stepped again
-    until the speed converges; the controller FMU, outside the loop, is stepped once per
-    step (it failed at the first repeated doStep) and gives the block's torques bit for
-    bit."""
-    e = _motor_experiment(dc_motor, 2, loop_break="iterate")
+@pytest.mark.parametrize("fmi_version", [2, 3], ids=["FMI2", "FMI3"])
+def test_an_iterated_loop_runs_natively_with_the_same_bits(dc_motor, fmi_version):
+    """loop_break: iterate: the loop's FMUs (motor, plant) kept (FMU states), stepped and
+    set back until the plant's speed converges — in C as in Python: same bits, same
+    iterations; with the block or the controller FMU (outside the loop: stepped once per
+    step, after the loop) alike."""
+    e = _motor_experiment(dc_motor, fmi_version, loop_break="iterate")
     for index in range(len(e.controllers)):
-        block = run_controller(e.model_copy(update={"controllers": [e.controllers[index]]}),
-                               0)
-        fmu = run_controller(_with_controller_fmu(e, index, 2), 0)
-        assert (block.status, fmu.status) == ("ok", "ok"), fmu.failure
-        assert fmu.iterated == ("motor.w <- plant.qd",) and fmu.iterations > 1.0
-        assert fmu.iterations == block.iterations
-        for name in block.recording.signals:
-            assert np.array_equal(fmu.recording.signals[name], block.recording.signals[name])
+        runs = {}
+        for name, variant in (("block", e.model_copy(update={"controllers": [
+                e.controllers[index]]})), ("fmu", _with_controller_fmu(e, index, fmi_version))):
+            python = run_controller(variant.model_copy(update={"execution": "python"}), 0)
+            native = run_controller(variant, 0)
+            assert native.executor_reason == "auto: every part of the system runs compiled"
+            assert native.iterated == ("motor.w <- plant.qd",) and native.iterations > 1.0
+            assert native.iterations == python.iterations
+            assert_same_bits(python, native)
+            runs[name] = native
+        for signal, values in runs["block"].recording.signals.items():
+            assert np.array_equal(runs["fmu"].recording.signals[signal], values), signal
+
+
+def test_an_iterated_loop_that_does_not_converge_stops_alike_in_both_loops(dc_motor):
+    """A back-EMF loop gain k^2 h / (R J) = 2.5 per step (k = 50 N.m/A): the fixed-point
+    iteration diverges; both loops stop at t = 0 with the same cause."""
+    e = _motor_experiment(dc_motor, 3, loop_break="iterate")
+    components = [e.components[0].model_copy(update={"parameters": {"k": 50.0}})]
+    e = _with_controller_fmu(e.model_copy(update={"components": components}), 0, 3)
+    python, native = _both(e, 0)
+    assert python.status == "failed" and python.failure.time == 0.0
+    assert python.failure.cause.startswith(
+        "loop_break: iterate: the loop broken at motor.w <- plant.qd did not converge in 50 "
+        "iterations at t = 0 s (last relative change ")
+    assert_same_bits(python, native)
 
 
 class _NaNFrom:

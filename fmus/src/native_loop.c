@@ -15,7 +15,7 @@
 
 enum {
     LIST_READS = 0, LIST_UP_WRITES = 1, LIST_UP_READS = 2, LIST_WRITES = 3,
-    LIST_THROUGH_WRITES = 4, LIST_THROUGH_READS = 5
+    LIST_THROUGH_WRITES = 4, LIST_THROUGH_READS = 5, LIST_ITERATION_READS = 6
 };
 
 static int failed(NativeOutcome *out, const NativePort *port, int call, int status, int list,
@@ -114,8 +114,9 @@ static int do_step(NativeSlave *s, double t, double h)
     } else {
         fmi3Boolean event = fmi3False, terminate = fmi3False, early = fmi3False;
         fmi3Float64 last = 0.0;
-        status = ((fmi3DoStepTYPE *)s->do_step)(s->component, t, h, fmi3True, &event,
-                                                &terminate, &early, &last);
+        status = ((fmi3DoStepTYPE *)s->do_step)(s->component, t, h,
+                                                s->no_set_state ? fmi3True : fmi3False,
+                                                &event, &terminate, &early, &last);
         if (terminate && status <= 1)
             status = NATIVE_TERMINATED;
     }
@@ -173,6 +174,112 @@ static void controller_step(NativeController *c)
         return;
     control_law_torque(c->law, c->q_d, c->qd_d, c->qdd_d, c->q, c->qd, c->qdd, c->tau);
     control_law_commit(c->law);
+}
+
+/* A Gauss-Seidel upstream slave: writes, doStep, reads, forwards; 0 when a call failed */
+static int upstream_step(NativePlan *p, const NativeUpstream *u, double t, double L,
+                         NativeOutcome *out)
+{
+    int status;
+
+    if (!set_all(p->slaves, p->up_writes, u->w0, u->w1, LIST_UP_WRITES, out))
+        return 0;
+    status = do_step(&p->slaves[u->slave], t, L);
+    if (status > 1) {
+        failed(out, NULL, NATIVE_DO_STEP, status, -1, -1);
+        out->which = u->slave;
+        return 0;
+    }
+    if (!get_all(p->slaves, p->up_reads, u->r0, u->r1, LIST_UP_READS, out))
+        return 0;
+    copy_all(p->forwards, u->f0, u->f1);
+    return 1;
+}
+
+/* Slave.save_state (set = 0: time kept, the state got) or restore_state (set = 1: the
+ * state set, then the time); 0 when the call failed */
+static int state_call(NativeSlave *slaves, int32_t which, int set, NativeOutcome *out)
+{
+    NativeSlave *s = &slaves[which];
+    int status;
+
+    if (!set) {
+        s->saved_time = s->time;
+        status = s->fmi_version == 2
+                     ? ((fmi2GetFMUstateTYPE *)s->get_state)(s->component, s->state)
+                     : ((fmi3GetFMUStateTYPE *)s->get_state)(s->component, s->state);
+    } else {
+        status = s->fmi_version == 2
+                     ? ((fmi2SetFMUstateTYPE *)s->set_state)(s->component, *s->state)
+                     : ((fmi3SetFMUStateTYPE *)s->set_state)(s->component, *s->state);
+    }
+    if (status > 1) {
+        failed(out, NULL, set ? NATIVE_SET_STATE : NATIVE_GET_STATE, status, -1, -1);
+        out->which = which;
+        return 0;
+    }
+    if (set)
+        s->time = s->saved_time;
+    return 1;
+}
+
+/* float(np.max(np.abs(new - used) / (1.0 + np.abs(new)))): NaN if any is NaN */
+static double pair_change(const NativePair *q)
+{
+    double m = 0.0;
+    size_t i;
+
+    for (i = 0; i < q->n; i++) {
+        double d = fabs(q->new_value[i] - q->used[i]);
+        double x = d / (1.0 + fabs(q->new_value[i]));
+        if (isnan(x))
+            return x;
+        if (i == 0 || x > m)
+            m = x;
+    }
+    return m;
+}
+
+/* System.iterated_step: 0 when a call failed or the loop did not converge */
+static int iterated_step(NativePlan *p, double t, double L, NativeOutcome *out)
+{
+    NativeIteration *it = p->iteration;
+    double change = 0.0;
+    int32_t n, i;
+
+    for (i = 0; i < it->n_loop; i++)
+        if (!state_call(p->slaves, it->loop[i], 0, out))
+            return 0;
+    for (n = 1; n <= it->max_iterations; n++) {
+        for (i = 0; i < p->n_upstream; i++)
+            if (!upstream_step(p, &p->upstream[i], t, L, out))
+                return 0;
+        change = 0.0;
+        for (i = 0; i < it->n_pairs; i++) {
+            const NativePair *q = &it->pairs[i];
+            double m;
+            if (!get_all(p->slaves, it->reads, q->r0, q->r1, LIST_ITERATION_READS, out))
+                return 0;
+            m = pair_change(q);
+            if (m > change) /* max(change, m): a NaN m leaves change */
+                change = m;
+            memmove(q->used, q->new_value, q->n * sizeof(double));
+        }
+        if (change <= it->tolerance) {
+            it->steps += 1;
+            it->iterations += n;
+            for (i = 0; i < it->n_once; i++)
+                if (!upstream_step(p, &it->once[i], t, L, out))
+                    return 0;
+            return 1;
+        }
+        for (i = 0; i < it->n_loop; i++)
+            if (!state_call(p->slaves, it->loop[i], 1, out))
+                return 0;
+    }
+    out->code = NATIVE_NOT_CONVERGED;
+    out->value = change;
+    return 0;
 }
 
 /* FeedthroughEvaluation.evaluate: each input copied from its source and set, then the
@@ -238,20 +345,13 @@ void native_run(NativePlan *p, int64_t k_begin, int64_t k_end, int64_t n_steps,
         }
         copy_all(p->copies, 0, p->n_copies);
         if (k < n_steps) {
-            for (i = 0; i < p->n_upstream; i++) {
-                const NativeUpstream *u = &p->upstream[i];
-                int status;
-                if (!set_all(p->slaves, p->up_writes, u->w0, u->w1, LIST_UP_WRITES, out))
+            if (p->iteration) {
+                if (!iterated_step(p, t, L, out))
                     return;
-                status = do_step(&p->slaves[u->slave], t, L);
-                if (status > 1) {
-                    failed(out, NULL, NATIVE_DO_STEP, status, -1, -1);
-                    out->which = u->slave;
-                    return;
-                }
-                if (!get_all(p->slaves, p->up_reads, u->r0, u->r1, LIST_UP_READS, out))
-                    return;
-                copy_all(p->forwards, u->f0, u->f1);
+            } else {
+                for (i = 0; i < p->n_upstream; i++)
+                    if (!upstream_step(p, &p->upstream[i], t, L, out))
+                        return;
             }
         }
         if (!observe(p, k, t, out))

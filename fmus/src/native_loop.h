@@ -13,7 +13,8 @@
  *      slaves with direct feedthrough (set their inputs, get their outputs at t_k);
  *   3. copies into the slave inputs;
  *   4. unless k is the last point, Gauss-Seidel upstream slaves: writes, doStep, reads,
- *      forwards;
+ *      forwards (loop_break: iterate: the loop's slaves so, their FMU states kept, until
+ *      the broken connections converge, then the other slaves' writes and doSteps);
  *   5. record the row at t_k, then check the divergence bounds on it;
  *   6. unless k is the last point: the other slaves' writes and doSteps.
  *
@@ -28,9 +29,10 @@
 
 #include "control_law.h"
 
-enum { NATIVE_DONE = 0, NATIVE_DIVERGED = 1, NATIVE_CALL_FAILED = 2 };
+enum { NATIVE_DONE = 0, NATIVE_DIVERGED = 1, NATIVE_CALL_FAILED = 2, NATIVE_NOT_CONVERGED = 3 };
 enum { NATIVE_REAL = 0, NATIVE_INT32 = 1 };
-enum { NATIVE_GET = 0, NATIVE_SET = 1, NATIVE_DO_STEP = 2 };
+enum { NATIVE_GET = 0, NATIVE_SET = 1, NATIVE_DO_STEP = 2, NATIVE_GET_STATE = 3,
+       NATIVE_SET_STATE = 4 };
 enum { NATIVE_TERMINATED = 100 }; /* as slave.TERMINATED: an FMI 3 doStep asked to stop */
 
 /* Any function pointer: the FMI function, cast to its type at the call. */
@@ -57,13 +59,17 @@ typedef struct {
 
 typedef struct {
     int32_t fmi_version;     /* 2 or 3 */
-    int32_t pad;
+    int32_t no_set_state;    /* FMI 3 doStep's noSetFMUStatePriorToCurrentPoint */
     NativeFunction do_step;  /* fmi2DoStep / fmi3DoStep */
     void *component;
     double time;             /* [s]: end of the last successful doStep (slave.time) */
     volatile int64_t *board; /* the call board: the call in progress (or NULL) ... */
     volatile double *board_time; /* ... and the slave's time [s] */
     int64_t step_code;       /* the code of its doStep */
+    NativeFunction get_state; /* fmi2GetFMUstate / fmi3GetFMUState (loop_break: iterate) */
+    NativeFunction set_state; /* fmi2SetFMUstate / fmi3SetFMUState */
+    void **state;            /* the FMU state kept (Slave._state) */
+    double saved_time;       /* [s]: time when it was kept */
 } NativeSlave;
 
 typedef struct {
@@ -118,6 +124,32 @@ typedef struct {
     size_t n;
 } NativeSource;
 
+/* loop_break: iterate, a broken connection: used (the target input's values, as the step
+ * used them) against new (its source, got by iteration reads [r0, r1) after the step). */
+typedef struct {
+    double *used;
+    const double *new_value;
+    size_t n;
+    int32_t r0, r1;
+} NativePair;
+
+/* loop_break: iterate (System.iterated_step): at every step the FMU states of slaves
+ * loop[] kept, then up to max_iterations times: the plan's upstream entries (the loop's
+ * slaves), the pairs got and compared (max relative change |new - used| / (1 + |new|)),
+ * used = new; converged (change <= tolerance): the once entries (writes of up_writes,
+ * doStep) and on; else the states set back. */
+typedef struct {
+    const int32_t *loop;        int32_t n_loop;
+    const NativeUpstream *once; int32_t n_once;
+    const NativePair *pairs;    int32_t n_pairs;
+    NativePort *reads;
+    int32_t max_iterations;
+    int32_t pad;
+    double tolerance;
+    int64_t steps;              /* steps iterated ... */
+    int64_t iterations;         /* ... and their iterations in all */
+} NativeIteration;
+
 /* max |row[i]| < limit (single) or max |row[i] - row[j]| < limit (pair: j >= 0). */
 typedef struct {
     int32_t i, j;
@@ -145,19 +177,20 @@ typedef struct {
     NativeSource *sources;    int32_t n_sources;
     NativeBound *bounds;      int32_t n_bounds;
     double t0, step;          /* [s] */
+    NativeIteration *iteration; /* loop_break: iterate, else NULL */
 } NativePlan;
 
 typedef struct {
-    int32_t code;     /* NATIVE_DONE, NATIVE_DIVERGED, NATIVE_CALL_FAILED */
+    int32_t code;     /* NATIVE_DONE, NATIVE_DIVERGED, NATIVE_CALL_FAILED, _NOT_CONVERGED */
     int32_t which;    /* the bound broken, or the slave that failed */
-    int32_t call;     /* NATIVE_GET, NATIVE_SET, NATIVE_DO_STEP */
+    int32_t call;     /* NATIVE_GET, NATIVE_SET, NATIVE_DO_STEP, NATIVE_GET/SET_STATE */
     int32_t status;   /* the FMI status (or NATIVE_TERMINATED) */
     int64_t points;   /* communication points seen by every observer */
     int64_t recorded; /* rows recorded */
     int32_t list;     /* the failed port's list: 0 reads, 1 up_writes, 2 up_reads, 3 writes,
-                         4 through_writes, 5 through_reads */
+                         4 through_writes, 5 through_reads, 6 iteration reads */
     int32_t port;     /* its index in that list */
-    double value;     /* the value that broke the bound */
+    double value;     /* the value that broke the bound, or the last relative change */
     double time;      /* t_k of the stop [s] */
 } NativeOutcome;
 

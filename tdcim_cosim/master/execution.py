@@ -164,12 +164,6 @@ class Execution:
         """(the loop to run, 'native' or 'python', why) for ``mode``."""
         if self.mode == "python":
             return partial(self._loop, n_steps), "python", "execution: python"
-        if self.system.iterate:
-            if self.mode == "native":
-                from tdcim_cosim.master import native
-                raise native.NativeUnavailableError("execution: native: loop_break: iterate "
-                                                    "runs in Python; use 'auto' or 'python'")
-            return partial(self._loop, n_steps), "python", "auto: loop_break: iterate"
         from tdcim_cosim.master import native
 
         try:

@@ -14,11 +14,14 @@ recorder's table, through the function pointers of the FMU binaries that fmpy lo
 are the Python loop's, in the same order, and so is every floating-point operation:
 results are bit-identical (tests/test_native.py).
 
+Gauss–Seidel upstream slaves, loop breaks and ``loop_break: iterate`` (the loop's FMU
+states kept and set back through the FMUs' own fmi2GetFMUstate / fmi3SetFMUState ...,
+:meth:`~tdcim_cosim.master.system.System.iterated_step`) run as in Python.
 :class:`NativeLoop` says why a system cannot run natively (Python blocks, user
-controllers, manipulators, model-exchange slaves, other observers; ``loop_break:
-iterate`` is refused before, by the execution) or runs it in chunks of steps, between
-which Python calls ``progress`` and sees KeyboardInterrupt. A divergence or an FMU error
-ends the run with the exception the Python loop raises (same cause, same time).
+controllers, manipulators, model-exchange slaves, other observers) or runs it in chunks
+of steps, between which Python calls ``progress`` and sees KeyboardInterrupt. A
+divergence, a loop that does not converge or an FMU error ends the run with the exception
+the Python loop raises (same cause, same time).
 
 The library is compiled on first use with the compiler checks and cache of
 :mod:`tdcim_cosim.compiler` (those of the FMUs).
@@ -38,8 +41,14 @@ from tdcim_cosim.master import calls
 from tdcim_cosim.master.adapters import FMI2Adapter, FMI3Adapter
 from tdcim_cosim.master.blocks import ControllerBlock, TrajectoryBlock
 from tdcim_cosim.master.observers import DivergenceGuard, Recorder
-from tdcim_cosim.master.slave import InputPort, OutputPort, Slave
-from tdcim_cosim.master.system import FeedthroughEvaluation
+from tdcim_cosim.master.slave import InputPort, OutputGroup, OutputPort, Slave
+from tdcim_cosim.master.system import (
+    LOOP_MAX_ITERATIONS,
+    LOOP_TOLERANCE,
+    FeedthroughEvaluation,
+    IterationPlan,
+    SlaveStep,
+)
 
 if TYPE_CHECKING:
     from tdcim_cosim.master.execution import Execution
@@ -48,8 +57,8 @@ SOURCES = ("native_loop.c", "control_law.c")
 """The C files of the native loop (in ``fmus/src``)."""
 
 REAL, INT32 = 0, 1
-DONE, DIVERGED, CALL_FAILED = 0, 1, 2
-GET, SET, DO_STEP = 0, 1, 2
+DONE, DIVERGED, CALL_FAILED, NOT_CONVERGED = 0, 1, 2, 3
+GET, SET, DO_STEP, GET_STATE, SET_STATE = 0, 1, 2, 3, 4
 BLOCK_REFERENCE, BLOCK_CONTROLLER, BLOCK_FEEDTHROUGH = 0, 1, 2
 
 
@@ -71,9 +80,10 @@ class _Port(Structure):
 
 
 class _Slave(Structure):
-    _fields_ = [("fmi_version", c_int32), ("pad", c_int32), ("do_step", c_void_p),
+    _fields_ = [("fmi_version", c_int32), ("no_set_state", c_int32), ("do_step", c_void_p),
                 ("component", c_void_p), ("time", c_double), ("board", c_void_p),
-                ("board_time", c_void_p), ("step_code", c_int64)]
+                ("board_time", c_void_p), ("step_code", c_int64), ("get_state", c_void_p),
+                ("set_state", c_void_p), ("state", c_void_p), ("saved_time", c_double)]
 
 
 class _Copy(Structure):
@@ -112,6 +122,19 @@ class _Bound(Structure):
     _fields_ = [("i", c_int32), ("j", c_int32), ("limit", c_double)]
 
 
+class _Pair(Structure):
+    _fields_ = [("used", c_void_p), ("new_value", c_void_p), ("n", c_size_t),
+                ("r0", c_int32), ("r1", c_int32)]
+
+
+class _Iteration(Structure):
+    _fields_ = [("loop", POINTER(c_int32)), ("n_loop", c_int32),
+                ("once", POINTER(_Upstream)), ("n_once", c_int32),
+                ("pairs", POINTER(_Pair)), ("n_pairs", c_int32),
+                ("reads", POINTER(_Port)), ("max_iterations", c_int32), ("pad", c_int32),
+                ("tolerance", c_double), ("steps", c_int64), ("iterations", c_int64)]
+
+
 class _Plan(Structure):
     _fields_ = [
         ("slaves", POINTER(_Slave)),
@@ -129,6 +152,7 @@ class _Plan(Structure):
         ("sources", POINTER(_Source)), ("n_sources", c_int32),
         ("bounds", POINTER(_Bound)), ("n_bounds", c_int32),
         ("t0", c_double), ("step", c_double),
+        ("iteration", POINTER(_Iteration)),
     ]
 
 
@@ -269,15 +293,29 @@ def _port(port: OutputPort | InputPort, slaves: list[Slave]) -> _Port:
                  _slave_index(slaves, port.slave), port.slave._board.address(), port._code)
 
 
-def _c_slave(slave: Slave) -> _Slave:
+def _c_slave(slave: Slave, *, state: bool) -> _Slave:
+    """The C description of a co-simulation slave; ``state``: with its FMU state
+    functions (``loop_break: iterate``)."""
     fmi = slave._fmi
     if type(fmi) not in (FMI2Adapter, FMI3Adapter):
         raise NotNativeError(f"slave {slave.name!r} is not a co-simulation FMU "
                         f"({slave.model.interface})")
     board = slave._board.address()  # the calls in progress, as the Python loop marks them
-    return _Slave(slave.model.fmi_version, 0, ctypes.cast(fmi._f_do_step, c_void_p).value,
-                  fmi._component.value, slave.time, board, board + calls.TIME_OFFSET,
-                  slave._step_code)
+    no_set_state = fmi._no_set_state.value if isinstance(fmi, FMI3Adapter) else True
+    c = _Slave(slave.model.fmi_version, int(no_set_state),
+               ctypes.cast(fmi._f_do_step, c_void_p).value, fmi._component.value, slave.time,
+               board, board + calls.TIME_OFFSET, slave._step_code)
+    if state:
+        functions = []
+        for op in ("get", "set"):
+            name = slave.state_function(op)
+            if not fmi.fmu._functions.get(name):  # fmpy binds what the binary exports
+                raise NotNativeError(f"slave {slave.name!r} has no {name}")
+            functions.append(ctypes.cast(fmi.fmu._functions[name], c_void_p).value)
+        c.get_state, c.set_state = functions
+        c.state = ctypes.addressof(slave._state)
+        c.saved_time = slave._saved_time
+    return c
 
 
 def _copies(pairs, what: str) -> list[_Copy]:
@@ -327,7 +365,11 @@ class NativeLoop:
         self._keep: list = []  # everything the C plan points to
         system = execution.system
         self.slaves = list(system.slaves.values())
-        c_slaves = [_c_slave(s) for s in self.slaves]
+        self._iteration = system.iteration_plan() if system.iterate else None
+        loop = self._iteration.loop if self._iteration else []
+        for slave in loop:
+            slave.prepare_state()  # as the first save_state does, before any doStep
+        c_slaves = [_c_slave(s, state=any(s is x for x in loop)) for s in self.slaves]
         self._read_ports = [_owner(r, OutputPort, "an output read") for r in
                             system.output_reads()]
         self._plan = _Plan()
@@ -337,6 +379,7 @@ class NativeLoop:
         self._through_writes: list[InputPort] = []
         self._through_inputs: list[tuple[np.ndarray, np.ndarray]] = []
         self._through_reads: list[OutputPort] = []
+        self._iteration_reads: list[OutputPort] = []
         blocks = [self._block(e, n_steps) for e in system.evaluations()]
         p.blocks, p.n_blocks = self._keep_array(_Block, blocks), len(blocks)
         p.through_writes = self._ports(self._through_writes)
@@ -345,10 +388,14 @@ class NativeLoop:
         p.through_reads = self._ports(self._through_reads)
         copies = _copies(system.slave_inputs(), "a slave input")
         p.copies, p.n_copies = self._keep_array(_Copy, copies), len(copies)
-        self._steps(system.slave_steps())
+        if self._iteration is None:
+            self._steps(system.slave_steps())
+        else:
+            self._iterated_steps(self._iteration)
         self._observers(execution.observers)
         p.t0, p.step = execution.start_time, execution.step
         self._c_slaves = p.slaves
+        self._base_iterations = list(system.iterations)
 
     def _keep_array(self, struct: type, items: list):
         array = _array(struct, items)
@@ -429,6 +476,55 @@ class NativeLoop:
         p.steps = self._keep_array(c_int32, steps)
         p.n_steps_slaves = len(steps)
 
+    def _iterated_steps(self, it: IterationPlan) -> None:
+        """``loop_break: iterate``: every slave stepped before the observers, the loop's
+        slaves (upstream entries: writes, doStep, reads, forwards) iterated, the others
+        (the iteration's once entries) stepped once after (System.iterated_step)."""
+        p, up_writes, up_reads, forwards = self._plan, [], [], []
+
+        def entry(s: SlaveStep) -> _Upstream:
+            index = _slave_index(self.slaves, _owner(s.do_step, Slave,
+                                                     f"slave {s.name!r}'s doStep"))
+            writes = [_owner(w, InputPort, f"an input write of {s.name!r}") for w in s.writes]
+            group = getattr(s.read, "__self__", None) if s.read is not None else None
+            if s.read is not None and type(group) is not OutputGroup:
+                raise NotNativeError(f"the reads of slave {s.name!r} are not an OutputGroup")
+            reads = [_owner(r, OutputPort, "an output read") for r in
+                     (group._reads if group is not None else [])]
+            u = _Upstream(index, len(up_writes), len(up_writes) + len(writes), len(up_reads),
+                          len(up_reads) + len(reads), len(forwards),
+                          len(forwards) + len(s.forwards), 0)
+            up_writes.extend(writes)
+            up_reads.extend(reads)
+            forwards.extend(s.forwards)
+            return u
+
+        loop_entries = [entry(s) for s in it.steps]
+        once_entries = [entry(s) for s in it.once]
+        self._write_lists = (up_writes, up_reads, [])
+        p.upstream, p.n_upstream = self._keep_array(_Upstream, loop_entries), len(loop_entries)
+        p.up_writes, p.up_reads = self._ports(up_writes), self._ports(up_reads)
+        p.forwards = self._keep_array(_Copy, _copies(forwards, "a forwarded output"))
+        p.writes, p.n_writes = self._ports([]), 0
+        p.steps, p.n_steps_slaves = self._keep_array(c_int32, []), 0
+        reads, pairs = [], []
+        for used, new, group in it.pairs:
+            ports = [_owner(r, OutputPort, "a broken connection's read") for r in group._reads]
+            pairs.append(_Pair(_address(used, "a broken connection's input"),
+                               _address(new, "a broken connection's source"), used.size,
+                               len(reads), len(reads) + len(ports)))
+            reads += ports
+        self._iteration_reads = reads
+        c = _Iteration()
+        loop = [_slave_index(self.slaves, s) for s in it.loop]
+        c.loop, c.n_loop = self._keep_array(c_int32, loop), len(loop)
+        c.once, c.n_once = self._keep_array(_Upstream, once_entries), len(once_entries)
+        c.pairs, c.n_pairs = self._keep_array(_Pair, pairs), len(pairs)
+        c.reads = self._ports(reads)
+        c.max_iterations, c.tolerance = LOOP_MAX_ITERATIONS, LOOP_TOLERANCE
+        self._keep.append(c)
+        p.iteration = ctypes.pointer(c)
+
     def _observers(self, observers) -> None:
         p = self._plan
         recorders = [o for o in observers if type(o) is Recorder]
@@ -490,14 +586,23 @@ class NativeLoop:
             self.recorder._n = self.recorder._rows[0] = outcome.recorded  # rows: see calls
         for i, slave in enumerate(self.slaves):
             slave.time = self._c_slaves[i].time
+        if self._iteration is not None:
+            it, base = self._plan.iteration.contents, self._base_iterations
+            stats = self.execution.system.iterations
+            stats[0], stats[1] = base[0] + it.steps, base[1] + it.iterations
 
     def _raise(self, outcome: _Outcome) -> None:
         if outcome.code == DIVERGED:
             bound = self._bounds[outcome.which][0]
             DivergenceGuard._stop(outcome.time, bound, outcome.value)
+        if outcome.code == NOT_CONVERGED:
+            raise self.execution.system.not_converged(outcome.time, outcome.value)
         slave = self.slaves[outcome.which]
         if outcome.call == DO_STEP:
             slave._fail(slave._fmi.do_step_name, outcome.status)
+        if outcome.call in (GET_STATE, SET_STATE):
+            slave._fail(slave.state_function("get" if outcome.call == GET_STATE else "set"),
+                        outcome.status)
         lists = (self._read_ports, *self._write_lists, self._through_writes,
-                 self._through_reads)  # the C loop's list numbers
+                 self._through_reads, self._iteration_reads)  # the C loop's list numbers
         slave._fail(lists[outcome.list][outcome.port]._function, outcome.status)

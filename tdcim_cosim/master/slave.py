@@ -500,6 +500,10 @@ class InputPort:
             self.slave._fail(self._function, status)
 
 
+_STATE_FUNCTIONS = {(2, "get"): "fmi2GetFMUstate", (2, "set"): "fmi2SetFMUstate",
+                    (3, "get"): "fmi3GetFMUState", (3, "set"): "fmi3SetFMUState"}
+
+
 class Slave:
     """One instance of an FMU, stepped by the master.
 
@@ -694,21 +698,30 @@ class Slave:
 
     # -- FMU state (canGetAndSetFMUstate) ---------------------------------------------
 
-    def save_state(self) -> None:
-        """Keep the FMU's state (fmi2GetFMUstate / fmi3GetFMUState; one snapshot, reused)."""
-        prefix = "fmi2" if self.model.fmi_version == 2 else "fmi3"
-        name = f"{prefix}GetFMU{'s' if prefix == 'fmi2' else 'S'}tate"
+    def state_function(self, op: Literal["get", "set"]) -> str:
+        """The name of the FMI function that gets or sets the FMU state."""
+        return _STATE_FUNCTIONS[(self.model.fmi_version, op)]
+
+    def prepare_state(self) -> ctypes.c_void_p:
+        """The FMU state pointer that :meth:`save_state` fills (made on first use: FMI 3.0
+        doSteps from then on allow the state to be set back)."""
         if self._state is None:
             self._state = ctypes.c_void_p()
             # FMI 3.0: doStep must allow the state to be set back (noSetFMUStatePriorTo...)
             if hasattr(self._fmi, "_no_set_state"):
                 self._fmi._no_set_state.value = False
+        return self._state
+
+    def save_state(self) -> None:
+        """Keep the FMU's state (fmi2GetFMUstate / fmi3GetFMUState; one snapshot, reused)."""
+        name = self.state_function("get")
+        state = self.prepare_state()
         self._saved_time = self.time
-        self._check(self._call_state(name, ctypes.byref(self._state)), name)
+        self._check(self._call_state(name, ctypes.byref(state)), name)
 
     def restore_state(self) -> None:
         """Go back to the state kept by :meth:`save_state` (its time too)."""
-        name = "fmi2SetFMUstate" if self.model.fmi_version == 2 else "fmi3SetFMUState"
+        name = self.state_function("set")
         self._check(self._call_state(name, self._state), name)
         self.time = self._saved_time
 

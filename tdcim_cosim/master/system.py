@@ -58,7 +58,7 @@ from numpy.typing import NDArray
 from tdcim_cosim.errors import SimulationError, UserError
 from tdcim_cosim.master.blocks import Block, read_only
 from tdcim_cosim.master.portunits import PortUnits, UnitError, master_unit, resolve_port
-from tdcim_cosim.master.slave import FMUModel, InputPort, Slave
+from tdcim_cosim.master.slave import FMUModel, InputPort, OutputGroup, Slave
 from tdcim_cosim.master.units import Unit
 
 Algorithm = Literal["gauss_seidel", "jacobi"]
@@ -571,6 +571,29 @@ class FeedthroughEvaluation:
             read()
 
 
+@dataclass(frozen=True)
+class IterationPlan:
+    """``loop_break: iterate``: what an iterated communication step does.
+
+    Attributes
+    ----------
+    steps : list of SlaveStep
+        the loop's slaves (connected FMU to FMU), stepped in order at every iteration
+    once : list of SlaveStep
+        the other slaves, stepped once after the loop converged
+    loop : list of Slave
+        the slaves whose FMU state is kept and set back, in this order
+    pairs : list of (ndarray, ndarray, OutputGroup)
+        per broken connection: the target input's buffer (the value the step used), its
+        source's value read at t + h, and the group that reads it
+    """
+
+    steps: list[SlaveStep]
+    once: list[SlaveStep]
+    loop: list[Slave]
+    pairs: list[tuple[NDArray[np.float64], NDArray[np.float64], OutputGroup]]
+
+
 class System:
     """The running instance of a :class:`SystemDescription` (made by ``build``).
 
@@ -716,6 +739,24 @@ class System:
         """What each slave does in a step, in stepping order (see :class:`SlaveStep`)."""
         return list(self._steps)
 
+    def iteration_plan(self) -> IterationPlan:
+        """What ``loop_break: iterate`` does in a communication step (see
+        :meth:`iterated_step`), with output groups of its own for the broken connections'
+        sources."""
+        names = self.description.loop_slaves()
+        units = self.description._units
+        pairs = []
+        for c in self.breaks:
+            desc = self.description.slaves[c.source.element]
+            group = self.slaves[c.source.element].output_group(
+                {c.source.port: desc.ports[c.source.port]},
+                conversions={c.source.port: units[c.source].conversion})
+            pairs.append((self._inputs[c.target].values, group.values[c.source.port], group))
+        steps = self.slave_steps()
+        return IterationPlan([s for s in steps if s.name in names],
+                             [s for s in steps if s.name not in names],
+                             [self.slaves[n] for n in names], pairs)
+
     def iterated_step(self) -> Callable[[float, float], None]:
         """``step(t, h)`` of every slave with the loop breaks iterated (``loop_break:
         iterate``): the loop's FMU states kept, its slaves stepped in order, the broken
@@ -724,19 +765,9 @@ class System:
         them, at most :data:`LOOP_MAX_ITERATIONS` times (then a SimulationError). The
         slaves outside the loop (no FMU -> FMU connection: a controller FMU, evaluated with
         the blocks) are stepped once, after."""
-        names = self.description.loop_slaves()
-        plan = [s for s in self.slave_steps() if s.name in names]
-        once = [s for s in self.slave_steps() if s.name not in names]
-        loop = [self.slaves[n] for n in names]
-        units = self.description._units
-        pairs = []
-        for c in self.breaks:
-            desc = self.description.slaves[c.source.element]
-            group = self.slaves[c.source.element].output_group(
-                {c.source.port: desc.ports[c.source.port]},
-                conversions={c.source.port: units[c.source].conversion})
-            pairs.append((self._inputs[c.target].values, group.values[c.source.port],
-                          group.read))
+        it = self.iteration_plan()
+        plan, once, loop = it.steps, it.once, it.loop
+        pairs = [(used, new, group.read) for used, new, group in it.pairs]
         stats = self.iterations
 
         def step(t: float, h: float) -> None:
@@ -767,12 +798,17 @@ class System:
                     return
                 for slave in loop:
                     slave.restore_state()
-            raise SimulationError(
-                f"loop_break: iterate: the loop broken at {', '.join(map(str, self.breaks))} "
-                f"did not converge in {LOOP_MAX_ITERATIONS} iterations at t = {t:.6g} s "
-                f"(last relative change {change:.3g}); use loop_break: auto", time=t)
+            raise self.not_converged(t, change)
 
         return step
+
+    def not_converged(self, t: float, change: float) -> SimulationError:
+        """The error of an iterated step from t [s] whose last relative change was
+        ``change`` after :data:`LOOP_MAX_ITERATIONS` iterations."""
+        return SimulationError(
+            f"loop_break: iterate: the loop broken at {', '.join(map(str, self.breaks))} "
+            f"did not converge in {LOOP_MAX_ITERATIONS} iterations at t = {t:.6g} s "
+            f"(last relative change {change:.3g}); use loop_break: auto", time=t)
 
     def slave_inputs(self) -> list[tuple[NDArray, NDArray]]:
         """(destination, source) pairs copied into the slaves' inputs at t_k, before the
