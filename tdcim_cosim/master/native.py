@@ -448,63 +448,62 @@ class NativeLoop:
         self._keep.append(f)
         return _Block(BLOCK_FEEDTHROUGH, 0, ctypes.addressof(f))
 
-    def _steps(self, plan) -> None:
+    def _steps(self, plan: list[SlaveStep]) -> None:
         """Gauss–Seidel upstream slaves (write, doStep, read, forward) and the others."""
-        p, up, up_writes, up_reads, forwards = self._plan, [], [], [], []
+        p, up, lists = self._plan, [], ([], [], [])
         writes, steps = [], []
         for s in plan:
-            slave = _owner(s.do_step, Slave, f"slave {s.name!r}'s doStep")
-            index = _slave_index(self.slaves, slave)
-            ports = [_owner(w, InputPort, f"an input write of {s.name!r}") for w in s.writes]
-            if not s.forwards:
-                writes += ports
-                steps.append(index)
+            if s.forwards:
+                up.append(self._upstream(s, lists))
                 continue
-            group = getattr(s.read, "__self__", None)
-            reads = [_owner(r, OutputPort, "an output read") for r in group._reads]
-            up.append(_Upstream(index, len(up_writes), len(up_writes) + len(ports),
-                                len(up_reads), len(up_reads) + len(reads), len(forwards),
-                                len(forwards) + len(s.forwards), 0))
-            up_writes += ports
-            up_reads += reads
-            forwards += s.forwards
-        self._write_lists = (up_writes, up_reads, writes)
-        p.upstream, p.n_upstream = self._keep_array(_Upstream, up), len(up)
-        p.up_writes, p.up_reads = self._ports(up_writes), self._ports(up_reads)
-        p.forwards = self._keep_array(_Copy, _copies(forwards, "a forwarded output"))
+            writes += self._writes(s)
+            steps.append(self._index(s))
+        self._upstream_lists(up, lists)
+        self._write_lists = (*lists[:2], writes)
         p.writes, p.n_writes = self._ports(writes), len(writes)
         p.steps = self._keep_array(c_int32, steps)
         p.n_steps_slaves = len(steps)
 
+    def _index(self, s: SlaveStep) -> int:
+        """The index of step ``s``'s slave in the plan."""
+        return _slave_index(self.slaves, _owner(s.do_step, Slave, f"slave {s.name!r}'s doStep"))
+
+    def _writes(self, s: SlaveStep) -> list[InputPort]:
+        return [_owner(w, InputPort, f"an input write of {s.name!r}") for w in s.writes]
+
+    def _upstream(self, s: SlaveStep, lists: tuple[list, list, list]) -> _Upstream:
+        """The entry of step ``s`` (writes, doStep, reads, forwards), its ports and copies
+        appended to ``lists`` (up_writes, up_reads, forwards)."""
+        up_writes, up_reads, forwards = lists
+        group = getattr(s.read, "__self__", None)
+        if s.read is not None and type(group) is not OutputGroup:
+            raise NotNativeError(f"the reads of slave {s.name!r} are not an OutputGroup")
+        writes = self._writes(s)
+        reads = [_owner(r, OutputPort, "an output read") for r in
+                 (group._reads if s.read is not None else [])]
+        entry = _Upstream(self._index(s), len(up_writes), len(up_writes) + len(writes),
+                          len(up_reads), len(up_reads) + len(reads), len(forwards),
+                          len(forwards) + len(s.forwards), 0)
+        up_writes += writes
+        up_reads += reads
+        forwards += s.forwards
+        return entry
+
+    def _upstream_lists(self, up: list[_Upstream], lists: tuple[list, list, list]) -> None:
+        p = self._plan
+        p.upstream, p.n_upstream = self._keep_array(_Upstream, up), len(up)
+        p.up_writes, p.up_reads = self._ports(lists[0]), self._ports(lists[1])
+        p.forwards = self._keep_array(_Copy, _copies(lists[2], "a forwarded output"))
+
     def _iterated_steps(self, it: IterationPlan) -> None:
         """``loop_break: iterate``: every slave stepped before the observers, the loop's
-        slaves (upstream entries: writes, doStep, reads, forwards) iterated, the others
-        (the iteration's once entries) stepped once after (System.iterated_step)."""
-        p, up_writes, up_reads, forwards = self._plan, [], [], []
-
-        def entry(s: SlaveStep) -> _Upstream:
-            index = _slave_index(self.slaves, _owner(s.do_step, Slave,
-                                                     f"slave {s.name!r}'s doStep"))
-            writes = [_owner(w, InputPort, f"an input write of {s.name!r}") for w in s.writes]
-            group = getattr(s.read, "__self__", None) if s.read is not None else None
-            if s.read is not None and type(group) is not OutputGroup:
-                raise NotNativeError(f"the reads of slave {s.name!r} are not an OutputGroup")
-            reads = [_owner(r, OutputPort, "an output read") for r in
-                     (group._reads if group is not None else [])]
-            u = _Upstream(index, len(up_writes), len(up_writes) + len(writes), len(up_reads),
-                          len(up_reads) + len(reads), len(forwards),
-                          len(forwards) + len(s.forwards), 0)
-            up_writes.extend(writes)
-            up_reads.extend(reads)
-            forwards.extend(s.forwards)
-            return u
-
-        loop_entries = [entry(s) for s in it.steps]
-        once_entries = [entry(s) for s in it.once]
-        self._write_lists = (up_writes, up_reads, [])
-        p.upstream, p.n_upstream = self._keep_array(_Upstream, loop_entries), len(loop_entries)
-        p.up_writes, p.up_reads = self._ports(up_writes), self._ports(up_reads)
-        p.forwards = self._keep_array(_Copy, _copies(forwards, "a forwarded output"))
+        slaves (upstream entries) iterated, the others (the iteration's once entries)
+        stepped once after (System.iterated_step)."""
+        p, lists = self._plan, ([], [], [])
+        up = [self._upstream(s, lists) for s in it.steps]
+        once = [self._upstream(s, lists) for s in it.once]
+        self._upstream_lists(up, lists)
+        self._write_lists = (*lists[:2], [])
         p.writes, p.n_writes = self._ports([]), 0
         p.steps, p.n_steps_slaves = self._keep_array(c_int32, []), 0
         reads, pairs = [], []
@@ -518,7 +517,7 @@ class NativeLoop:
         c = _Iteration()
         loop = [_slave_index(self.slaves, s) for s in it.loop]
         c.loop, c.n_loop = self._keep_array(c_int32, loop), len(loop)
-        c.once, c.n_once = self._keep_array(_Upstream, once_entries), len(once_entries)
+        c.once, c.n_once = self._keep_array(_Upstream, once), len(once)
         c.pairs, c.n_pairs = self._keep_array(_Pair, pairs), len(pairs)
         c.reads = self._ports(reads)
         c.max_iterations, c.tolerance = LOOP_MAX_ITERATIONS, LOOP_TOLERANCE
