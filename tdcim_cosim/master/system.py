@@ -58,7 +58,7 @@ from numpy.typing import NDArray
 from tdcim_cosim.errors import SimulationError, UserError
 from tdcim_cosim.master.blocks import Block, read_only
 from tdcim_cosim.master.portunits import PortUnits, UnitError, master_unit, resolve_port
-from tdcim_cosim.master.slave import FMUModel, InputPort, Slave
+from tdcim_cosim.master.slave import FMUModel, InputPort, OutputGroup, Slave
 from tdcim_cosim.master.units import Unit
 
 Algorithm = Literal["gauss_seidel", "jacobi"]
@@ -556,6 +556,57 @@ class SlaveStep:
         default_factory=list)
 
 
+@dataclass(frozen=True)
+class FeedthroughEvaluation:
+    """A feedthrough slave's part of a communication point, evaluated with the blocks.
+
+    Attributes
+    ----------
+    name : str
+        the slave
+    inputs : list of (InputPort, ndarray)
+        each connected input port and its source's buffer (the value at t_k)
+    reads : list of callable
+        the gets of its outputs (one per base type)
+    """
+
+    name: str
+    inputs: list[tuple[InputPort, NDArray[np.float64]]]
+    reads: list[Callable[[], object]]
+
+    def evaluate(self, t: float) -> None:
+        """At t_k [s]: set the inputs from their sources, one port after the other, then
+        get the outputs (at t_k, computed from those inputs)."""
+        for port, source in self.inputs:
+            port.values[...] = source
+            port.write()
+        for read in self.reads:
+            read()
+
+
+@dataclass(frozen=True)
+class IterationPlan:
+    """``loop_break: iterate``: what an iterated communication step does.
+
+    Attributes
+    ----------
+    steps : list of SlaveStep
+        the loop's slaves (connected FMU to FMU), stepped in order at every iteration
+    once : list of SlaveStep
+        the other slaves, stepped once after the loop converged
+    loop : list of Slave
+        the slaves whose FMU state is kept and set back, in this order
+    pairs : list of (ndarray, ndarray, OutputGroup)
+        per broken connection: the target input's buffer (the value the step used), its
+        source's value read at t + h, and the group that reads it
+    """
+
+    steps: list[SlaveStep]
+    once: list[SlaveStep]
+    loop: list[Slave]
+    pairs: list[tuple[NDArray[np.float64], NDArray[np.float64], OutputGroup]]
+
+
 class System:
     """The running instance of a :class:`SystemDescription` (made by ``build``).
 
@@ -679,20 +730,11 @@ class System:
         self._evaluations = self._evaluation_calls()
 
     def _feedthrough_evaluation(self, name: str) -> Callable[[float], None]:
-        """``evaluate(t)`` of feedthrough slave ``name``: set its connected inputs from
-        their sources (values at t_k), then get its outputs (at t_k)."""
+        """``evaluate(t)`` of feedthrough slave ``name`` (:class:`FeedthroughEvaluation`)."""
         ports = [(self._inputs[c.target], self.port(c.source))
                  for c in self.description.connections if c.target.element == name]
-        reads = self._feedthrough_reads.get(name, [])
-
-        def evaluate(t: float) -> None:
-            for port, source in ports:
-                port.values[...] = source
-                port.write()
-            for read in reads:
-                read()
-
-        return evaluate
+        return FeedthroughEvaluation(name, ports,
+                                     list(self._feedthrough_reads.get(name, []))).evaluate
 
     def _connect_blocks(self) -> None:
         """Every block input shares its source's buffer (read-only view)."""
@@ -764,14 +806,11 @@ class System:
         """What each slave does in a step, in stepping order (see :class:`SlaveStep`)."""
         return list(self._steps)
 
-    def iterated_step(self) -> Callable[[float, float], None]:
-        """``step(t, h)`` of every slave with the loop breaks iterated (``loop_break:
-        iterate``): the loop's FMU states kept, the slaves stepped in order, the broken
-        connections' sources read at t + h; while they differ from the values the step used
-        (relative :data:`LOOP_TOLERANCE`), the states set back and the step repeated with
-        them, at most :data:`LOOP_MAX_ITERATIONS` times (then a SimulationError)."""
-        plan = self.slave_steps()
-        loop = [self.slaves[n] for n in self.description.loop_slaves()]
+    def iteration_plan(self) -> IterationPlan:
+        """What ``loop_break: iterate`` does in a communication step (see
+        :meth:`iterated_step`), with output groups of its own for the broken connections'
+        sources."""
+        names = self.description.loop_slaves()
         units = self.description._units
         pairs = []
         for c in self.breaks:
@@ -779,8 +818,23 @@ class System:
             group = self.slaves[c.source.element].output_group(
                 {c.source.port: desc.ports[c.source.port]},
                 conversions={c.source.port: units[c.source].conversion})
-            pairs.append((self._inputs[c.target].values, group.values[c.source.port],
-                          group.read))
+            pairs.append((self._inputs[c.target].values, group.values[c.source.port], group))
+        steps = self.slave_steps()
+        return IterationPlan([s for s in steps if s.name in names],
+                             [s for s in steps if s.name not in names],
+                             [self.slaves[n] for n in names], pairs)
+
+    def iterated_step(self) -> Callable[[float, float], None]:
+        """``step(t, h)`` of every slave with the loop breaks iterated (``loop_break:
+        iterate``): the loop's FMU states kept, its slaves stepped in order, the broken
+        connections' sources read at t + h; while they differ from the values the step used
+        (relative :data:`LOOP_TOLERANCE`), the states set back and the step repeated with
+        them, at most :data:`LOOP_MAX_ITERATIONS` times (then a SimulationError). The
+        slaves outside the loop (no FMU -> FMU connection: a controller FMU, evaluated with
+        the blocks) are stepped once, after."""
+        it = self.iteration_plan()
+        plan, once, loop = it.steps, it.once, it.loop
+        pairs = [(used, new, group.read) for used, new, group in it.pairs]
         stats = self.iterations
 
         def step(t: float, h: float) -> None:
@@ -804,15 +858,24 @@ class System:
                 if change <= LOOP_TOLERANCE:
                     stats[0] += 1
                     stats[1] += n
+                    for s in once:
+                        for write in s.writes:
+                            write()
+                        s.do_step(t, h)
                     return
                 for slave in loop:
                     slave.restore_state()
-            raise SimulationError(
-                f"loop_break: iterate: the loop broken at {', '.join(map(str, self.breaks))} "
-                f"did not converge in {LOOP_MAX_ITERATIONS} iterations at t = {t:.6g} s "
-                f"(last relative change {change:.3g}); use loop_break: auto", time=t)
+            raise self.not_converged(t, change)
 
         return step
+
+    def not_converged(self, t: float, change: float) -> SimulationError:
+        """The error of an iterated step from t [s] whose last relative change was
+        ``change`` after :data:`LOOP_MAX_ITERATIONS` iterations."""
+        return SimulationError(
+            f"loop_break: iterate: the loop broken at {', '.join(map(str, self.breaks))} "
+            f"did not converge in {LOOP_MAX_ITERATIONS} iterations at t = {t:.6g} s "
+            f"(last relative change {change:.3g}); use loop_break: auto", time=t)
 
     def slave_inputs(self) -> list[tuple[NDArray, NDArray]]:
         """(destination, source) pairs copied into the slaves' inputs at t_k, before the
