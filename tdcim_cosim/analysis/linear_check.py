@@ -68,13 +68,15 @@ def linear_edge(class_spec: str, params: dict[str, Any], step: float, M: float
     """The largest stable Mbar / M [1] of a TDC/TDCIM controller given by class and
     parameters (its own Mbar is irrelevant) on inertia M [kg.m2] with the master step
     ``step`` [s]; None for another controller. Tolerance 1e-6."""
-    return _linear_edge(class_spec, json.dumps(params, sort_keys=True), step, M)
+    others = {k: v for k, v in params.items() if k != "Mbar"}
+    return _linear_edge(class_spec, json.dumps(others, sort_keys=True), step, M)
 
 
 @lru_cache(maxsize=256)
 def _linear_edge(class_spec: str, params_json: str, step: float, M: float) -> float | None:
+    params = {**json.loads(params_json), "Mbar": M}  # any Mbar: the edge is searched over
     spec = ControllerSpec.model_validate({"label": "linear", "class": class_spec,
-                                          "params": json.loads(params_json)})
+                                          "params": params})
     loop = _loop_of(spec, step, M)
     return None if loop is None else linear.edge(loop, tol=1e-6)
 

@@ -3,12 +3,16 @@
 from __future__ import annotations
 
 import argparse
+import contextlib
+import importlib
 import logging
 import os
 import sys
+import threading
 import time
+from collections.abc import Callable
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 from tdcim_cosim import __version__
 from tdcim_cosim.commands.run import add_process_arguments, with_process_options
@@ -74,13 +78,13 @@ def make_backend(args: argparse.Namespace) -> Backend:
 
 
 def run(args: argparse.Namespace) -> int:
-    from tdcim_cosim.analysis.linear_check import linear_edge
     from tdcim_cosim.experiment.runner import check_memory
     from tdcim_cosim.interrupts import deferred_interrupt
     from tdcim_cosim.outputs.folders import OutdirLock
     from tdcim_cosim.sweep.engine import EvaluationInterrupted, evaluate
     from tdcim_cosim.sweep.outputs import write_outputs
     from tdcim_cosim.sweep.points import expand, load_sweep, sweep_id
+    from tdcim_cosim.sweep.stability_map import predicted_edges
     from tdcim_cosim.sweep.store import claim_outdir
     from tdcim_cosim.sweep.table import point_rows, write_csv
 
@@ -88,6 +92,11 @@ def run(args: argparse.Namespace) -> int:
     experiment, spec = load_sweep(args.experiment)
     experiment = with_process_options(experiment, args)
     points = expand(spec)
+    predict = None
+    if spec.stability_map is not None:
+        sm = spec.stability_map
+        predict = _linear_edge_meanwhile(lambda: predicted_edges(
+            experiment, sm.parameter, points, inertia=sm.inertia))
     outdir = args.outdir or Path("results") / f"{experiment.name}-sweep"
     identity = {"id": sweep_id(experiment, spec), "experiment": experiment.name,
                 "source": str(args.experiment), "points": len(points), "version": __version__}
@@ -111,7 +120,7 @@ def run(args: argparse.Namespace) -> int:
                 write_csv(point_rows(results), outdir / "points.csv")
             else:
                 outputs = write_outputs(outdir, experiment, spec, results, backend=where,
-                                        predict=linear_edge)
+                                        predict=predict)
     _print_contained(results)
     if interrupted:
         done = sum(not r.interrupted for r in results)
@@ -127,6 +136,29 @@ def run(args: argparse.Namespace) -> int:
     else:
         _print_errors(results)
     return 1 if any(r.status == "error" for r in results) else 0
+
+
+def _linear_edge_meanwhile(expected: Callable[[], list[tuple]]
+                           ) -> Callable[..., float | None]:
+    """:func:`~tdcim_cosim.analysis.linear_check.linear_edge`, its module (python-control:
+    a second or more to import) imported, and the ``expected()`` edges computed (it
+    caches them), in a background thread while the points run."""
+    module = "tdcim_cosim.analysis.linear_check"
+
+    def prepare() -> None:
+        linear_edge = importlib.import_module(module).linear_edge
+        for args in expected():
+            with contextlib.suppress(Exception):  # computed again, and said, at the end
+                linear_edge(*args)
+
+    thread = threading.Thread(target=prepare, daemon=True, name="linear stability edges")
+    thread.start()
+
+    def predict(*args: Any) -> float | None:
+        thread.join()
+        return importlib.import_module(module).linear_edge(*args)
+
+    return predict
 
 
 def _print_contained(results: list[PointResult]) -> None:

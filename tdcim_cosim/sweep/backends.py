@@ -26,6 +26,7 @@ import multiprocessing
 import os
 import shutil
 import tempfile
+import threading
 from abc import ABC, abstractmethod
 from collections.abc import Callable, Iterable, Iterator
 from concurrent.futures import ProcessPoolExecutor, as_completed
@@ -123,6 +124,7 @@ class LocalBackend(Backend):
         self._workers = workers
         self._pool: ProcessPoolExecutor | None = None
         self._files: Path | None = None  # the workers' file cache, a temporary folder
+        self._starting: threading.Thread | None = None
 
     @property
     def workers(self) -> int:
@@ -144,9 +146,21 @@ class LocalBackend(Backend):
         return self._pool
 
     def start(self, fn: Callable[[Any], Any]) -> None:
-        pool = self._executor(fn.__module__)
+        # in a thread: the first worker waits for the forkserver's imports (a second)
+        self._starting = threading.Thread(target=self._start, args=(fn.__module__,),
+                                          daemon=True, name="start the workers")
+        self._starting.start()
+
+    def _start(self, preload: str) -> None:
+        pool = self._executor(preload)
         for _ in range(self._workers):  # a call each: the pool starts its processes
             pool.submit(os.getpid)
+
+    def _started(self) -> None:
+        """Wait for :meth:`start` (if called) to have made the pool."""
+        if self._starting is not None:
+            self._starting.join()
+            self._starting = None
 
     def map(self, fn: Callable[[Any], Any], items: Iterable[Any], *,
             bundle: FileBundle | None = None) -> Iterator[Done]:
@@ -180,6 +194,7 @@ class LocalBackend(Backend):
              started: Path, bundle: FileBundle | None) -> Iterator[Done]:
         """Submit ``batch``; yield its calls as they end; return those lost to a dead
         worker (the pool is then closed)."""
+        self._started()
         pool = self._executor(fn.__module__)
         if bundle is not None:
             install(bundle.files, self._files)
@@ -198,6 +213,7 @@ class LocalBackend(Backend):
 
     def _kill(self) -> None:
         """Stop the workers now (SIGKILL), without waiting for their calls."""
+        self._started()
         pool, self._pool = self._pool, None
         if pool is None:
             return
@@ -210,6 +226,7 @@ class LocalBackend(Backend):
             self._files = None
 
     def close(self) -> None:
+        self._started()
         if self._pool is not None:
             self._pool.shutdown(wait=True, cancel_futures=True)
             self._pool = None

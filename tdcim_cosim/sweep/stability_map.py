@@ -21,10 +21,11 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from tdcim_cosim.errors import UserError
 from tdcim_cosim.experiment.schema import Experiment
 from tdcim_cosim.sweep.backends import Backend, LocalBackend
 from tdcim_cosim.sweep.engine import PointResult, evaluate
-from tdcim_cosim.sweep.overrides import SELECT
+from tdcim_cosim.sweep.overrides import SELECT, apply_overrides
 from tdcim_cosim.sweep.table import varying_columns
 
 DEFAULT_ESTIMATOR = "velocity_difference"
@@ -103,6 +104,27 @@ EdgePrediction = Callable[[str, dict[str, Any], float, float], "float | None"]
 """(controller class, params, step L [s], inertia M [kg.m2]) -> predicted largest stable
 Mbar/M, or None: e.g. :func:`tdcim_cosim.analysis.linear_check.linear_edge` (the analysis
 layer builds on the sweep, so it is passed in, not imported here)."""
+
+
+def predicted_edges(base: Experiment, parameter: str, points: Sequence[Mapping[str, Any]], *,
+                    inertia: float = 1.0) -> list[tuple[str, dict[str, Any], float, float]]:
+    """The arguments :func:`stability_limits` will call ``predict`` with, known before
+    the points run (to compute them meanwhile): per controller and distinct setting of
+    the other controller parameters swept and of ``step`` — up to the controller's own
+    ``parameter`` value, which a prediction of the edge over it does not use."""
+    settings = {json.dumps({k: v for k, v in p.items() if k != parameter and (
+        k == "step" or k.startswith("controllers"))}, sort_keys=True, default=str)
+        for p in points}
+    out = []
+    for setting in settings:
+        overrides = json.loads(setting)
+        try:
+            experiment = apply_overrides(base, overrides)
+        except UserError:  # the points say so when they run
+            continue
+        out += [(c.kind, dict(c.params), experiment.step, inertia)
+                for c in experiment.controllers]
+    return out
 
 
 def stability_limits(results: Sequence[PointResult], parameter: str, *,
