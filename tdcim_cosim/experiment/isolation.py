@@ -529,20 +529,23 @@ def _result(folder: Path, board: CallBoard, ending: _Ending, empty_signals: dict
 
 
 def _recording(folder: Path, board: CallBoard, empty_signals: dict[str, int]) -> Recording:
-    """What the child recorded (the complete rows; only those are read)."""
+    """What the child recorded (the complete rows; only those are read, each signal
+    copied from the mapped file straight into its own array: no copy of the whole table
+    in between)."""
     try:
         layout = json.loads((folder / "layout.json").read_text())
         n_points, n_columns = layout["points"], layout["columns"]
         with open(folder / "recording", "rb") as f:
             rows = _complete_rows(f, max(0, min(board.rows[0], n_points)), n_points)
-            f.seek(0)
-            time_ = np.fromfile(f, dtype=np.float64, count=rows)
-            f.seek(8 * n_points)
-            table = np.fromfile(f, dtype=np.float64, count=rows * n_columns)
-        table = table.reshape(rows, n_columns)
+            with mmap.mmap(f.fileno(), 0, access=mmap.ACCESS_READ) as memory:
+                time_ = np.frombuffer(memory, np.float64, rows).copy()
+                table = np.frombuffer(memory, np.float64, rows * n_columns,
+                                      offset=8 * n_points).reshape(rows, n_columns)
+                signals = {k: table[:, a:b].copy() for k, (a, b) in layout["signals"].items()}
+                del table  # no view may outlive the mapping
     except (OSError, ValueError, KeyError):
         return Recording(np.zeros(0), {k: np.zeros((0, n)) for k, n in empty_signals.items()})
-    return Recording(time_, {k: table[:, a:b].copy() for k, (a, b) in layout["signals"].items()})
+    return Recording(time_, signals)
 
 
 def _complete_rows(f, counted: int, n_points: int, chunk: int = 65536) -> int:
