@@ -179,6 +179,7 @@ class FMUModel:
         # next slave of the same class takes one instead of loading the library again
         # (1-3 ms per instance, most of a short run's setup)
         self._idle: dict[type, list] = {}
+        self._on_close: list[Callable[[], None]] = []
 
     def _interface_description(self):
         md = self.description
@@ -212,9 +213,18 @@ class FMUModel:
             adapter_cls = CS_ADAPTERS[self.fmi_version]
         return Slave(self, instance_name, adapter_cls, logging_on=logging_on)
 
+    def on_close(self, callback: Callable[[], None]) -> None:
+        """Have :meth:`close` call ``callback()`` first (to free the slaves kept by their
+        user while the library is loaded)."""
+        if callback not in self._on_close:
+            self._on_close.append(callback)
+
     def close(self) -> None:
         """Unload the FMU's library and delete the unpacked folder (after all slaves are
-        freed)."""
+        freed, and the :meth:`on_close` callbacks called)."""
+        callbacks, self._on_close = self._on_close, []
+        for callback in callbacks:
+            callback()
         for objects in self._idle.values():
             for fmu in objects:
                 fmu.freeLibrary()
@@ -500,6 +510,10 @@ class InputPort:
             self.slave._fail(self._function, status)
 
 
+_STATE_FUNCTIONS = {(2, "get"): "fmi2GetFMUstate", (2, "set"): "fmi2SetFMUstate",
+                    (3, "get"): "fmi3GetFMUState", (3, "set"): "fmi3SetFMUState"}
+
+
 class Slave:
     """One instance of an FMU, stepped by the master.
 
@@ -530,6 +544,7 @@ class Slave:
         self._failed = False
         self._freed = False
         self._state: ctypes.c_void_p | None = None  # FMU state kept by save_state
+        self._setters: dict[str, tuple] = {}  # set_value's bound calls, by variable
         self._saved_time = 0.0
         self._board = calls.BOARD
         prefix = "fmi2" if model.fmi_version == 2 else "fmi3"
@@ -558,6 +573,11 @@ class Slave:
             raise FMUError(f"FMU {self.model.model_name!r} ({self.model.path}): "
                            f"SetDebugLogging({categories}) failed: {err}{messages}") from None
 
+    @property
+    def failed(self) -> bool:
+        """Whether an FMI call of this instance returned an error (or fatal) status."""
+        return self._failed
+
     # -- setup -----------------------------------------------------------------------
 
     def setup(self, *, start_time: float = 0.0, stop_time: float | None = None,
@@ -582,6 +602,26 @@ class Slave:
             with self._board.calling(self._code(function)):
                 status = call()
             self._check(status, function)
+
+    def reset(self) -> None:
+        """Back to the state of a new instance (fmi2Reset / fmi3Reset), its ports kept
+        bound: :meth:`setup` then starts another run on it.
+
+        Raises
+        ------
+        FMUCallError
+            when the FMU rejects the reset
+        """
+        self._free_state()
+        self._state = None
+        if hasattr(self._fmi, "_no_set_state"):  # as a new instance has it (save_state)
+            self._fmi._no_set_state.value = True
+        self.messages.clear()
+        self.time = 0.0
+        function = self._fmi.reset_name
+        with self._board.calling(self._code(function)):
+            status = self._fmi.reset()
+        self._check(status, function)
 
     def _set_in_initialization(self, parameters: Mapping[str, float | int | bool]) -> None:
         """Set the values again in Initialization Mode, where FMI allows it: some FMUs
@@ -619,7 +659,9 @@ class Slave:
         if var.dimensions:
             self._set_array(var, [float(x) for x in value])  # type: ignore[union-attr]
             return
-        call, function, buf = self._bind("set", [name], var.kind)
+        if name not in self._setters:  # bound once per instance (runs reuse instances)
+            self._setters[name] = self._bind("set", [name], var.kind)
+        call, function, buf = self._setters[name]
         buf[0] = value
         with self._board.calling(self._code(function)):
             status = call()
@@ -694,21 +736,30 @@ class Slave:
 
     # -- FMU state (canGetAndSetFMUstate) ---------------------------------------------
 
-    def save_state(self) -> None:
-        """Keep the FMU's state (fmi2GetFMUstate / fmi3GetFMUState; one snapshot, reused)."""
-        prefix = "fmi2" if self.model.fmi_version == 2 else "fmi3"
-        name = f"{prefix}GetFMU{'s' if prefix == 'fmi2' else 'S'}tate"
+    def state_function(self, op: Literal["get", "set"]) -> str:
+        """The name of the FMI function that gets or sets the FMU state."""
+        return _STATE_FUNCTIONS[(self.model.fmi_version, op)]
+
+    def prepare_state(self) -> ctypes.c_void_p:
+        """The FMU state pointer that :meth:`save_state` fills (made on first use: FMI 3.0
+        doSteps from then on allow the state to be set back)."""
         if self._state is None:
             self._state = ctypes.c_void_p()
             # FMI 3.0: doStep must allow the state to be set back (noSetFMUStatePriorTo...)
             if hasattr(self._fmi, "_no_set_state"):
                 self._fmi._no_set_state.value = False
+        return self._state
+
+    def save_state(self) -> None:
+        """Keep the FMU's state (fmi2GetFMUstate / fmi3GetFMUState; one snapshot, reused)."""
+        name = self.state_function("get")
+        state = self.prepare_state()
         self._saved_time = self.time
-        self._check(self._call_state(name, ctypes.byref(self._state)), name)
+        self._check(self._call_state(name, ctypes.byref(state)), name)
 
     def restore_state(self) -> None:
         """Go back to the state kept by :meth:`save_state` (its time too)."""
-        name = "fmi2SetFMUstate" if self.model.fmi_version == 2 else "fmi3SetFMUState"
+        name = self.state_function("set")
         self._check(self._call_state(name, self._state), name)
         self.time = self._saved_time
 

@@ -58,7 +58,7 @@ from numpy.typing import NDArray
 from tdcim_cosim.errors import SimulationError, UserError
 from tdcim_cosim.master.blocks import Block, read_only
 from tdcim_cosim.master.portunits import PortUnits, UnitError, master_unit, resolve_port
-from tdcim_cosim.master.slave import FMUModel, InputPort, Slave
+from tdcim_cosim.master.slave import FMUModel, InputPort, OutputGroup, Slave
 from tdcim_cosim.master.units import Unit
 
 Algorithm = Literal["gauss_seidel", "jacobi"]
@@ -335,6 +335,18 @@ class SystemDescription:
                 f"connection {c}: sizes differ ({c.source} has {source_size} values, "
                 f"{c.target} {target_size})")
 
+    def structure(self) -> tuple:
+        """What a :class:`System` built from this description and one built from another
+        must share for :meth:`System.restart`: the slaves (names, FMU models, ports,
+        units, scaling, feedthrough), the blocks' names, types and port sizes and units,
+        and the connections — not the parameter values nor the block objects."""
+        slaves = tuple((d.name, d.model, repr(d.ports), repr(d.units), repr(d.port_units),
+                        repr(d.scaling), d.feedthrough) for d in self.slaves.values())
+        blocks = tuple((b.name, type(b), tuple((p, v.size) for p, v in b.inputs.items()),
+                        tuple((p, v.size) for p, v in b.outputs.items()),
+                        repr(self.block_units[name])) for name, b in self.blocks.items())
+        return slaves, blocks, tuple(self.connections)
+
     def feedthrough_slaves(self) -> list[str]:
         """The slaves evaluated with the blocks (direct feedthrough, module docstring)."""
         return [name for name, slave in self.slaves.items() if slave.is_feedthrough]
@@ -470,7 +482,8 @@ class SystemDescription:
         slave_order = self.slave_order(algorithm, breaks)
         system = System(self, [self.blocks[name] for name in order if name in self.blocks],
                         algorithm=algorithm, slave_order=slave_order, evaluation_order=order,
-                        breaks=breaks, iterate=iterate and bool(breaks))
+                        breaks=breaks, iterate=iterate and bool(breaks),
+                        loop_break=loop_break)
         try:
             system._instantiate(start_time, stop_time)
         except BaseException:
@@ -543,6 +556,57 @@ class SlaveStep:
         default_factory=list)
 
 
+@dataclass(frozen=True)
+class FeedthroughEvaluation:
+    """A feedthrough slave's part of a communication point, evaluated with the blocks.
+
+    Attributes
+    ----------
+    name : str
+        the slave
+    inputs : list of (InputPort, ndarray)
+        each connected input port and its source's buffer (the value at t_k)
+    reads : list of callable
+        the gets of its outputs (one per base type)
+    """
+
+    name: str
+    inputs: list[tuple[InputPort, NDArray[np.float64]]]
+    reads: list[Callable[[], object]]
+
+    def evaluate(self, t: float) -> None:
+        """At t_k [s]: set the inputs from their sources, one port after the other, then
+        get the outputs (at t_k, computed from those inputs)."""
+        for port, source in self.inputs:
+            port.values[...] = source
+            port.write()
+        for read in self.reads:
+            read()
+
+
+@dataclass(frozen=True)
+class IterationPlan:
+    """``loop_break: iterate``: what an iterated communication step does.
+
+    Attributes
+    ----------
+    steps : list of SlaveStep
+        the loop's slaves (connected FMU to FMU), stepped in order at every iteration
+    once : list of SlaveStep
+        the other slaves, stepped once after the loop converged
+    loop : list of Slave
+        the slaves whose FMU state is kept and set back, in this order
+    pairs : list of (ndarray, ndarray, OutputGroup)
+        per broken connection: the target input's buffer (the value the step used), its
+        source's value read at t + h, and the group that reads it
+    """
+
+    steps: list[SlaveStep]
+    once: list[SlaveStep]
+    loop: list[Slave]
+    pairs: list[tuple[NDArray[np.float64], NDArray[np.float64], OutputGroup]]
+
+
 class System:
     """The running instance of a :class:`SystemDescription` (made by ``build``).
 
@@ -563,13 +627,17 @@ class System:
                  algorithm: Algorithm = "gauss_seidel",
                  slave_order: Sequence[str] | None = None,
                  evaluation_order: Sequence[str] | None = None,
-                 breaks: Sequence[Connection] = (), iterate: bool = False) -> None:
+                 breaks: Sequence[Connection] = (), iterate: bool = False,
+                 loop_break: str = "none") -> None:
         self.description = description
+        self.loop_break = loop_break
         self.blocks = blocks
         self.algorithm = algorithm
         self.breaks = list(breaks)
         self.iterate = iterate
         self.iterations = [0, 0]  # iterated steps: (steps, iterations in all)
+        self._closed = False
+        self._structure: tuple | None = None  # of the description, for restart
         self.slaves: dict[str, Slave] = {}
         self._order = list(slave_order if slave_order is not None else description.slaves)
         self._evaluation_order = list(evaluation_order if evaluation_order is not None
@@ -602,30 +670,71 @@ class System:
                 if port not in outputs:
                     self._inputs[PortRef(desc.name, port)] = slave.input_port(
                         names, conversion=conversions[port])
-        for read in [*self._reads, *(r for rs in self._feedthrough_reads.values() for r in rs)]:
-            read()  # outputs at the start time, before the first step
+        self._read_all()
         self._connect_blocks()
         self._steps = [self._slave_step(name, units) for name in self._order]
+        self._evaluations = self._evaluation_calls()
+
+    def _read_all(self) -> None:
+        """Get every output port (values at the start time, before the first step)."""
+        for read in [*self._reads, *(r for rs in self._feedthrough_reads.values() for r in rs)]:
+            read()
+
+    def _evaluation_calls(self) -> list[Callable[[float], None]]:
         blocks = {b.name: b for b in self.blocks}
-        self._evaluations = [blocks[name].do_step if name in blocks
-                             else self._feedthrough_evaluation(name)
-                             for name in self._evaluation_order]
+        return [blocks[name].do_step if name in blocks else self._feedthrough_evaluation(name)
+                for name in self._evaluation_order]
+
+    @property
+    def can_restart(self) -> bool:
+        """Whether :meth:`restart` can run it again: every slave is a co-simulation FMU
+        (a model-exchange slave's integrator is not reset)."""
+        return all(s.model.interface == "co-simulation" for s in self.slaves.values())
+
+    def restart(self, description: SystemDescription, *, start_time: float = 0.0,
+                stop_time: float | None = None) -> None:
+        """Start again at ``start_time`` [s] on the same FMU instances, as if ``description``
+        had been built: each slave reset (fmi2Reset / fmi3Reset) and set up with
+        ``description``'s parameters, the blocks replaced by ``description``'s (bound to
+        the same buffers), every port buffer as a new system has it.
+
+        ``description`` must have this system's :meth:`SystemDescription.structure`; it
+        then takes its place (its units are this system's, already resolved).
+
+        Raises
+        ------
+        SystemDescriptionError
+            when the structure differs or a slave is not co-simulation
+        FMUError, FMUCallError
+            when a slave rejects the reset, a parameter, or fails to initialise
+        """
+        if self._structure is None:
+            self._structure = self.description.structure()
+        if not self.can_restart or description.structure() != self._structure:
+            raise SystemDescriptionError("restart: the description has another structure "
+                                         "than the system's (or a model-exchange slave)")
+        description._units = self.description._units
+        self.description = description
+        self.blocks = [description.blocks[name] for name in self._evaluation_order
+                       if name in description.blocks]
+        self.iterations[:] = [0, 0]
+        for port in self._inputs.values():
+            port.values[...] = 0.0
+            port._raw[...] = 0
+        for desc in description.slaves.values():
+            slave = self.slaves[desc.name]
+            slave.reset()
+            slave.setup(start_time=start_time, stop_time=stop_time, parameters=desc.parameters)
+        self._read_all()
+        self._connect_blocks()
+        self._evaluations = self._evaluation_calls()
 
     def _feedthrough_evaluation(self, name: str) -> Callable[[float], None]:
-        """``evaluate(t)`` of feedthrough slave ``name``: set its connected inputs from
-        their sources (values at t_k), then get its outputs (at t_k)."""
+        """``evaluate(t)`` of feedthrough slave ``name`` (:class:`FeedthroughEvaluation`)."""
         ports = [(self._inputs[c.target], self.port(c.source))
                  for c in self.description.connections if c.target.element == name]
-        reads = self._feedthrough_reads.get(name, [])
-
-        def evaluate(t: float) -> None:
-            for port, source in ports:
-                port.values[...] = source
-                port.write()
-            for read in reads:
-                read()
-
-        return evaluate
+        return FeedthroughEvaluation(name, ports,
+                                     list(self._feedthrough_reads.get(name, []))).evaluate
 
     def _connect_blocks(self) -> None:
         """Every block input shares its source's buffer (read-only view)."""
@@ -697,14 +806,11 @@ class System:
         """What each slave does in a step, in stepping order (see :class:`SlaveStep`)."""
         return list(self._steps)
 
-    def iterated_step(self) -> Callable[[float, float], None]:
-        """``step(t, h)`` of every slave with the loop breaks iterated (``loop_break:
-        iterate``): the loop's FMU states kept, the slaves stepped in order, the broken
-        connections' sources read at t + h; while they differ from the values the step used
-        (relative :data:`LOOP_TOLERANCE`), the states set back and the step repeated with
-        them, at most :data:`LOOP_MAX_ITERATIONS` times (then a SimulationError)."""
-        plan = self.slave_steps()
-        loop = [self.slaves[n] for n in self.description.loop_slaves()]
+    def iteration_plan(self) -> IterationPlan:
+        """What ``loop_break: iterate`` does in a communication step (see
+        :meth:`iterated_step`), with output groups of its own for the broken connections'
+        sources."""
+        names = self.description.loop_slaves()
         units = self.description._units
         pairs = []
         for c in self.breaks:
@@ -712,8 +818,23 @@ class System:
             group = self.slaves[c.source.element].output_group(
                 {c.source.port: desc.ports[c.source.port]},
                 conversions={c.source.port: units[c.source].conversion})
-            pairs.append((self._inputs[c.target].values, group.values[c.source.port],
-                          group.read))
+            pairs.append((self._inputs[c.target].values, group.values[c.source.port], group))
+        steps = self.slave_steps()
+        return IterationPlan([s for s in steps if s.name in names],
+                             [s for s in steps if s.name not in names],
+                             [self.slaves[n] for n in names], pairs)
+
+    def iterated_step(self) -> Callable[[float, float], None]:
+        """``step(t, h)`` of every slave with the loop breaks iterated (``loop_break:
+        iterate``): the loop's FMU states kept, its slaves stepped in order, the broken
+        connections' sources read at t + h; while they differ from the values the step used
+        (relative :data:`LOOP_TOLERANCE`), the states set back and the step repeated with
+        them, at most :data:`LOOP_MAX_ITERATIONS` times (then a SimulationError). The
+        slaves outside the loop (no FMU -> FMU connection: a controller FMU, evaluated with
+        the blocks) are stepped once, after."""
+        it = self.iteration_plan()
+        plan, once, loop = it.steps, it.once, it.loop
+        pairs = [(used, new, group.read) for used, new, group in it.pairs]
         stats = self.iterations
 
         def step(t: float, h: float) -> None:
@@ -737,15 +858,24 @@ class System:
                 if change <= LOOP_TOLERANCE:
                     stats[0] += 1
                     stats[1] += n
+                    for s in once:
+                        for write in s.writes:
+                            write()
+                        s.do_step(t, h)
                     return
                 for slave in loop:
                     slave.restore_state()
-            raise SimulationError(
-                f"loop_break: iterate: the loop broken at {', '.join(map(str, self.breaks))} "
-                f"did not converge in {LOOP_MAX_ITERATIONS} iterations at t = {t:.6g} s "
-                f"(last relative change {change:.3g}); use loop_break: auto", time=t)
+            raise self.not_converged(t, change)
 
         return step
+
+    def not_converged(self, t: float, change: float) -> SimulationError:
+        """The error of an iterated step from t [s] whose last relative change was
+        ``change`` after :data:`LOOP_MAX_ITERATIONS` iterations."""
+        return SimulationError(
+            f"loop_break: iterate: the loop broken at {', '.join(map(str, self.breaks))} "
+            f"did not converge in {LOOP_MAX_ITERATIONS} iterations at t = {t:.6g} s "
+            f"(last relative change {change:.3g}); use loop_break: auto", time=t)
 
     def slave_inputs(self) -> list[tuple[NDArray, NDArray]]:
         """(destination, source) pairs copied into the slaves' inputs at t_k, before the
@@ -756,8 +886,14 @@ class System:
                 if c.target in self._inputs and c.target not in forwarded
                 and c.target.element not in self._feedthrough]
 
+    @property
+    def closed(self) -> bool:
+        """Whether :meth:`close` was called."""
+        return self._closed
+
     def close(self) -> None:
-        """Terminate and free every slave."""
+        """Terminate and free every slave; safe to call twice."""
+        self._closed = True
         for slave in self.slaves.values():
             slave.close()
 

@@ -26,6 +26,7 @@ import multiprocessing
 import os
 import shutil
 import tempfile
+import threading
 from abc import ABC, abstractmethod
 from collections.abc import Callable, Iterable, Iterator
 from concurrent.futures import ProcessPoolExecutor, as_completed
@@ -75,6 +76,10 @@ class Backend(ABC):
         """Put ``bundle`` on the workers, submit ``fn(item)`` for all items; yield a
         :class:`Done` per call as it ends."""
 
+    def start(self, fn: Callable[[Any], Any]) -> None:  # noqa: B027 -- optional
+        """Start the workers for ``fn`` now, in the background (the caller prepares the
+        points meanwhile); ``map`` would start them otherwise."""
+
     @property
     def description(self) -> str:
         """Where the points run, with the number of workers (for summaries)."""
@@ -91,7 +96,8 @@ class Backend(ABC):
         self.close()
 
 
-def _describe(err: BaseException) -> str:
+def describe(err: BaseException) -> str:
+    """An error as ``ExceptionType: message`` (a point's error)."""
     return f"{type(err).__name__}: {err}"
 
 
@@ -118,6 +124,7 @@ class LocalBackend(Backend):
         self._workers = workers
         self._pool: ProcessPoolExecutor | None = None
         self._files: Path | None = None  # the workers' file cache, a temporary folder
+        self._starting: threading.Thread | None = None
 
     @property
     def workers(self) -> int:
@@ -137,6 +144,23 @@ class LocalBackend(Backend):
             self._pool = ProcessPoolExecutor(max_workers=self._workers, mp_context=context,
                                              initializer=use_cache, initargs=(self._files,))
         return self._pool
+
+    def start(self, fn: Callable[[Any], Any]) -> None:
+        # in a thread: the first worker waits for the forkserver's imports (a second)
+        self._starting = threading.Thread(target=self._start, args=(fn.__module__,),
+                                          daemon=True, name="start the workers")
+        self._starting.start()
+
+    def _start(self, preload: str) -> None:
+        pool = self._executor(preload)
+        for _ in range(self._workers):  # a call each: the pool starts its processes
+            pool.submit(os.getpid)
+
+    def _started(self) -> None:
+        """Wait for :meth:`start` (if called) to have made the pool."""
+        if self._starting is not None:
+            self._starting.join()
+            self._starting = None
 
     def map(self, fn: Callable[[Any], Any], items: Iterable[Any], *,
             bundle: FileBundle | None = None) -> Iterator[Done]:
@@ -170,6 +194,7 @@ class LocalBackend(Backend):
              started: Path, bundle: FileBundle | None) -> Iterator[Done]:
         """Submit ``batch``; yield its calls as they end; return those lost to a dead
         worker (the pool is then closed)."""
+        self._started()
         pool = self._executor(fn.__module__)
         if bundle is not None:
             install(bundle.files, self._files)
@@ -181,13 +206,14 @@ class LocalBackend(Backend):
                 lost.append(futures[future])
                 continue
             yield Done(futures[future], None if err else future.result(),
-                       None if err is None else _describe(err))
+                       None if err is None else describe(err))
         if lost:
             self._kill()
         return lost
 
     def _kill(self) -> None:
         """Stop the workers now (SIGKILL), without waiting for their calls."""
+        self._started()
         pool, self._pool = self._pool, None
         if pool is None:
             return
@@ -200,6 +226,7 @@ class LocalBackend(Backend):
             self._files = None
 
     def close(self) -> None:
+        self._started()
         if self._pool is not None:
             self._pool.shutdown(wait=True, cancel_futures=True)
             self._pool = None
@@ -348,12 +375,12 @@ class DaskBackend(Backend):
             except (CommClosedError, OSError):  # computed, but the scheduler went away
                 return Done(i, None, self._lost())
             except Exception as err:  # noqa: BLE001 -- lost on the way: say how
-                return Done(i, None, _describe(err))
+                return Done(i, None, describe(err))
         if future.status == "error":
             err = future.exception()
             if isinstance(err, KilledWorker):
                 return Done(i, None, _killed(err))
-            return Done(i, None, _describe(err))
+            return Done(i, None, describe(err))
         return Done(i, None, self._lost())
 
     def _lost(self) -> str:
