@@ -9,6 +9,7 @@ import signal
 import subprocess
 import sys
 import time
+import warnings
 
 import pytest
 import yaml
@@ -159,3 +160,14 @@ def test_matplotlib_is_imported_after_the_fork_and_never_during_one():
     r = subprocess.run([sys.executable, "-c", PRELOAD], capture_output=True, text=True,
                        timeout=60)
     assert r.returncode == 0 and r.stdout == "ok\n", r.stderr
+
+
+def test_a_helpers_warnings_are_issued_here(three_cpus):
+    def warns():
+        warnings.warn(f"drawn by {os.getpid()}", RuntimeWarning, stacklevel=1)
+        return os.getpid()
+
+    with pytest.warns(RuntimeWarning) as caught:
+        pids = forked.do_all([lambda: 1, warns, warns], [3.0, 2.0, 1.0])
+    assert sorted(str(w.message) for w in caught) == sorted(f"drawn by {p}" for p in pids[1:])
+    assert os.getpid() not in pids[1:]

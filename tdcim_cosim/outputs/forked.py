@@ -2,12 +2,13 @@
 forked helper processes, one per further CPU, so that they are done side by side.
 
 Each task is done once and its result (small, picklable: the file written) comes back in
-order. A helper does its share, then sends back the results of the tasks it finished; a
-task it did not finish (it raised, the helper crashed, was killed or did not answer in
-time) is done again here, so that it fails here as it would without helpers, with its
-own error and traceback. Ctrl-C reaches the helpers too (same process group); whatever
-way this process leaves, its helpers are killed and reaped first (no zombie), and a
-helper dies with this process (``PR_SET_PDEATHSIG``).
+order. A helper does its share, then sends back the results of the tasks it finished and
+their warnings (issued again here, as if the tasks had run here); a task it did not
+finish (it raised, the helper crashed, was killed or did not answer in time) is done
+again here, so that it fails here as it would without helpers, with its own error and
+traceback. Ctrl-C reaches the helpers too (same process group); whatever way this
+process leaves, its helpers are killed and reaped first (no zombie), and a helper dies
+with this process (``PR_SET_PDEATHSIG``).
 """
 
 from __future__ import annotations
@@ -19,6 +20,7 @@ import select
 import signal
 import sys
 import time
+import warnings
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import TypeVar
@@ -55,7 +57,10 @@ def do_all(tasks: Sequence[Callable[[], R]], costs: Sequence[float]) -> list[R]:
         results.update((i, tasks[i]()) for i in groups[0])
         patience = PATIENCE + 10 * (time.monotonic() - start)
         for helper in helpers:
-            results.update(_collect(helper, patience))
+            for i, (value, caught) in _collect(helper, patience).items():
+                results[i] = value
+                for message, category in caught:  # the helper's warnings, issued here
+                    warnings.warn(message, category, stacklevel=2)
     finally:
         for helper in helpers:
             _end(helper)
@@ -99,15 +104,26 @@ def _serve(tasks: Sequence[Callable[[], R]], group: list[int], pipe: int) -> Non
         die_with(os.getppid())
         done = {}
         for i in group:
-            try:
-                done[i] = tasks[i]()
-            except BaseException:  # noqa: BLE001 -- done again (and raised) by the parent
-                break
-        data = pickle.dumps(done)
+            with warnings.catch_warnings(record=True) as caught:
+                try:
+                    value = tasks[i]()
+                except BaseException:  # noqa: BLE001 -- done again (and raised) by the parent
+                    break
+            done[i] = (value, [(w.message, w.category) for w in caught])
+        data = _pickled(done)
         while data:
             data = data[os.write(pipe, data):]
     finally:
         os._exit(0)  # no atexit handler, no flush of the parent's buffers
+
+
+def _pickled(done: dict) -> bytes:
+    """``done`` pickled; warnings that do not pickle as their text."""
+    try:
+        return pickle.dumps(done)
+    except Exception:  # noqa: BLE001 -- a warning's message or category
+        return pickle.dumps({i: (value, [(str(m), UserWarning) for m, _ in caught])
+                             for i, (value, caught) in done.items()})
 
 
 def _collect(helper: _Helper, patience: float) -> dict:
