@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import argparse
 import sys
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -69,8 +71,6 @@ def with_process_options(experiment: Experiment, args: argparse.Namespace) -> Ex
 
 
 def run(args: argparse.Namespace) -> int:
-    from tqdm import tqdm
-
     from tdcim_cosim.experiment.runner import check_memory, run_experiment
     from tdcim_cosim.experiment.schema import load_experiment
     from tdcim_cosim.outputs.folders import OutdirLock
@@ -88,14 +88,26 @@ def run(args: argparse.Namespace) -> int:
 
         preload.during_runs()  # matplotlib imported while the child simulates
     with OutdirLock(outdir, "run"):
-        total = experiment.n_steps * len(experiment.controllers)
-        with tqdm(total=total, unit="step", desc=experiment.name, file=sys.stderr,
-                  leave=False, disable=args.quiet or not sys.stderr.isatty()) as bar:
-            result = run_experiment(experiment, progress=bar.update)
+        with _progress_bar(experiment, args.quiet) as update:
+            result = run_experiment(experiment, progress=update)
         write_results(result, outdir, force=args.force)
     if not args.quiet:
         _print_runs(result, outdir)
     return _exit_status(result, outdir)
+
+
+@contextmanager
+def _progress_bar(experiment: Experiment, quiet: bool) -> Iterator[Callable | None]:
+    """A tqdm bar's ``update`` on a terminal, else None (and tqdm not imported)."""
+    if quiet or not sys.stderr.isatty():
+        yield None
+        return
+    from tqdm import tqdm
+
+    total = experiment.n_steps * len(experiment.controllers)
+    with tqdm(total=total, unit="step", desc=experiment.name, file=sys.stderr,
+              leave=False) as bar:
+        yield bar.update
 
 
 def _print_runs(result: ExperimentResult, outdir: Path) -> None:

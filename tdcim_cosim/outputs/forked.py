@@ -14,6 +14,7 @@ with this process (``PR_SET_PDEATHSIG``).
 from __future__ import annotations
 
 import contextlib
+import gc
 import os
 import pickle
 import select
@@ -91,10 +92,12 @@ def _fork(tasks: Sequence[Callable[[], R]], group: list[int]) -> _Helper:
     for stream in (sys.stdout, sys.stderr):  # nothing buffered is written twice
         with contextlib.suppress(Exception):
             stream.flush()
+    gc.freeze()  # the helper's collector leaves the inherited objects (and pages) alone
     pid = os.fork()
     if pid == 0:  # the helper: never returns
         os.close(read)
         _serve(tasks, group, write)
+    gc.unfreeze()
     os.close(write)
     return _Helper(pid, read, group)
 
