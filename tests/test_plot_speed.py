@@ -171,3 +171,11 @@ def test_a_helpers_warnings_are_issued_here(three_cpus):
         pids = forked.do_all([lambda: 1, warns, warns], [3.0, 2.0, 1.0])
     assert sorted(str(w.message) for w in caught) == sorted(f"drawn by {p}" for p in pids[1:])
     assert os.getpid() not in pids[1:]
+
+
+def test_without_a_fork_the_tasks_are_done_here(monkeypatch, three_cpus):
+    def no_fork():
+        raise BlockingIOError(11, "Resource temporarily unavailable")
+
+    monkeypatch.setattr(os, "fork", no_fork)
+    assert forked.do_all([os.getpid, os.getpid, os.getpid], [3.0, 2.0, 1.0]) == [os.getpid()] * 3

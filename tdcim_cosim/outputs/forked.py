@@ -39,8 +39,7 @@ here instead (a helper that hangs)."""
 @dataclass
 class _Helper:
     pid: int
-    pipe: int  # read end: the pickled {task index: result} of what it did
-    tasks: list[int]
+    pipe: int  # read end: the pickled {task index: (result, warnings)} of what it did
 
 
 def do_all(tasks: Sequence[Callable[[], R]], costs: Sequence[float]) -> list[R]:
@@ -53,7 +52,10 @@ def do_all(tasks: Sequence[Callable[[], R]], costs: Sequence[float]) -> list[R]:
     try:
         for group in groups[1:]:
             with deferred_interrupt():  # a helper forked is a helper ended
-                helpers.append(_fork(tasks, group))
+                helper = _fork(tasks, group)
+            if helper is None:  # no fork (no memory, no process left): done here
+                break
+            helpers.append(helper)
         start = time.monotonic()
         results.update((i, tasks[i]()) for i in groups[0])
         patience = PATIENCE + 10 * (time.monotonic() - start)
@@ -87,19 +89,29 @@ def _groups(costs: Sequence[float], n: int) -> list[list[int]]:
     return [sorted(g) for g in groups if g]
 
 
-def _fork(tasks: Sequence[Callable[[], R]], group: list[int]) -> _Helper:
-    read, write = os.pipe()
+def _fork(tasks: Sequence[Callable[[], R]], group: list[int]) -> _Helper | None:
+    """A helper doing ``group``, None if none could be forked."""
     for stream in (sys.stdout, sys.stderr):  # nothing buffered is written twice
         with contextlib.suppress(Exception):
             stream.flush()
+    try:
+        read, write = os.pipe()
+    except OSError:
+        return None
     gc.freeze()  # the helper's collector leaves the inherited objects (and pages) alone
-    pid = os.fork()
+    try:
+        pid = os.fork()
+    except OSError:
+        pid = -1
     if pid == 0:  # the helper: never returns
         os.close(read)
         _serve(tasks, group, write)
     gc.unfreeze()
     os.close(write)
-    return _Helper(pid, read, group)
+    if pid < 0:
+        os.close(read)
+        return None
+    return _Helper(pid, read)
 
 
 def _serve(tasks: Sequence[Callable[[], R]], group: list[int], pipe: int) -> None:
