@@ -19,6 +19,7 @@ import uuid
 from collections.abc import Callable
 from pathlib import Path
 
+import numpy as np
 import pytest
 import yaml
 from foreign_fmus import shared_layer_fmu
@@ -386,3 +387,22 @@ def test_isolation_keeps_the_paper_figures(tmp_path):
         assert x.metrics.max_abs_error_deg == y.metrics.max_abs_error_deg
         assert (x.recording.signals["q"] == y.recording.signals["q"]).all()
     assert [round(r.metrics.max_abs_error_deg[0], 6) for r in a.runs] == [0.021136, 0.001221]
+
+
+def test_a_run_without_values_gives_the_metrics_times_and_shapes():
+    """A sweep point's runs (values=False): the child's metrics and the times, the signals
+    as NaN of their shapes, taking no memory."""
+    from tdcim_cosim.experiment.runner import plant_model, run_controller
+    from tdcim_cosim.experiment.schema import load_experiment
+
+    paper = load_experiment(PROJECT_ROOT / "experiments" / "paper_1dof_coulomb.yaml")
+    with plant_model(paper) as model:
+        full = run_controller(paper, 1, model=model)
+        light = run_controller(paper, 1, model=model, values=False)
+    assert light.metrics == full.metrics and light.status == full.status == "ok"
+    assert np.array_equal(light.recording.time, full.recording.time)
+    assert len(light.recording) == len(full.recording) == 2001
+    for name, values in full.recording.signals.items():
+        shape = light.recording.signals[name]
+        assert shape.shape == values.shape and np.isnan(shape).all()
+        assert not shape.flags.writeable and shape.strides == (0, 0)

@@ -96,7 +96,7 @@ class _Ending:
 
 def run_isolated(target: Callable, job, *, key: tuple, shared=None, limits: Limits,
                  progress: Callable | None, stopped: Callable,
-                 empty_signals: dict[str, int]):
+                 empty_signals: dict[str, int], values: bool = True):
     """Run ``target(job, storage, progress)`` (which returns a RunResult) in a child.
 
     The child is kept for the next run with the same ``key`` (the objects it was forked
@@ -123,6 +123,10 @@ def run_isolated(target: Callable, job, *, key: tuple, shared=None, limits: Limi
         end normally
     empty_signals : dict of str to int
         signal -> width of the recording to return when the child recorded nothing
+    values : bool
+        read the recorded signals' values; if false, the recording returned has the
+        times and, per signal, a read-only view of NaN of its shape (for a caller that
+        needs only the metrics, the child's, and the number of points: a sweep point)
 
     Returns
     -------
@@ -145,11 +149,11 @@ def run_isolated(target: Callable, job, *, key: tuple, shared=None, limits: Limi
         ending = _supervise(child, board, limits, progress)
     if ending.outcome is not None and ending.killed_for is None:
         _pass_on_output(folder)
-        return _result(folder, board, ending, empty_signals, stopped)
+        return _result(folder, board, ending, empty_signals, stopped, values)
     try:  # not ended normally: the next run gets a new child
         close(kill=not ending.died, status=ending, remove=False)
         _pass_on_output(folder)
-        return _result(folder, board, ending, empty_signals, stopped)
+        return _result(folder, board, ending, empty_signals, stopped, values)
     finally:
         shutil.rmtree(folder, ignore_errors=True)
 
@@ -512,10 +516,11 @@ def _tail(path: Path, size: int) -> str:
 
 
 def _result(folder: Path, board: CallBoard, ending: _Ending, empty_signals: dict[str, int],
-            stopped: Callable):
-    recording = _recording(folder, board, empty_signals)
+            stopped: Callable, values: bool):
+    ended_well = ending.outcome is not None and ending.killed_for is None
+    recording = _recording(folder, board, empty_signals, values, counted=ended_well)
     outcome = ending.outcome
-    if outcome is not None and ending.killed_for is None:
+    if ended_well:
         kind, value, caught = outcome
         for message, category in caught:  # the child's warnings, issued here
             warnings.warn(message, category, stacklevel=3)
@@ -528,17 +533,24 @@ def _result(folder: Path, board: CallBoard, ending: _Ending, empty_signals: dict
     return stopped(status, failure, recording)
 
 
-def _recording(folder: Path, board: CallBoard, empty_signals: dict[str, int]) -> Recording:
+def _recording(folder: Path, board: CallBoard, empty_signals: dict[str, int],
+               values: bool = True, *, counted: bool = False) -> Recording:
     """What the child recorded (the complete rows; only those are read, each signal
     copied from the mapped file straight into its own array: no copy of the whole table
-    in between)."""
+    in between); without ``values`` the signals are NaN views of their shape.
+    ``counted``: the child ended its run, so the board counts every row."""
     try:
         layout = json.loads((folder / "layout.json").read_text())
         n_points, n_columns = layout["points"], layout["columns"]
         with open(folder / "recording", "rb") as f:
-            rows = _complete_rows(f, max(0, min(board.rows[0], n_points)), n_points)
+            rows = max(0, min(board.rows[0], n_points))
+            if not counted:
+                rows = _complete_rows(f, rows, n_points)
             with mmap.mmap(f.fileno(), 0, access=mmap.ACCESS_READ) as memory:
                 time_ = np.frombuffer(memory, np.float64, rows).copy()
+                if not values:
+                    return Recording(time_, {k: _shape_only(rows, b - a) for k, (a, b)
+                                             in layout["signals"].items()})
                 table = np.frombuffer(memory, np.float64, rows * n_columns,
                                       offset=8 * n_points).reshape(rows, n_columns)
                 signals = {k: table[:, a:b].copy() for k, (a, b) in layout["signals"].items()}
@@ -546,6 +558,16 @@ def _recording(folder: Path, board: CallBoard, empty_signals: dict[str, int]) ->
     except (OSError, ValueError, KeyError):
         return Recording(np.zeros(0), {k: np.zeros((0, n)) for k, n in empty_signals.items()})
     return Recording(time_, signals)
+
+
+_NAN = np.full(1, np.nan)
+
+
+def _shape_only(rows: int, width: int) -> np.ndarray:
+    """A read-only (rows, width) array of NaN that takes no memory."""
+    view = np.ndarray((rows, width), np.float64, _NAN, strides=(0, 0))
+    view.flags.writeable = False
+    return view
 
 
 def _complete_rows(f, counted: int, n_points: int, chunk: int = 65536) -> int:

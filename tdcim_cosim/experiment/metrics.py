@@ -7,8 +7,9 @@ axis labels and report.md are derived from it. Every metric is per joint.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
-from dataclasses import asdict, dataclass
+from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import NDArray
@@ -111,8 +112,8 @@ class TrackingMetrics:
 
     def as_dict(self) -> dict[str, list[float | None]]:
         """JSON-ready: non-finite values become None."""
-        values = asdict(self)
-        return {k: [float(x) if np.isfinite(x) else None for x in values[k]] for k in METRICS}
+        return {k: [float(x) if math.isfinite(x) else None for x in getattr(self, k)]
+                for k in METRICS}
 
 
 def tracking_metrics(time: Array, q_d: Array, q: Array, tau: Array, *,

@@ -280,7 +280,7 @@ def open_fmu(section: Plant | Component, path: Path | None = None) -> FMUModel:
 
 def run_controller(experiment: Experiment, index: int, *, model: FMUModel | None = None,
                    components: dict[str, FMUModel] | None = None,
-                   progress: Progress | None = None) -> RunResult:
+                   progress: Progress | None = None, values: bool = True) -> RunResult:
     """Run controller ``experiment.controllers[index]`` on a fresh plant instance.
 
     With ``experiment.process.isolated`` (the default) the run executes in a child
@@ -300,23 +300,29 @@ def run_controller(experiment: Experiment, index: int, *, model: FMUModel | None
         the components' FMUs, if already loaded (see :func:`component_models`)
     progress : callable, optional
         called with the number of steps just done
+    values : bool
+        the recording with the signals' values; if false (a run isolated), only its
+        times and the signals' shapes (NaN views: see
+        :func:`~tdcim_cosim.experiment.isolation.run_isolated`): for a caller that needs
+        the metrics and the number of points, not the time series (a sweep point)
     """
     if model is None:
         with plant_model(experiment) as m:
             return run_controller(experiment, index, model=m, components=components,
-                                  progress=progress)
+                                  progress=progress, values=values)
     if components is None and experiment.components:
         with component_models(experiment) as c:
             return run_controller(experiment, index, model=model, components=c,
-                                  progress=progress)
+                                  progress=progress, values=values)
     if not experiment.process.isolated:
         return run_in_process(experiment, index, model=model, components=components,
                               progress=progress)
-    return _run_isolated(experiment, index, model, components or {}, progress)
+    return _run_isolated(experiment, index, model, components or {}, progress, values)
 
 
 def _run_isolated(experiment: Experiment, index: int, model: FMUModel,
-                  components: dict[str, FMUModel], progress: Progress | None) -> RunResult:
+                  components: dict[str, FMUModel], progress: Progress | None,
+                  values: bool = True) -> RunResult:
     from tdcim_cosim.experiment.isolation import Limits, run_isolated
 
     for m in (model, *components.values()):
@@ -341,7 +347,7 @@ def _run_isolated(experiment: Experiment, index: int, model: FMUModel,
     return run_isolated(target, index, key=key, shared=experiment,
                         limits=Limits(p.timeout, p.call_timeout, p.memory),
                         progress=progress, stopped=stopped,
-                        empty_signals={"q_d": n, "qd_d": n, "q": n, "tau": n})
+                        empty_signals={"q_d": n, "qd_d": n, "q": n, "tau": n}, values=values)
 
 
 def run_in_process(experiment: Experiment, index: int, *, model: FMUModel,

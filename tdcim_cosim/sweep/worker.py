@@ -55,7 +55,8 @@ def run_point(task: PointTask) -> list[dict[str, Any]]:
     runs = []
     with component_models(experiment, components) as models:  # once for the point's runs
         for index in range(len(experiment.controllers)):
-            runs.append(run_controller(experiment, index, model=model, components=models))
+            runs.append(run_controller(experiment, index, model=model, components=models,
+                                       values=False))  # the metrics are the child's
             if runs[-1].status == "interrupted":
                 break
     entries = summary_dict(ExperimentResult(experiment, runs))["runs"]
