@@ -377,7 +377,7 @@ def test_a_sweep_loads_the_plant_as_a_run_does(paper_dict, foreign, tmp_path):
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", FMUWarning)
         e = prepare_experiment(_experiment(paper_dict, plant), {})
-        assert worker_model(e).problems
+        assert worker_model(e.plant).problems
 
 
 @pytest.mark.parametrize(("port", "names", "message"), [

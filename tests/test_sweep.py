@@ -117,6 +117,26 @@ def test_local_processes_and_dask_give_identical_metrics(base, coarse_local):
     assert {r.status for r in coarse_local} == {"ok", "failed"}
 
 
+def test_points_with_a_component_run_as_whole_experiments_do(local):
+    """The drive experiment (plant and drive FMUs) swept over Mbar and the drive's
+    current-loop time constant: each point's metrics are those of its experiment run
+    alone (the worker keeps both FMUs and restarts the system of the point before)."""
+    from tdcim_cosim.experiment.runner import run_experiment
+    from tdcim_cosim.experiment.schema import load_experiment
+    from tdcim_cosim.paths import EXPERIMENTS
+
+    drive = load_experiment(EXPERIMENTS / "drive_link1dof.yaml")
+    drive = drive.model_copy(update={"duration": 0.5})
+    points = [{MBAR: m, "components[0].parameters.T_i.value": t_i}
+              for m in (0.8, 1.2) for t_i in (0.5, 2.0)]  # ms
+    swept = evaluate(drive, points, backend=local, progress=False)
+    for point, result in zip(points, swept, strict=True):
+        alone = run_experiment(apply_overrides(drive, point))
+        assert [r["max_abs_error_deg"] for r in result.runs] == [
+            r.metrics.max_abs_error_deg for r in alone.runs]
+    assert len({json.dumps(r.runs[1]["max_abs_error_deg"]) for r in swept}) == 4
+
+
 def test_invalid_point_is_an_error_and_does_not_stop_the_others(base, local):
     results = evaluate(base, [{MBAR: 0.5}, {"controllers[0].params.Mbar": -1.0}],
                        backend=local, progress=False)

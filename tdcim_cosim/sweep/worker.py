@@ -2,9 +2,10 @@
 
 A point arrives as a :class:`~tdcim_cosim.sweep.files.PointTask`; its files are opened
 from the worker's cache, where the backend installed them (see
-:mod:`tdcim_cosim.sweep.files`). The plant's FMU is loaded once per process and kept (one
-FMU instance per process, a fresh slave per run), so that a point costs its simulations
-and little else.
+:mod:`tdcim_cosim.sweep.files`). The FMUs of the plant and the components are loaded
+once per process and kept, so that the runs of all the worker's points go to one
+isolation child, which restarts the system of the run before
+(:mod:`tdcim_cosim.experiment.reuse`): a point costs its simulations and little else.
 """
 
 from __future__ import annotations
@@ -13,15 +14,14 @@ import atexit
 from pathlib import Path
 from typing import Any
 
-from tdcim_cosim.experiment.fmu_checks import check_plant_variables
+from tdcim_cosim.experiment.fmu_checks import check_component_variables, check_plant_variables
 from tdcim_cosim.experiment.runner import (
     ExperimentResult,
-    component_models,
     fmu_options,
     fmu_source,
     run_controller,
 )
-from tdcim_cosim.experiment.schema import Experiment
+from tdcim_cosim.experiment.schema import Component, Plant
 from tdcim_cosim.master.slave import FMUModel
 from tdcim_cosim.outputs.results import summary_dict
 from tdcim_cosim.sweep.backends import describe
@@ -49,16 +49,18 @@ def run_point(task: PointTask) -> list[dict[str, Any]]:
     """
     experiment, paths = localise(task)
     import_controllers(experiment)
-    model = _model(experiment, paths[PLANT])
+    model = _model(experiment.plant, paths[PLANT])
     check_plant_variables(experiment.plant, model.variables, source=experiment.source)
-    components = {c.name: paths[f"components.{c.name}"] for c in experiment.components}
+    models = {}
+    for c in experiment.components:
+        models[c.name] = _model(c, paths[f"components.{c.name}"])
+        check_component_variables(c, models[c.name].variables, source=experiment.source)
     runs = []
-    with component_models(experiment, components) as models:  # once for the point's runs
-        for index in range(len(experiment.controllers)):
-            runs.append(run_controller(experiment, index, model=model, components=models,
-                                       values=False))  # the metrics are the child's
-            if runs[-1].status == "interrupted":
-                break
+    for index in range(len(experiment.controllers)):
+        runs.append(run_controller(experiment, index, model=model, components=models,
+                                   values=False))  # the metrics are the child's
+        if runs[-1].status == "interrupted":
+            break
     entries = summary_dict(ExperimentResult(experiment, runs))["runs"]
     return [{"failure": None, **entry} for entry in entries]
 
@@ -77,11 +79,12 @@ def run_points(tasks: list[PointTask]) -> list[tuple[list[dict[str, Any]] | None
     return out
 
 
-def _model(experiment: Experiment, path: Path | None = None) -> FMUModel:
-    """The plant's FMU (from ``path``, else the section's file), loaded as a run loads it,
-    kept per file and load options."""
-    path = path or fmu_source(experiment.plant)[0]
-    options = fmu_options(experiment.plant)
+def _model(section: Plant | Component, path: Path | None = None) -> FMUModel:
+    """The FMU of a plant or component (from ``path``, else the section's file), loaded
+    as a run loads it, kept per file and load options: the same FMU objects for every
+    point of the worker (and so one isolation child, whose instances are reused)."""
+    path = path or fmu_source(section)[0]
+    options = fmu_options(section)
     key = (path, tuple(sorted(options.items())))
     if key not in _MODELS:
         _MODELS[key] = FMUModel(path, **options)
