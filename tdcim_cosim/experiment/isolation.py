@@ -366,6 +366,11 @@ def _pickled(outcome: tuple, caught: list[warnings.WarningMessage]) -> bytes:
         return pickle.dumps((kind, value, [(str(m), UserWarning) for m, _ in found]))
 
 
+_MAPPED: dict[str, tuple] = {}
+"""The child's recording file as last mapped, by folder: (points, columns, time, table),
+reused by the next run of the same shape (no new file, no new pages to allocate)."""
+
+
 def _file_storage(folder: Path, board: CallBoard):
     """The Recorder storage of the child: a memory-mapped file the parent reads after."""
 
@@ -373,6 +378,12 @@ def _file_storage(folder: Path, board: CallBoard):
         layout = {"points": n_points, "columns": n_columns,
                   "signals": {k: [c.start, c.stop] for k, c in columns.items()}}
         (folder / "layout.json").write_text(json.dumps(layout))
+        kept = _MAPPED.get(str(folder))
+        if kept is not None and kept[:2] == (n_points, n_columns):
+            time_, table = kept[2:]
+            time_[...] = 0.0  # zeros, as a new file: no row of the last run may pass
+            table[...] = 0.0  # for one of this run (see _complete_rows)
+            return time_, table, board.rows
         size = 8 * n_points * (1 + n_columns)
         with open(folder / "recording", "w+b") as f:
             f.truncate(max(size, 8))
@@ -380,6 +391,7 @@ def _file_storage(folder: Path, board: CallBoard):
         time_ = np.frombuffer(memory, dtype=np.float64, count=n_points)
         table = np.frombuffer(memory, dtype=np.float64, count=n_points * n_columns,
                               offset=8 * n_points).reshape(n_points, n_columns)
+        _MAPPED[str(folder)] = (n_points, n_columns, time_, table)
         return time_, table, board.rows
 
     return storage
