@@ -44,6 +44,10 @@ def test_tasks_are_shared_out_and_their_results_come_back_in_order(three_cpus):
     assert all(_gone(pid) for pid in pids - {os.getpid()})
 
 
+def test_no_task_no_helper():
+    assert forked.do_all([], []) == []
+
+
 @pytest.mark.parametrize(("costs", "n", "groups"), [
     ([6, 5, 2, 2, 2], 2, [[0, 3], [1, 2, 4]]),
     ([1, 1], 4, [[0], [1]]),

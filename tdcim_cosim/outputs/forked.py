@@ -46,7 +46,7 @@ def do_all(tasks: Sequence[Callable[[], R]], costs: Sequence[float]) -> list[R]:
     """``[task() for task in tasks]``, the tasks shared out by their ``costs`` (relative
     times) between this process and forked helpers (none where fork is not available,
     one CPU or one task)."""
-    groups = _groups(costs, min(len(tasks), _cpus()) if hasattr(os, "fork") else 1)
+    groups = _groups(costs, min(len(tasks), _cpus()) if hasattr(os, "fork") else 1) or [[]]
     results: dict[int, R] = {}
     helpers: list[_Helper] = []
     try:
