@@ -85,8 +85,14 @@ def _workers_cpu(backend: Backend) -> float:
     local workers, the forkserver's too: its imports serve them all)."""
     if isinstance(backend, LocalBackend):
         return sum(_process_cpu(pid) for pid in backend._pool._processes) + _server_cpu()
-    times = backend._client.run(os.times)
-    return sum(t[0] + t[1] for t in times.values())
+    times = backend._client.run(_tree_cpu)  # this script's function, sent by value
+    return sum(times.values())
+
+
+def _tree_cpu() -> float:
+    """CPU seconds of this process and its children (on a Dask worker: the isolation
+    child that runs its points' runs)."""
+    return _process_cpu(os.getpid())
 
 
 def sweep(make_backend, base, points) -> tuple[float, float, float, int]:
