@@ -221,3 +221,29 @@ def test_temporary_folders_of_killed_processes_are_removed(tmp_path):
                env={**os.environ, "TMPDIR": str(tmp)})
     assert proc.returncode == 0, proc.stderr
     assert sorted(p.name for p in tmp.iterdir()) == [alive.name]
+
+
+def test_ctrl_c_while_the_data_is_written_keeps_the_folder(tmp_path, monkeypatch):
+    """A Ctrl-C that arrives while the CSVs are written is held back until the data is
+    written, and then the results folder is put in place (without plots) before it is
+    raised: nothing computed is lost."""
+    from tdcim_cosim.experiment.runner import run_experiment
+    from tdcim_cosim.experiment.schema import load_experiment
+    from tdcim_cosim.outputs import results
+
+    result = run_experiment(load_experiment(short_experiment(tmp_path)))
+    write_csv = results.write_csv
+
+    def interrupted_write(run, path):  # the user's Ctrl-C, in the middle of the data
+        os.kill(os.getpid(), signal.SIGINT)
+        return write_csv(run, path)
+
+    monkeypatch.setattr(results, "write_csv", interrupted_write)
+    out = tmp_path / "out"
+    with pytest.raises(KeyboardInterrupt):
+        results.write_results(result, out)
+    assert sorted(p.name for p in out.iterdir()) == [MARKER, "TDC.csv", "TDCIM.csv",
+                                                     "summary.json"]
+    summary = json.loads((out / "summary.json").read_text())
+    assert [r["status"] for r in summary["runs"]] == ["ok", "ok"]
+    assert not list(tmp_path.glob(".out.partial-*"))

@@ -60,12 +60,16 @@ def write_results(result: ExperimentResult, outdir: Path, *, force: bool = False
     interrupted = None
     try:
         tmp.chmod(0o777 & ~_umask())
-        with deferred_interrupt():
-            _write_data(result, tmp)
         try:
-            _write_documents(result, tmp)
-        except KeyboardInterrupt as err:  # keep the data written so far, then stop
+            with deferred_interrupt():  # raised at the end, the data written
+                _write_data(result, tmp)
+        except KeyboardInterrupt as err:  # keep the data, put the folder in place, stop
             interrupted = err
+        if interrupted is None:
+            try:
+                _write_documents(result, tmp)
+            except KeyboardInterrupt as err:  # keep the data written so far, then stop
+                interrupted = err
         with deferred_interrupt():
             _replace(tmp, outdir, keep=(result.experiment.source,) if
                      result.experiment.source is not None else ())
