@@ -55,17 +55,27 @@ def theorem1(M: NDArray[np.float64], Mbar: NDArray[np.float64]) -> Theorem1Point
     """Evaluate Theorem 1 (and the TDC condition) for mass matrix M [kg.m2], shape (n, n),
     and the diagonal of Mbar [kg.m2], shape (n,)."""
     M = np.atleast_2d(np.asarray(M, dtype=float))
+    return _theorem1_points(M[None], Mbar)[0]
+
+
+def _theorem1_points(masses: NDArray[np.float64], Mbar: NDArray[np.float64]
+                     ) -> list[Theorem1Point]:
+    """:func:`theorem1` at each of ``masses``, shape (K, n, n), in one pass of stacked
+    linear algebra (the same routine on each matrix: the same numbers)."""
     mbar = np.atleast_1d(np.asarray(Mbar, dtype=float))
     if np.any(mbar <= 0):
         raise ValueError(f"Mbar: expected positive diagonal entries, got {mbar}")
     s = np.sqrt(mbar)
-    Minv = np.linalg.inv(M)
-    Omega = np.eye(len(mbar)) - s[:, None] * Minv * s[None, :]
-    lambdas = np.linalg.eigvalsh(0.5 * (Omega + Omega.T))
+    eye = np.eye(len(mbar))
+    Minv = np.linalg.inv(masses)
+    Omega = eye - s[None, :, None] * Minv * s[None, None, :]
+    lambdas = np.linalg.eigvalsh(0.5 * (Omega + np.swapaxes(Omega, 1, 2)))
     root = np.sqrt(lambdas.astype(complex) ** 2 - lambdas)
-    a, b = lambdas + root, lambdas - root
-    norm_tdc = float(np.linalg.norm(np.eye(len(mbar)) - Minv * mbar[None, :], 2))
-    return Theorem1Point(lambdas, float(np.max(np.abs(a))), float(np.max(np.abs(b))), norm_tdc)
+    norm_a = np.max(np.abs(lambdas + root), axis=1)
+    norm_b = np.max(np.abs(lambdas - root), axis=1)
+    norm_tdc = np.linalg.norm(eye - Minv * mbar[None, None, :], 2, axis=(1, 2))
+    return [Theorem1Point(lam, float(a), float(b), float(t))
+            for lam, a, b, t in zip(lambdas, norm_a, norm_b, norm_tdc, strict=True)]
 
 
 @dataclass(frozen=True)
@@ -100,4 +110,5 @@ def along(times: NDArray[np.float64], masses: NDArray[np.float64],
           Mbar: NDArray[np.float64]) -> Theorem1Report:
     """Theorem 1 at each of the mass matrices ``masses`` [kg.m2], shape (K, n, n), taken at
     ``times`` [s], shape (K,)."""
-    return Theorem1Report(np.asarray(times, dtype=float), [theorem1(M, Mbar) for M in masses])
+    masses = np.asarray(masses, dtype=float).reshape(len(times), *np.shape(masses)[-2:])
+    return Theorem1Report(np.asarray(times, dtype=float), _theorem1_points(masses, Mbar))
