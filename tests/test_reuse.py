@@ -8,7 +8,7 @@ import pytest
 from foreign_fmus import shared_layer_fmu
 
 from tdcim_cosim.experiment import reuse
-from tdcim_cosim.experiment.runner import plant_model, run_controller
+from tdcim_cosim.experiment.runner import component_models, plant_model, run_controller
 from tdcim_cosim.experiment.schema import Experiment, load_experiment
 from tdcim_cosim.paths import EXPERIMENTS
 from tdcim_cosim.sweep import load_sweep
@@ -41,10 +41,11 @@ def _runs(experiments: list[Experiment], setting: str) -> tuple[list, list]:
     system (None where none was kept)."""
     runs, kept = [], []
     experiments = [_with(e, setting) for e in experiments]
-    with plant_model(experiments[0]) as model:
+    with plant_model(experiments[0]) as model, \
+            component_models(experiments[0]) as components:
         for e in experiments:
             for i in range(len(e.controllers)):
-                runs.append(run_controller(e, i, model=model))
+                runs.append(run_controller(e, i, model=model, components=components))
                 system = reuse._KEPT.system
                 kept.append(None if system is None else system.slaves["plant"])
     return runs, kept
@@ -108,3 +109,31 @@ def test_other_tools_fmus_are_reused_only_when_asked(paper_dict, om_link, settin
     assert all(_same(a, b) for a, b in zip(fresh, runs, strict=True))
     assert (kept[-1] is not None and kept[-1] is kept[0]) == reused
     assert fresh[0].metrics.max_abs_error_deg != fresh[2].metrics.max_abs_error_deg  # tau_c matters
+
+
+@pytest.fixture(scope="module")
+def dc_motor(tmp_path_factory):
+    return shared_layer_fmu("DCMotor", 2, tmp_path_factory.mktemp("reuse-motor"))
+
+
+@pytest.mark.parametrize("loop_break", ["auto", "iterate"])
+def test_a_loop_of_fmus_restarted_gives_the_results_of_new_instances(paper_dict, dc_motor,
+                                                                     loop_break):
+    """Link1DOF and the DC motor test FMU in a loop (broken, or iterated with FMU states):
+    both instances reset and set up again, run after run, as new ones would be."""
+    paper_dict["components"] = [{"name": "motor", "fmu": str(dc_motor), "ports": {
+        "v": [{"name": "v", "unit": "N.m", "gain": 2.0}], "w": ["w"], "tau": ["tau"]}}]
+    paper_dict["connections"] = ["motor.v <- ctrl.tau", "motor.w <- plant.qd",
+                                 "plant.tau <- motor.tau"]
+    paper_dict.update(duration=0.5, loop_break=loop_break)
+    points = []
+    for mbar in (1.0, 0.6):
+        for c in paper_dict["controllers"]:
+            c["params"]["Mbar"] = mbar
+        points.append(Experiment.from_dict(paper_dict, source="motor.yaml"))
+    fresh, _ = _runs(points, "never")
+    runs, kept = _runs(points, "always")
+    assert all(_same(a, b) for a, b in zip(fresh, runs, strict=True))
+    assert [r.iterations for r in runs] == [r.iterations for r in fresh]
+    assert (min(r.iterations for r in runs) > 1) == (loop_break == "iterate")
+    assert kept[-1] is kept[0] is not None
