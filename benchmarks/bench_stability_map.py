@@ -9,7 +9,9 @@ plant makes doStep dearer), divided by the workers for the wall time.
 Each sweep is timed whole, as ``tdcim-cosim sweep`` runs it without a store: the parent
 preparing the points, the workers starting (a fresh pool per sweep), running and
 returning them. CPU time is the parent's plus that of the worker processes (read from
-``/proc`` before the pool closes, their start-up included).
+``/proc`` before the pool closes, their start-up included). With ``--dask`` the local
+cluster is timed twice: started with the sweep, and already running ("dask started",
+its start-up outside the clock), as a cluster that serves many sweeps is.
 
 The machine is shared and its speed moves: ``--repeat`` rounds, each the ideal and every
 backend in turn, the min of each shown.
@@ -95,14 +97,20 @@ def _tree_cpu() -> float:
     return _process_cpu(os.getpid())
 
 
-def sweep(make_backend, base, points) -> tuple[float, float, float, int]:
+def sweep(make_backend, base, points, *, started: bool = False
+          ) -> tuple[float, float, float, int]:
     """(wall s, CPU s of the parent, of the workers, steps simulated) of one sweep on a
-    fresh backend."""
-    cpu, server, wall = _cpu(), _server_cpu(), time.perf_counter()
+    fresh backend; ``started``: a Dask cluster started (its workers running) before the
+    clock starts, as a cluster that serves many sweeps is."""
     backend: Backend = make_backend()
+    before = 0.0
+    if started:
+        backend._connect().wait_for_workers(backend.n_workers)
+        before = _workers_cpu(backend)
+    cpu, server, wall = _cpu(), _server_cpu(), time.perf_counter()
     try:
         results = evaluate(base, points, backend=backend, progress=False)
-        cpu, workers = _cpu() - cpu, _workers_cpu(backend) - server
+        cpu, workers = _cpu() - cpu, _workers_cpu(backend) - server - before
     finally:
         backend.close()
     wall = time.perf_counter() - wall
@@ -122,38 +130,43 @@ def main() -> None:
     args = parser.parse_args()
     base, spec = load_sweep(EXPERIMENTS / "stability_map_1dof.yaml")
     points = expand(spec)[:args.points]
-    backends = {"local, 1 worker": (1, lambda: LocalBackend(1)),
-                "local, 2 workers": (2, lambda: LocalBackend(2))}
+    backends = {"local, 1 worker": (1, lambda: LocalBackend(1), False),
+                "local, 2 workers": (2, lambda: LocalBackend(2), False)}
     if args.dask:
-        backends["dask, 1 worker"] = (1, lambda: DaskBackend(n_workers=1))
-        backends["dask, 2 workers"] = (2, lambda: DaskBackend(n_workers=2))
+        for started in (False, True):
+            for n in (1, 2):
+                name = f"dask{' started' * started}, {n} worker{'s' * (n > 1)}"
+                backends[name] = (n, lambda n=n: DaskBackend(n_workers=n), started)
     ideals, rows = [], {name: [] for name in backends}
     for _ in range(args.repeat):
         ideal, ideal_steps = ideal_cpu(base, points)
         ideals.append(ideal)
-        for name, (_, make) in backends.items():
-            wall, parent, worker_cpu, steps = sweep(make, base, points)
+        for name, (_, make, started) in backends.items():
+            wall, parent, worker_cpu, steps = sweep(make, base, points, started=started)
             assert steps == ideal_steps, (steps, ideal_steps)  # the same runs, stopped alike
             rows[name].append((wall, parent, worker_cpu))
     ideal, n = min(ideals), len(points)
     print(f"stability map: {n} points; C-loop limit {ideal:.2f} s CPU for {ideal_steps} "
           f"steps ({ideal / ideal_steps * 1e6:.2f} us/step); min of {args.repeat} rounds "
           f"(ideal: {', '.join(f'{x:.2f}' for x in ideals)} s)")
-    print(f"{'':<18} {'wall [s]':>9} {'CPU [s]':>8} {'wall/pt [ms]':>13} {'CPU/pt [ms]':>12} "
+    print(f"{'':<24} {'wall [s]':>9} {'CPU [s]':>8} {'wall/pt [ms]':>13} {'CPU/pt [ms]':>12} "
           f"{'ideal/pt [ms]':>14} {'CPU/ideal':>10} {'wall/ideal':>11}")
     walls = {}
-    for name, (workers, _) in backends.items():
+    for name, (workers, _, _) in backends.items():
         wall = min(r[0] for r in rows[name])
         parent, worker_cpu = min((r[1] + r[2], r[1], r[2]) for r in rows[name])[1:]
         cpu = parent + worker_cpu
         walls[name] = wall
-        print(f"{name:<18} {wall:9.2f} {cpu:8.2f} {wall / n * 1e3:13.2f} {cpu / n * 1e3:12.2f} "
+        print(f"{name:<24} {wall:9.2f} {cpu:8.2f} {wall / n * 1e3:13.2f} {cpu / n * 1e3:12.2f} "
               f"{ideal / n * 1e3:14.2f} {cpu / ideal:10.2f} {wall / (ideal / workers):11.2f}"
               f"   (parent {parent:.2f} s, workers {worker_cpu:.2f} s)")
     local = walls["local, 1 worker"] / walls["local, 2 workers"]
-    print(f"2 workers / 1 worker (wall): local {local:.2f}x"
-          + (f", dask {walls['dask, 1 worker'] / walls['dask, 2 workers']:.2f}x"
-             if args.dask else "") + " (target >= 1.8x); CPU/ideal target <= 1.5")
+    dask = (f", dask {walls['dask, 1 worker'] / walls['dask, 2 workers']:.2f}x (cluster "
+            f"started with the sweep), "
+            f"{walls['dask started, 1 worker'] / walls['dask started, 2 workers']:.2f}x "
+            "(cluster running)") if args.dask else ""
+    print(f"2 workers / 1 worker (wall): local {local:.2f}x{dask} (target >= 1.8x); "
+          "CPU/ideal target <= 1.5")
     print(f"machine: load average {os.getloadavg()[0]:.2f}, {os.cpu_count()} CPUs")
 
 
