@@ -1,9 +1,16 @@
-"""The controller FMUs TDC, TDCIM, PD, PID (FMI 2 and 3): generated files up to date, fmpy's
+"""The controller FMUs TDC, TDCIM, PD, PID (FMI 2 and 3): their sources generated at build
+time (the FMU ships the generated files; a change of their inputs regenerates them), fmpy's
 validation, direct feedthrough declared, a plain fmpy loop (set inputs, get tau, doStep)
 giving the Python controllers' torques bit for bit, the held output after doStep, and the
 errors of bad parameters and a wrong step size."""
 
 from __future__ import annotations
+
+import re
+import shutil
+import xml.etree.ElementTree as ET
+import zipfile
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -23,7 +30,7 @@ from tdcim_cosim.controllers.base import Sample
 from tdcim_cosim.controllers.pid import PD, PID
 from tdcim_cosim.controllers.tdc import TDC
 from tdcim_cosim.controllers.tdcim import TDCIM
-from tdcim_cosim.experiment import controller_fmus
+from tdcim_cosim.experiment import controller_fmus, fmubuild
 from tdcim_cosim.experiment.controller_fmus import CONTROLLER_FMUS, INPUTS, fmu_parameters
 from tdcim_cosim.experiment.fmubuild import builtin_fmu
 from tdcim_cosim.paths import FMU_SOURCES
@@ -32,13 +39,46 @@ L = 1e-3
 VERSIONS = (2, 3)
 
 
-def test_generated_files_are_up_to_date():
+@pytest.mark.parametrize("version", VERSIONS)
+def test_built_controller_fmus_carry_the_generated_sources(version):
+    """The generated files are not in fmus/: builtin_fmu generates them into the cache, and
+    the FMU ships exactly them, with the token derived from the name."""
     m = controller_fmus.max_joints()
+    root = fmubuild.controller_sources()
     for name in CONTROLLER_FMUS:
-        for file, text in controller_fmus.generated_files(name, m).items():
-            on_disk = (FMU_SOURCES / name / file).read_text(encoding="utf-8")
-            assert on_disk == text, (f"fmus/{name}/{file} is out of date: run python -m "
-                                     "tdcim_cosim.experiment.controller_fmus")
+        assert not (FMU_SOURCES / name).exists(), f"fmus/{name} is generated: not committed"
+        files = controller_fmus.generated_files(name, m)
+        for file, text in files.items():
+            assert (root / name / file).read_text(encoding="utf-8") == text
+        with zipfile.ZipFile(builtin_fmu(name, version)) as fmu:
+            for file in ("config.h", "variables.c"):
+                assert fmu.read(f"sources/{file}").decode() == files[file], (name, file)
+        md = read_model_description(str(builtin_fmu(name, version)))
+        token = md.guid if version == 2 else md.instantiationToken
+        assert token == controller_fmus.guid(name)
+        assert md.description == ET.fromstring(files[f"FMI{version}.xml"]).get("description")
+
+
+def test_generated_controller_sources_follow_their_inputs(tmp_path, monkeypatch):
+    """A change of fmus/src (a C file, ARM_MAX_JOINTS of arm.h) gives a new generated folder;
+    the generator itself is one of the inputs of the key."""
+    monkeypatch.setenv("TDCIM_COSIM_CACHE", str(tmp_path / "cache"))
+    fmus = tmp_path / "fmus"
+    shutil.copytree(FMU_SOURCES / "src", fmus / "src")
+    first = fmubuild.controller_sources(fmus)
+    assert fmubuild.controller_sources(fmus) == first
+    with (fmus / "src" / "control_law.c").open("a") as f:
+        f.write("/* changed */\n")
+    second = fmubuild.controller_sources(fmus)
+    assert second != first and (second / "src" / "control_law.c").read_text().endswith(
+        "/* changed */\n")
+    arm = fmus / "src" / "arm.h"
+    arm.write_text(re.sub(r"(#\s*define\s+ARM_MAX_JOINTS\s+)\d+", r"\g<1>3", arm.read_text()))
+    third = fmubuild.controller_sources(fmus)
+    assert third not in (first, second)
+    assert "#define CONTROLLER_JOINTS 3" in (third / "TDC" / "config.h").read_text()
+    assert "#define CONTROLLER_JOINTS 3" not in (first / "TDC" / "config.h").read_text()
+    assert Path(controller_fmus.__file__) in fmubuild._controller_inputs(fmus)
 
 
 @pytest.mark.parametrize("version", VERSIONS)

@@ -1,15 +1,14 @@
 """The controller FMUs TDC, TDCIM, PD and PID: their variables, written once here, and the
-files generated from them in ``fmus/<name>/`` (``config.h``, ``variables.c``, ``FMI2.xml``,
-``FMI3.xml``). The equations are ``fmus/src/control_law.c``; the model callbacks are
-``fmus/src/controller_model.c``.
+files generated from them for each FMU (``config.h``, ``variables.c``, ``FMI2.xml``,
+``FMI3.xml``, ``sources.txt``). The equations are ``fmus/src/control_law.c``; the model
+callbacks are ``fmus/src/controller_model.c``.
 
 Every controller FMU serves up to ``CONTROL_LAW_MAX_JOINTS`` joints (the arm maximum of
 ``fmus/src/arm.h``): its ports have that many variables, the parameter ``n`` says how many
-are used. Regenerate after changing the variables or the joint maximum::
-
-    python -m tdcim_cosim.experiment.controller_fmus
-
-(``tests/test_controller_fmus.py`` checks that the files in ``fmus/`` are up to date.)
+are used. The generated files are not in the repository: building a controller FMU
+(:func:`tdcim_cosim.experiment.fmubuild.builtin_fmu`) writes them into the cache with
+:func:`generate`, keyed by a hash of this file and of ``fmus/src``
+(:func:`tdcim_cosim.experiment.fmubuild.controller_sources`).
 """
 
 from __future__ import annotations
@@ -443,15 +442,16 @@ control_law.c
 
 
 def generated_files(name: str, m: int) -> dict[str, str]:
-    """File name -> text of what is generated in ``fmus/<name>/``."""
+    """File name -> text of what is generated in the model folder ``<name>/`` of controller
+    FMU ``name`` for m joints at most."""
     return {"config.h": config_h(name, m), "variables.c": variables_c(name, m),
             "FMI2.xml": fmi2_xml(name, m), "FMI3.xml": fmi3_xml(name, m),
             "sources.txt": SOURCES_TXT}
 
 
-def generate(source_root: Path | None = None) -> list[Path]:
-    """Write the files of every controller FMU; the paths written."""
-    root = source_root or FMU_SOURCES
+def generate(root: Path) -> list[Path]:
+    """Write the model folders ``root/<name>/`` of every controller FMU, for the joint
+    maximum of ``root/src/arm.h``; the paths written."""
     m, written = max_joints(root), []
     for name in CONTROLLER_FMUS:
         folder = root / name
@@ -460,8 +460,3 @@ def generate(source_root: Path | None = None) -> list[Path]:
             (folder / file).write_text(text, encoding="utf-8")
             written.append(folder / file)
     return written
-
-
-if __name__ == "__main__":
-    for path in generate():
-        print(path)

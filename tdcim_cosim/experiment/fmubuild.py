@@ -4,7 +4,10 @@ A model folder ``fmus/<Name>/`` holds ``config.h``, ``FMI2.xml``, ``FMI3.xml`` a
 ``sources.txt`` listing the C files compiled besides the shared FMI layer
 (``fmus/src/instance.c`` and ``fmi2Functions.c`` or ``fmi3Functions.c``); each listed file
 is looked up in the model folder, then in ``fmus/src``. Headers are found by following the
-quoted ``#include`` lines. The FMI headers come from fmpy and are not shipped.
+quoted ``#include`` lines. The FMI headers come from fmpy and are not shipped. The model
+folders of the controller FMUs (TDC, TDCIM, PD, PID) and of the URDF arms are not in
+``fmus/``: they are generated into the cache (:func:`controller_sources`,
+:func:`urdf_sources`) and built from there.
 
 :func:`builtin_fmu` keeps built FMUs in a cache keyed by a hash of everything that goes
 into them; :func:`build_fmus` writes distributable copies.
@@ -41,6 +44,7 @@ from tdcim_cosim.compiler import find as _find
 from tdcim_cosim.compiler import run as _run_compiler
 from tdcim_cosim.compiler import with_headers as _with_headers
 from tdcim_cosim.errors import BuildError
+from tdcim_cosim.experiment import controller_fmus
 from tdcim_cosim.paths import FMU_SOURCES, cache_dir
 
 FMI_VERSIONS: tuple[int, ...] = (2, 3)
@@ -51,8 +55,10 @@ def _model_names(root: Path) -> tuple[str, ...]:
     return tuple(sorted(p.parent.name for p in root.glob("*/sources.txt")))
 
 
-BUILTIN_FMUS: tuple[str, ...] = _model_names(FMU_SOURCES)
-"""Names of the models in ``fmus/`` (folders with a ``sources.txt``)."""
+BUILTIN_FMUS: tuple[str, ...] = tuple(sorted({*_model_names(FMU_SOURCES),
+                                              *controller_fmus.CONTROLLER_FMUS}))
+"""Names of the built-in models: the folders of ``fmus/`` with a ``sources.txt`` (plants,
+drive) and the controller FMUs, generated at build time (:func:`controller_sources`)."""
 
 
 @dataclass(frozen=True)
@@ -100,7 +106,8 @@ def collect_sources(name: str, fmi_version: int = 2, source_root: Path | None = 
     fmi_version : int
         2 or 3.
     source_root : Path, optional
-        Folder with the model folders and ``src/``; default the project's ``fmus/``.
+        Folder with the model folders and ``src/``; default the project's ``fmus/``, or
+        for a controller FMU its generated sources (:func:`controller_sources`).
 
     Raises
     ------
@@ -108,11 +115,11 @@ def collect_sources(name: str, fmi_version: int = 2, source_root: Path | None = 
         Unknown model, missing file, or two shipped files with the same name.
     """
     _check_version(fmi_version)
-    root = Path(source_root) if source_root is not None else FMU_SOURCES
+    root = _source_root(name, source_root)
     model_dir = root / name
     if not (model_dir / "sources.txt").is_file():
-        known = ", ".join(_model_names(root)) or "none"
-        raise BuildError(f"no FMU {name!r} in {root} (known: {known})")
+        known = ", ".join(_model_names(root) if source_root is not None else BUILTIN_FMUS)
+        raise BuildError(f"no FMU {name!r} in {root} (known: {known or 'none'})")
     folders = (model_dir, root / "src")
     compiled = ["instance.c", f"fmi{fmi_version}Functions.c", *_listed_sources(model_dir)]
     c_files = [_find(c, folders, f"{name}/sources.txt") for c in compiled]
@@ -128,6 +135,23 @@ def collect_sources(name: str, fmi_version: int = 2, source_root: Path | None = 
         compiled=tuple(compiled),
         model_description=model_dir / f"FMI{fmi_version}.xml",
     )
+
+
+def _source_root(name: str, source_root: Path | None) -> Path:
+    """The folder holding model folder ``name`` and ``src/``: ``source_root`` if given,
+    the generated one of a controller FMU, or ``fmus/``."""
+    if source_root is not None:
+        return Path(source_root)
+    if name in controller_fmus.CONTROLLER_FMUS:
+        return controller_sources()
+    return FMU_SOURCES
+
+
+def _generated_from(name: str, source_root: Path | None) -> tuple[Path, ...]:
+    """The files the sources of model ``name`` are generated from (none: not generated)."""
+    if source_root is None and name in controller_fmus.CONTROLLER_FMUS:
+        return _controller_inputs(FMU_SOURCES)
+    return ()
 
 
 def platform_dir(fmi_version: int) -> str:
@@ -254,7 +278,8 @@ def builtin_fmu(name: str, fmi_version: int = 2, *, source_root: Path | None = N
     fmi_version : int
         2 or 3.
     source_root : Path, optional
-        Folder holding the model folders and ``src/``; default the project's ``fmus/``.
+        Folder holding the model folders and ``src/``; default the project's ``fmus/``, or
+        for a controller FMU its generated sources (:func:`controller_sources`).
 
     Returns
     -------
@@ -286,7 +311,7 @@ def builtin_fmu(name: str, fmi_version: int = 2, *, source_root: Path | None = N
             os.replace(_write_fmu(sources, Path(work)), target)
         log.debug("FMU %s (FMI %d): built %s", name, fmi_version, target)
     inputs = (*sources.files, sources.model_description, sources.model_description.parent
-              / "sources.txt", Path(__file__))
+              / "sources.txt", Path(__file__), *_generated_from(name, source_root))
     _BUILT[key] = (target, inputs, _stats(inputs))
     return target
 
@@ -369,7 +394,8 @@ def build_fmus(
     for version in versions:
         _check_version(version)
     root = Path(source_root) if source_root is not None else FMU_SOURCES
-    models = list(names) if names is not None else list(_model_names(root))
+    default = _model_names(root) if source_root is not None else BUILTIN_FMUS
+    models = list(names) if names is not None else list(default)
     targets = [(n, v, distribution_path(out_dir, n, v)) for n in models for v in versions]
     existing = [t for _, _, t in targets if t.exists()]
     if existing and not overwrite:
@@ -410,25 +436,79 @@ def urdf_sources(chain, options=None) -> Path:
     digest = hashlib.sha256(chain_digest(chain, options).encode())
     shared = sorted([*(FMU_SOURCES / "SerialArm").iterdir(), *(FMU_SOURCES / "src").iterdir(),
                      Path(__file__).with_name("urdfmodelica.py")])
-    for path in shared:
-        digest.update(f"{path.parent.name}/{path.name}\0".encode() + path.read_bytes())
-    root = cache_dir() / "urdf-sources" / f"{ident}-{digest.hexdigest()[:20]}"
-    if not (root / ident / "sources.txt").is_file():
-        with tempfile.TemporaryDirectory(prefix=f".gen-{ident}-", dir=cache_dir()) as work:
-            staged = Path(work) / "root"
-            write_model(chain, options, staged / ident, FMU_SOURCES / "SerialArm")
-            if chain.n >= 2:
-                text = modelica_model(ident, chain, model_variables(chain, options),
-                                      lambda d: DECLARED_TYPES[d][1] if d else "1")
-                (staged / ident / f"{ident}.mo").write_text(text, encoding="utf-8")
-            shutil.copytree(FMU_SOURCES / "src", staged / "src")
-            root.parent.mkdir(parents=True, exist_ok=True)
-            try:
-                os.replace(staged, root)
-            except OSError:  # another process generated it first
-                if not (root / ident / "sources.txt").is_file():
-                    raise
+    root = cache_dir() / "urdf-sources" / f"{ident}-{_files_digest(digest, shared)}"
+
+    def write(staged: Path) -> None:
+        write_model(chain, options, staged / ident, FMU_SOURCES / "SerialArm")
+        if chain.n >= 2:
+            text = modelica_model(ident, chain, model_variables(chain, options),
+                                  lambda d: DECLARED_TYPES[d][1] if d else "1")
+            (staged / ident / f"{ident}.mo").write_text(text, encoding="utf-8")
+
+    _generate_once(root, FMU_SOURCES, [ident], write)
     return root / ident
+
+
+def _files_digest(digest, paths: Iterable[Path]) -> str:
+    """The first 20 hex digits of ``digest`` (a hashlib object) updated with the folder
+    name, name and content of each file."""
+    for path in paths:
+        digest.update(f"{path.parent.name}/{path.name}\0".encode() + path.read_bytes())
+    return digest.hexdigest()[:20]
+
+
+def _generate_once(root: Path, fmu_sources: Path, models: Sequence[str], write) -> None:
+    """Writes the source root ``root`` if missing: ``write(folder)`` fills the model folders
+    ``models`` of a temporary folder, which gets a copy of ``fmu_sources/src`` and is then
+    renamed to ``root`` (so that processes generating at the same time never see a
+    partial folder)."""
+    def complete() -> bool:
+        return all((root / m / "sources.txt").is_file() for m in models)
+
+    if complete():
+        return
+    root.parent.mkdir(parents=True, exist_ok=True)
+    with tempfile.TemporaryDirectory(prefix=f".gen-{root.name}-", dir=cache_dir()) as work:
+        staged = Path(work) / "root"
+        shutil.copytree(fmu_sources / "src", staged / "src")
+        write(staged)
+        try:
+            os.replace(staged, root)
+        except OSError:  # another process generated it first
+            if not complete():
+                raise
+
+
+def _controller_inputs(fmu_sources: Path) -> tuple[Path, ...]:
+    """What the controller FMUs' sources are generated from: their generator and the
+    shared C files (``src/``: arm.h's ARM_MAX_JOINTS, controller_model.c, control_law.c...)."""
+    shared = sorted(p for p in (fmu_sources / "src").iterdir() if p.is_file())
+    return (Path(controller_fmus.__file__), *shared)
+
+
+def controller_sources(fmu_sources: Path | None = None) -> Path:
+    """The generated source root of the controller FMUs in the cache (written if missing):
+    ``TDC/``, ``TDCIM/``, ``PD/``, ``PID/`` with the files of
+    :func:`tdcim_cosim.experiment.controller_fmus.generated_files`, and a copy of ``src/``.
+
+    Parameters
+    ----------
+    fmu_sources : Path, optional
+        Folder whose ``src/`` the controllers are built from; default the project's
+        ``fmus/``.
+
+    Returns
+    -------
+    Path
+        ``<cache>/controller-sources/<hash>``, keyed by a hash of the generator
+        (``controller_fmus.py``) and of ``src/``: a change of either gives a new folder.
+    """
+    fmu_sources = Path(fmu_sources) if fmu_sources is not None else FMU_SOURCES
+    digest = _files_digest(hashlib.sha256(), _controller_inputs(fmu_sources))
+    root = cache_dir() / "controller-sources" / digest
+    _generate_once(root, fmu_sources, list(controller_fmus.CONTROLLER_FMUS),
+                   controller_fmus.generate)
+    return root
 
 
 def urdf_fmu(chain, options=None, fmi_version: int = 2) -> Path:
