@@ -71,8 +71,13 @@ def test_wheel_holds_the_data_and_only_runtime_dependencies(wheel):
     for needed in ("tdcim_cosim/fmus/src/instance.c", "tdcim_cosim/fmus/Link1DOF/FMI2.xml",
                    "tdcim_cosim/fmus/Scara2DOF/FMI3.xml",
                    "tdcim_cosim/experiments/paper_1dof_coulomb.yaml",
-                   "tdcim_cosim/controllers/tdcim.py", "tdcim_cosim/py.typed"):
+                   "tdcim_cosim/controllers/tdcim.py", "tdcim_cosim/py.typed",
+                   "tdcim_cosim/experiment/controller_fmus.py",
+                   "tdcim_cosim/fmus/src/control_law.c"):
         assert needed in names
+    generated = [n for n in names if n.split("/")[:3] in (
+        ["tdcim_cosim", "fmus", c] for c in ("TDC", "TDCIM", "PD", "PID"))]
+    assert generated == []  # the controller FMUs' model files are generated at build time
     assert not any(n.startswith("controllers/") for n in names)  # no generic top-level name
     requires = meta.get_all("Requires-Dist")
     core = {r.split(">")[0].split("[")[0].strip().lower() for r in requires if "extra ==" not in r}
@@ -102,6 +107,10 @@ def test_installed_package_runs_the_paper_experiment_from_another_folder(venv, t
     assert errors["TDC"] == pytest.approx(0.02114, abs=5e-6)
     assert errors["TDCIM"] == pytest.approx(0.001221, abs=5e-7)
 
-    built = _run(bin_ / "tdcim-cosim", "build-fmus", "Link1DOF", "--fmi-version", "3",
-                 "--out", "dist", cwd=tmp_path, env=env).stdout
-    assert Path(tmp_path, built.strip()).is_file()
+    built = _run(bin_ / "tdcim-cosim", "build-fmus", "Link1DOF", "TDCIM", "--fmi-version",
+                 "3", "--out", "dist", cwd=tmp_path, env=env).stdout.split()
+    assert built == ["dist/3.0/Link1DOF.fmu", "dist/3.0/TDCIM.fmu"]
+    with zipfile.ZipFile(tmp_path / built[1]) as fmu:
+        assert b'#define MODEL_IDENTIFIER "TDCIM"' in fmu.read("sources/config.h")
+    assert list((tmp_path / "cache" / "controller-sources").glob("*/TDCIM/config.h"))
+    assert not (Path(where[2]) / "TDCIM").exists()  # generated into the cache only
