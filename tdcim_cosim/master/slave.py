@@ -557,8 +557,9 @@ class Slave:
         self._do_step = self._fmi.do_step
         self._step_code = self._code(self._fmi.do_step_name)
         self._board_ints, self._board_time = self._board.ints, self._board.time
-        if logging_on and categories:
-            self._set_debug_logging(categories)
+        self._log_categories = categories if logging_on else []
+        if self._log_categories:
+            self._set_debug_logging(self._log_categories)
 
     def _set_debug_logging(self, categories: list[str]) -> None:
         """Enable only these log categories (fmi2/fmi3SetDebugLogging): all debug logging
@@ -622,6 +623,8 @@ class Slave:
         with self._board.calling(self._code(function)):
             status = self._fmi.reset()
         self._check(status, function)
+        if self._log_categories:  # as a new instance has them
+            self._set_debug_logging(self._log_categories)
 
     def _set_in_initialization(self, parameters: Mapping[str, float | int | bool]) -> None:
         """Set the values again in Initialization Mode, where FMI allows it: some FMUs
