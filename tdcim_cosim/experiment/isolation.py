@@ -247,8 +247,8 @@ def _end(child: _Child, kill: bool, status: _Ending | None, remove: bool) -> Non
         with contextlib.suppress(OSError):
             os.close(fd)
     if kill:
-        _kill(child.pid)
-    wait_status = _reap(child.pid)
+        kill_process(child.pid)
+    wait_status = reap_process(child.pid)
     if status is not None:
         status.wait_status = wait_status
     if remove:
@@ -420,7 +420,7 @@ def _supervise(child: _Child, board: CallBoard, limits: Limits,
                                     watched)
             if reason is not None:
                 ending.killed_for = reason
-                _kill(pid)
+                kill_process(pid)
                 break
         else:
             ending.outcome = _outcome(pipe)
@@ -475,9 +475,9 @@ def _stop(pid: int, pipe: int) -> tuple | None:
             os.kill(pid, signal.SIGINT)
         if select.select([pipe], [], [], GRACE)[0]:
             return _outcome(pipe)
-        _kill(pid)
+        kill_process(pid)
     except KeyboardInterrupt:
-        _kill(pid)
+        kill_process(pid)
     return None
 
 
@@ -489,19 +489,21 @@ def _outcome(pipe: int) -> tuple | None:
         return None
 
 
-def _kill(pid: int) -> None:
+def kill_process(pid: int) -> None:
+    """SIGKILL to process ``pid`` (nothing if it is gone)."""
     with contextlib.suppress(ProcessLookupError):
         os.kill(pid, signal.SIGKILL)
 
 
-def _reap(pid: int) -> int:
+def reap_process(pid: int) -> int:
+    """Wait for child ``pid`` to end (killing it on Ctrl-C meanwhile); its wait status."""
     while True:
         try:
             return os.waitpid(pid, 0)[1]
         except InterruptedError:
             continue
         except KeyboardInterrupt:  # while reaping: kill and reap
-            _kill(pid)
+            kill_process(pid)
         except ChildProcessError:
             return 0
 

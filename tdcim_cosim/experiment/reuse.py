@@ -68,9 +68,9 @@ def start(experiment: Experiment, description: SystemDescription, *, reuse: bool
 
 
 def _fits(system: System, experiment: Experiment) -> bool:
-    """Built with the experiment's options (restart checks the structure)."""
+    """Built with the experiment's options (restart checks the rest)."""
     return (system.algorithm == experiment.algorithm
-            and system.loop_break == experiment.loop_break and system.can_restart)
+            and system.loop_break == experiment.loop_break)
 
 
 def keep(system: System, *, reuse: bool, ended_well: bool) -> None:

@@ -18,7 +18,6 @@ import gc
 import os
 import pickle
 import select
-import signal
 import sys
 import time
 import warnings
@@ -26,7 +25,7 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import TypeVar
 
-from tdcim_cosim.experiment.isolation import die_with
+from tdcim_cosim.experiment.isolation import die_with, kill_process, reap_process
 from tdcim_cosim.interrupts import deferred_interrupt
 
 R = TypeVar("R")
@@ -158,15 +157,5 @@ def _collect(helper: _Helper, patience: float) -> dict:
 def _end(helper: _Helper) -> None:
     with contextlib.suppress(OSError):
         os.close(helper.pipe)
-    with contextlib.suppress(ProcessLookupError):
-        os.kill(helper.pid, signal.SIGKILL)
-    while True:
-        try:
-            os.waitpid(helper.pid, 0)
-            return
-        except InterruptedError:
-            continue
-        except ChildProcessError:
-            return
-        except KeyboardInterrupt:  # again: it is killed, reap it all the same
-            continue
+    kill_process(helper.pid)
+    reap_process(helper.pid)
