@@ -137,3 +137,35 @@ def test_a_loop_of_fmus_restarted_gives_the_results_of_new_instances(paper_dict,
     assert [r.iterations for r in runs] == [r.iterations for r in fresh]
     assert (min(r.iterations for r in runs) > 1) == (loop_break == "iterate")
     assert kept[-1] is kept[0] is not None
+
+
+def _changed(e: Experiment, **update) -> Experiment:
+    """``e`` with top-level fields ``update`` and ``trajectory`` / ``params`` of every
+    controller given as dicts of changes."""
+    trajectory = update.pop("trajectory", {})
+    params = update.pop("params", {})
+    spec = e.trajectory.model_copy(update=trajectory)
+    spec = type(spec).model_validate({**spec.model_dump(), **trajectory})
+    controllers = [c.model_copy(update={"params": {**c.params, **params}})
+                   for c in e.controllers]
+    return e.model_copy(update={"trajectory": spec, "controllers": controllers, **update})
+
+
+def test_runs_after_changes_equal_fresh_python_runs():
+    """What is kept from run to run (the instances, each port's plan of the native loop,
+    the reference sampled ahead) follows every change between runs: a sequence of runs of
+    changed experiments on one kept system gives, bit for bit, what the Python loop gives
+    on new instances."""
+    e = _map_points()[0]
+    sequence = [e, e, _changed(e, trajectory={"acceleration": 2.0}), e,
+                _changed(e, step=0.002), _changed(e, duration=1.5),
+                _changed(e, params={"Mbar": 0.7}),
+                _changed(e, trajectory={"t_cross": 0.5}, params={"KD": 30.0}), e]
+    fresh, _ = _runs([x.model_copy(update={"execution": "python"}) for x in sequence],
+                     "never")
+    runs, kept = _runs(sequence, "auto")
+    assert {r.executor for r in runs} == {"native"}
+    assert all(_same(a, b) for a, b in zip(fresh, runs, strict=True))
+    assert all(a.metrics == b.metrics for a, b in zip(fresh, runs, strict=True))
+    assert len({r.metrics.max_abs_error_deg[0] for r in runs}) >= 6  # the changes matter
+    assert all(s is kept[0] for s in kept) and kept[0] is not None

@@ -274,7 +274,16 @@ def _slave_index(slaves: list[Slave], slave: Slave) -> int:
 
 def _port(port: OutputPort | InputPort, slaves: list[Slave]) -> _Port:
     """The C description of a port: the call's function, component, value references and
-    buffers are the arguments of its prepared call (:meth:`slave._Adapter.bind`)."""
+    buffers are the arguments of its prepared call (:meth:`slave._Adapter.bind`). Made
+    once per port (kept on it: they do not change while its slave lives, across the runs
+    of a system restarted, :mod:`tdcim_cosim.experiment.reuse`)."""
+    c = getattr(port, "_native", None)
+    if c is None or slaves[c.slave] is not port.slave:
+        c = port._native = _new_port(port, slaves)
+    return c
+
+
+def _new_port(port: OutputPort | InputPort, slaves: list[Slave]) -> _Port:
     call = port._call
     function, component, vr, n, raw = call.func, *call.args[:4]
     conversion = port._conversion
@@ -320,6 +329,50 @@ def _c_slave(slave: Slave, *, state: bool) -> _Slave:
 
 def _copies(pairs, what: str) -> list[_Copy]:
     return [_Copy(_address(dst, what), _address(src, what), dst.size) for dst, src in pairs]
+
+
+_LAST_ROWS: tuple = ()
+"""(trajectory, n_points, t0, L, chunk, rows) of the last :func:`_kept_rows`."""
+
+
+def _kept_rows(block: TrajectoryBlock, n_points: int, t0: float, L: float) -> np.ndarray:
+    """:func:`_reference_rows`, read-only, kept for the next run on the same grid of a
+    trajectory with the same data (the points of a sweep that do not change it)."""
+    global _LAST_ROWS
+    last = _LAST_ROWS
+    if last and last[1:5] == (n_points, t0, L, block.chunk) and \
+            _same_data(last[0], block.trajectory):
+        return last[5]
+    rows = _reference_rows(block, n_points, t0, L)
+    rows.flags.writeable = False
+    _LAST_ROWS = (block.trajectory, n_points, t0, L, block.chunk, rows)
+    return rows
+
+
+def _same_data(a: object, b: object, depth: int = 0) -> bool:
+    """Whether ``a`` and ``b`` hold the same data bit for bit: the same object, or of the
+    same class with the same attributes — arrays of the same dtype, shape and bytes,
+    numbers and strings equal (floats to the bit: 0.0 is not -0.0), lists, tuples and
+    dicts of such, objects of such nested at most 8 deep; anything else only if it is
+    the same object."""
+    if a is b:
+        return True
+    if type(a) is not type(b) or depth > 8:
+        return False
+    if isinstance(a, np.ndarray):
+        return a.dtype == b.dtype and a.shape == b.shape and a.tobytes() == b.tobytes()
+    if isinstance(a, float):
+        return a.hex() == b.hex()
+    if isinstance(a, (int, str, bytes)):
+        return a == b
+    if isinstance(a, (list, tuple)):
+        return len(a) == len(b) and all(_same_data(x, y, depth + 1)
+                                        for x, y in zip(a, b, strict=True))
+    if isinstance(a, dict):
+        return a.keys() == b.keys() and all(_same_data(a[k], b[k], depth + 1) for k in a)
+    if type(a).__module__ == "builtins" or not hasattr(a, "__dict__"):
+        return False
+    return _same_data(vars(a), vars(b), depth + 1)
 
 
 def _reference_rows(block: TrajectoryBlock, n_points: int, t0: float, L: float) -> np.ndarray:
@@ -397,12 +450,12 @@ class NativeLoop:
         self._c_slaves = p.slaves
         self._base_iterations = list(system.iterations)
 
-    def _keep_array(self, struct: type, items: list):
-        array = _array(struct, items)
+    def _keep_array(self, struct: type, items: list) -> ctypes.Array:
+        array = _array(struct, items)  # a pointer field of the plan takes it as it is
         self._keep.append(array)
-        return ctypes.cast(array, POINTER(struct))
+        return array
 
-    def _ports(self, ports: list) -> ctypes._Pointer:
+    def _ports(self, ports: list) -> ctypes.Array:
         return self._keep_array(_Port, [_port(port, self.slaves) for port in ports])
 
     def _block(self, evaluate, n_steps: int) -> _Block:
@@ -413,7 +466,7 @@ class NativeLoop:
             return self._feedthrough(block)
         if type(block) is TrajectoryBlock:
             e = self.execution
-            rows = _reference_rows(block, n_steps + 1, e.start_time, e.step)
+            rows = _kept_rows(block, n_steps + 1, e.start_time, e.step)
             self._keep.append(rows)
             ref = _Reference(_address(block._buffer, "the reference buffer"), rows.shape[1],
                              rows.ctypes.data, 0, rows.shape[0])
