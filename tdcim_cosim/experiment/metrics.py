@@ -138,14 +138,15 @@ def tracking_metrics(time: Array, q_d: Array, q: Array, tau: Array, *,
         return TrackingMetrics(nan, nan, nan, nan, nan, nan)
     e = (q_d - q) * (np.rad2deg(1.0) if scale is None else np.asarray(scale))
     abs_e = np.where(np.isfinite(e), np.abs(e), np.inf)  # a NaN error counts as the worst
-    i_max = np.argmax(abs_e, axis=0)
+    i_max = np.argmax(abs_e, axis=0).tolist()
+    variation = _variation(tau)
     return TrackingMetrics(
         max_abs_error_deg=[float(abs_e[i, j]) for j, i in enumerate(i_max)],
-        rms_error_deg=[float(x) for x in np.sqrt(np.mean(e**2, axis=0))],
-        max_abs_torque=[float(x) for x in np.max(np.abs(tau), axis=0)],
-        t_max_error=[float(time[i]) for i in i_max],
-        torque_variation=[float(x) for x in _variation(tau)],
-        torque_chattering=[float(x) for x in _chattering(time, tau)],
+        rms_error_deg=np.sqrt(np.mean(e**2, axis=0)).tolist(),
+        max_abs_torque=np.max(np.abs(tau), axis=0).tolist(),
+        t_max_error=time[i_max].tolist(),
+        torque_variation=variation.tolist(),
+        torque_chattering=_chattering(time, tau, variation).tolist(),
     )
 
 
@@ -153,15 +154,26 @@ def _variation(x: Array) -> Array:
     return np.sum(np.abs(np.diff(x, axis=0)), axis=0)
 
 
-def _chattering(time: Array, tau: Array) -> Array:
-    """Total variation of tau over that of its moving average (window CHATTER_WINDOW)."""
-    step = float(np.median(np.diff(time))) if time.size > 1 else 0.0
-    width = max(1, int(round(CHATTER_WINDOW / step))) if step > 0 else 1
+def _chattering(time: Array, tau: Array, raw: Array) -> Array:
+    """Total variation ``raw`` of tau over that of its moving average (window
+    CHATTER_WINDOW)."""
+    width = _window(time)
     if tau.shape[0] <= width:
         return np.ones(tau.shape[1])
     kernel = np.ones(width) / width
     smooth = np.column_stack([np.convolve(tau[:, j], kernel, mode="valid")
                               for j in range(tau.shape[1])])
-    raw, base = _variation(tau), _variation(smooth)
+    base = _variation(smooth)
     with np.errstate(divide="ignore", invalid="ignore"):
         return np.where(base > 0, raw / base, np.where(raw > 0, np.inf, 1.0))
+
+
+def _window(time: Array) -> int:
+    """Points in CHATTER_WINDOW at the median step of ``time`` (at least 1)."""
+    if time.size < 2:
+        return 1
+    steps = np.diff(time)
+    half = steps.size // 2  # the median as numpy's: the middle one, or the mean of two
+    middle = np.partition(steps, [half - 1, half] if steps.size % 2 == 0 else half)
+    step = float(middle[half] if steps.size % 2 else (middle[half - 1] + middle[half]) / 2)
+    return max(1, int(round(CHATTER_WINDOW / step))) if step > 0 else 1
