@@ -19,6 +19,7 @@ Writing a controller: subclass :class:`DiscreteController`, implement :meth:`res
 
 from __future__ import annotations
 
+import math
 from abc import ABC, abstractmethod
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
@@ -70,9 +71,10 @@ def as_diagonal(value: float | list[float] | Vector, n: int, name: str) -> Vecto
             from None
     if arr.ndim != 1 or arr.size not in (1, n):
         raise ValueError(f"{name}: expected a number or a list of {n} numbers, got {value!r}")
-    if not np.all(np.isfinite(arr)) or np.any(arr <= 0):
+    values = arr.tolist()
+    if not all(math.isfinite(v) and v > 0 for v in values):
         raise ValueError(f"{name}: expected positive finite values, got {value!r}")
-    return np.broadcast_to(arr, (n,)).copy()
+    return np.array(values * (n // len(values)))
 
 
 class DiscreteController(ABC):

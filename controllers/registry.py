@@ -87,23 +87,32 @@ def make_controller(spec: str, params: dict[str, Any], *, n: int) -> DiscreteCon
     """
     cls = resolve_controller(spec)
     kwargs = {"n": n, **params}
-    accepted = _accepted_parameters(cls)
-    try:
-        _signature(cls).bind(**kwargs)
-    except TypeError as err:
-        raise ValueError(f"controller {spec!r}: {err}; accepted parameters: {accepted}") \
-            from None
-    # A constructor taking **kwargs (TDCIM, PID) binds anything: check the names against
-    # the keyword-only parameters of the whole class hierarchy as well.
-    unknown = [name for name in kwargs if name not in accepted]
-    if unknown and _takes_var_keyword(cls):
-        raise ValueError(f"controller {spec!r}: got an unexpected keyword argument "
-                         f"{unknown[0]!r}; accepted parameters: {accepted}")
+    error = _name_error(cls, tuple(kwargs))
+    if error is not None:
+        raise ValueError(f"controller {spec!r}: {error}")
     try:
         return cls(**kwargs)
     except TypeError as err:  # e.g. a required parameter of a base class is missing
-        raise ValueError(f"controller {spec!r}: {err}; accepted parameters: {accepted}") \
-            from None
+        raise ValueError(f"controller {spec!r}: {err}; accepted parameters: "
+                         f"{_accepted_parameters(cls)}") from None
+
+
+@cache
+def _name_error(cls: type, names: tuple[str, ...]) -> str | None:
+    """Why keyword arguments called ``names`` do not fit the constructor of ``cls``, or
+    None (a question of the names only: asked once per class and names)."""
+    accepted = _accepted_parameters(cls)
+    try:
+        _signature(cls).bind(**dict.fromkeys(names))
+    except TypeError as err:
+        return f"{err}; accepted parameters: {accepted}"
+    # A constructor taking **kwargs (TDCIM, PID) binds anything: check the names against
+    # the keyword-only parameters of the whole class hierarchy as well.
+    unknown = [name for name in names if name not in accepted]
+    if unknown and _takes_var_keyword(cls):
+        return (f"got an unexpected keyword argument {unknown[0]!r}; accepted parameters: "
+                f"{accepted}")
+    return None
 
 
 @cache

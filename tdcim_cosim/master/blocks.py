@@ -183,17 +183,21 @@ class ControllerBlock(Block):
         self._every = 1
         self._k = 0
 
+    _VIEWS = ("q_d", "qd_d", "qdd_d", "q", "qd", "qdd")  # Sample's fields without t
+
     def _make_views(self) -> None:
         # What the controller sees: read-only views of the input buffers, made once (no
         # copy per step). The controller cannot write into the master's buffers, and a
         # reference it keeps shows the next sample's values (tdcim_cosim.controllers.base).
-        views = {port: read_only(buf) for port, buf in self.inputs.items()}
-        self._views = (views["q_d"], views["qd_d"], views["qdd_d"], views["q"],
-                       views.get("qd"), views.get("qdd"))
+        inputs = self.inputs
+        self._views = tuple(read_only(inputs[p]) if p in inputs else None
+                            for p in self._VIEWS)
 
     def connect_input(self, port: str, buffer: Vector) -> None:
         super().connect_input(port, buffer)
-        self._make_views()
+        views = list(self._views)  # the view of that input only made again
+        views[self._VIEWS.index(port)] = read_only(self.inputs[port])
+        self._views = tuple(views)
 
     def bind(self, period: float) -> None:
         self.controller.bind(period)

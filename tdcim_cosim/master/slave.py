@@ -547,6 +547,7 @@ class Slave:
         self._setters: dict[str, tuple] = {}  # set_value's bound calls, by variable
         self._saved_time = 0.0
         self._board = calls.BOARD
+        self._codes: dict[str, int] = {}  # the board's code of each function (_code)
         prefix = "fmi2" if model.fmi_version == 2 else "fmi3"
         try:
             with self._board.calling(self._code(f"{prefix}Instantiate (loading the library)")):
@@ -793,8 +794,13 @@ class Slave:
                            time=self.time, cause=f"FMU {self.name!r}: {cause}")
 
     def _code(self, function: str) -> int:
-        """The call board's code of ``function`` of this slave (see master.calls)."""
-        return self._board.code(self.name, self.model.model_name, function)
+        """The call board's code of ``function`` of this slave (see master.calls), asked
+        of the board once per function."""
+        code = self._codes.get(function)
+        if code is None:
+            code = self._codes[function] = self._board.code(self.name, self.model.model_name,
+                                                            function)
+        return code
 
     def _log(self, status: int, category: bytes | None, message: bytes | None) -> None:
         text = (message or b"").decode("utf-8", "replace")
