@@ -48,20 +48,22 @@ class Signal:
         return list(self.unit) if isinstance(self.unit, list) else [self.unit] * k
 
 
-def signals(run: RunResult) -> list[Signal]:
+def signals(run: RunResult, *, values: bool = True) -> list[Signal]:
     """The run's signals in table order, ``time`` first (shape (m, 1)); a joint signal's
     unit per joint (rad or m, N.m or N); ``e_deg`` is the error as shown: deg for a
-    revolute joint, mm for a prismatic one."""
+    revolute joint, mm for a prismatic one. Without ``values`` the errors are not
+    computed (their signals hold ``q``: the names, units and shapes are right)."""
     rec = run.recording
     s = rec.signals
-    e = s["q_d"] - s["q"]
     types = run.joint_types
     shown_units, factors = shown(types)
+    e = s["q_d"] - s["q"] if values else s["q"]
     out = [Signal("time", "s", rec.time[:, None])]
     for name in ("q_d", "qd_d", "q", "qd"):
         if name in s:
             out.append(Signal(name, _units(types, name), s[name]))
-    out += [Signal("e", _units(types, "q"), e), Signal("e_deg", _one(shown_units), e * factors),
+    out += [Signal("e", _units(types, "q"), e),
+            Signal("e_deg", _one(shown_units), e * factors if values else e),
             Signal("tau", _units(types, "tau"), s["tau"])]
     if "tau_f" in s:
         out.append(Signal("tau_f", _units(types, "tau_f"), s["tau_f"]))
@@ -91,8 +93,8 @@ def columns(run: RunResult) -> tuple[list[str], NDArray[np.float64]]:
 
 def units(run: RunResult) -> dict[str, str | None]:
     """Unit of every column, in column order."""
-    return {c: u for s in signals(run) for c, u in zip(s.column_names(), s.column_units(),
-                                                       strict=True)}
+    return {c: u for s in signals(run, values=False)
+            for c, u in zip(s.column_names(), s.column_units(), strict=True)}
 
 
 def to_array(run: RunResult) -> NDArray[Any]:

@@ -26,7 +26,7 @@ import contextlib
 import os
 from collections.abc import Callable, Iterator, Mapping, Sequence
 from contextlib import ExitStack, contextmanager
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -393,10 +393,9 @@ def _run(experiment: Experiment, spec, model: FMUModel, components, progress,
                     ended_well=outcome is not None and outcome.status != "interrupted")
     breaks = tuple(str(c) for c in system.breaks)
     steps, iterations = system.iterations
-    return replace(_result(spec, outcome.status, outcome.failure, recorder.recording(),
-                           _extra_units(experiment, model, description), notes,
-                           () if system.iterate else breaks,
-                           joints=experiment.plant.joint_kinds),
+    return _result(spec, outcome.status, outcome.failure, recorder.recording(),
+                   _extra_units(experiment, model, description), notes,
+                   () if system.iterate else breaks, joints=experiment.plant.joint_kinds,
                    executor=outcome.executor, executor_reason=outcome.reason,
                    iterated=breaks if system.iterate else (),
                    iterations=iterations / steps if steps else 0.0)
@@ -424,19 +423,20 @@ def describe_system(experiment: Experiment, model: FMUModel, trajectory: Traject
     and the connections (see the module docstring). ``controller`` is a Python controller
     or, for an entry ``spec`` with ``fmu``, the controller FMU (slave ``ctrl``)."""
     plant = experiment.plant
-    ports = plant.port_map.mapping()
+    port_map, types = plant.port_map, plant.joint_kinds
+    ports = port_map.mapping()
     recorded = {f"rec{j}": [name] for j, name in enumerate(plant.recorded_outputs)}
     description = SystemDescription()
     description.add_slave("plant", model, ports={**ports, **recorded},
                           parameters=_plant_parameters(experiment, model, trajectory),
-                          units=plant.port_map.units(), scaling=plant.port_map.scaling(),
-                          port_units=_plant_port_units(plant.joint_kinds, ports))
+                          units=port_map.units(), scaling=port_map.scaling(),
+                          port_units=_plant_port_units(types, ports))
     for c in experiment.components:
         c_model = (components or {})[c.name]
         description.add_slave(c.name, c_model, ports=c.mapping(), units=c.units(),
                               scaling=c.scaling(),
                               parameters=_parameters(c_model, c.parameters))
-    blocks = block_units(plant.joint_kinds)
+    blocks = block_units(types)
     description.add_block(TrajectoryBlock("ref", trajectory), units=blocks)
     if isinstance(controller, FMUModel):
         _add_controller_slave(description, experiment, controller, spec)
@@ -510,10 +510,11 @@ def plant_parameters_at(experiment: Experiment, model: FMUModel, q: Sequence[flo
     units, where the plant has them."""
     plant = experiment.plant
     parameters = _parameters(model, plant.parameters)
+    types = plant.joint_kinds
     for names, units, values, port in zip(plant.start_names, plant.start_units, (q, qd),
                                           ("q", "qd"), strict=True):
         if names and all(name in model.variables for name in names):
-            si = port_units(plant.joint_kinds, port)
+            si = port_units(types, port)
             for name, unit, v, s in zip(names, units, values, si, strict=True):
                 parameters[name] = _start_value(model, name, float(v), s, unit)
     return parameters
@@ -580,12 +581,15 @@ def _empty_recording(signals: dict[str, str], description: SystemDescription) ->
 
 def _result(spec, status: Status, failure: Failure | None, recording: Recording,
             units: dict[str, str], notes: Sequence[str] = (),
-            delayed: tuple[str, ...] = (), *, joints: Sequence[str] = ()) -> RunResult:
+            delayed: tuple[str, ...] = (), *, joints: Sequence[str] = (),
+            **run: Any) -> RunResult:
+    """The RunResult of a run, its metrics computed; ``run``: its further fields
+    (``executor``, ``iterated``, ...)."""
     s = recording.signals
     scale = shown(joints)[1] if joints else None
     metrics = tracking_metrics(recording.time, s["q_d"], s["q"], s["tau"], scale=scale)
     return RunResult(spec.label, spec.kind, status, failure, recording, metrics, units,
-                     tuple(notes), delayed, tuple(joints))
+                     tuple(notes), delayed, tuple(joints), **run)
 
 
 @dataclass(frozen=True)

@@ -601,9 +601,7 @@ class Slave:
         for function, call in self._fmi.initialization(start_time, stop_time):
             if function.endswith("ExitInitializationMode"):
                 self._set_in_initialization(parameters)
-            with self._board.calling(self._code(function)):
-                status = call()
-            self._check(status, function)
+            self._checked_call(function, call)
 
     def reset(self) -> None:
         """Back to the state of a new instance (fmi2Reset / fmi3Reset), its ports kept
@@ -620,10 +618,7 @@ class Slave:
             self._fmi._no_set_state.value = True
         self.messages.clear()
         self.time = 0.0
-        function = self._fmi.reset_name
-        with self._board.calling(self._code(function)):
-            status = self._fmi.reset()
-        self._check(status, function)
+        self._checked_call(self._fmi.reset_name, self._fmi.reset)
         if self._log_categories:  # as a new instance has them
             self._set_debug_logging(self._log_categories)
 
@@ -667,9 +662,7 @@ class Slave:
             self._setters[name] = self._bind("set", [name], var.kind)
         call, function, buf = self._setters[name]
         buf[0] = value
-        with self._board.calling(self._code(function)):
-            status = call()
-        self._check(status, function)
+        self._checked_call(function, call)
 
     def _set_array(self, var: Variable, values: list[float]) -> None:
         """fmi3SetFloat64 of an array variable (nValues = its size)."""
@@ -779,6 +772,18 @@ class Slave:
             self._call_state(name, ctypes.byref(self._state))
 
     # -- status and log --------------------------------------------------------------
+
+    def _checked_call(self, function: str, call: Callable[[], int]) -> None:
+        """``call()`` of FMI function ``function``, marked on the call board as in progress
+        (as :meth:`~tdcim_cosim.master.calls.CallBoard.calling` marks a call, without a
+        context manager: a run's set-up makes a few dozen), its status checked."""
+        board = self._board_ints
+        board[0] = self._code(function)
+        try:
+            status = call()
+        finally:
+            board[0] = 0
+        self._check(status, function)
 
     def _check(self, status: int, function: str) -> None:
         if status > 1:

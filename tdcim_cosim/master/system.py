@@ -49,6 +49,7 @@ from __future__ import annotations
 import re
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
+from functools import lru_cache
 from graphlib import CycleError, TopologicalSorter
 from typing import Literal, get_args
 
@@ -91,15 +92,28 @@ class Connection:
 
     @classmethod
     def parse(cls, text: str) -> Connection:
-        """The connection written ``"plant.tau <- ctrl.tau"``."""
-        m = _CONNECTION.match(text)
-        if m is None:
-            raise SystemDescriptionError(
-                f"connection {text!r}: expected 'target.port <- source.port'")
-        return cls(PortRef(m[1], m[2]), PortRef(m[3], m[4]))
+        """The connection written ``"plant.tau <- ctrl.tau"`` (one object per text: a
+        connection is immutable)."""
+        return _parsed(text)
 
     def __str__(self) -> str:
         return f"{self.target} <- {self.source}"
+
+
+@lru_cache(maxsize=1024)
+def _parsed(text: str) -> Connection:
+    m = _CONNECTION.match(text)
+    if m is None:
+        raise SystemDescriptionError(
+            f"connection {text!r}: expected 'target.port <- source.port'")
+    return Connection(PortRef(m[1], m[2]), PortRef(m[3], m[4]))
+
+
+@lru_cache(maxsize=1024)
+def _port_ref(text: str) -> PortRef:
+    """The port ``"element.port"`` (one object per text: a PortRef is immutable)."""
+    element, _, port = text.partition(".")
+    return PortRef(element, port)
 
 
 @dataclass
@@ -769,8 +783,7 @@ class System:
     def port(self, ref: str | PortRef) -> NDArray[np.float64]:
         """The live buffer of port ``"element.port"``, shape (size,) (do not resize)."""
         if isinstance(ref, str):
-            element, _, port = ref.partition(".")
-            ref = PortRef(element, port)
+            ref = _port_ref(ref)
         if ref in self._outputs:
             return self._outputs[ref]
         if ref in self._inputs:
