@@ -137,7 +137,8 @@ def tracking_metrics(time: Array, q_d: Array, q: Array, tau: Array, *,
         nan = [float("nan")] * n
         return TrackingMetrics(nan, nan, nan, nan, nan, nan)
     e = (q_d - q) * (np.rad2deg(1.0) if scale is None else np.asarray(scale))
-    abs_e = np.where(np.isfinite(e), np.abs(e), np.inf)  # a NaN error counts as the worst
+    abs_e = np.abs(e)
+    abs_e[np.isnan(abs_e)] = np.inf  # a NaN error counts as the worst
     i_max = np.argmax(abs_e, axis=0).tolist()
     variation = _variation(tau)
     return TrackingMetrics(
