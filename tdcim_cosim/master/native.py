@@ -278,7 +278,7 @@ def _port(port: OutputPort | InputPort, slaves: list[Slave]) -> _Port:
     once per port (kept on it: they do not change while its slave lives, across the runs
     of a system restarted, :mod:`tdcim_cosim.experiment.reuse`)."""
     c = getattr(port, "_native", None)
-    if c is None or slaves[c.slave] is not port.slave:
+    if c is None or c.slave >= len(slaves) or slaves[c.slave] is not port.slave:
         c = port._native = _new_port(port, slaves)
     return c
 
