@@ -340,6 +340,72 @@ def test_a_crashing_sweep_point_fails_only_itself(tmp_path, fault_fmu, backend):
     assert cmd.leftovers()[0] == []
 
 
+def test_a_crash_in_a_batch_of_points_is_reported_as_for_the_point_alone(tmp_path, fault_fmu):
+    """One worker gets the ten points in batches of two, each batch's runs in one
+    isolation child (sweep.worker.run_points): the batch with the crash goes on in a
+    child per run from the crashing point on, so that point's report is that of a run
+    alone; only it is computed twice (FaultLink instances: 10 + 1)."""
+    cmd = Command(tmp_path, "sweep", sweep_experiment(tmp_path, fault_fmu, SEGFAULT), "-o",
+                  tmp_path / "out", "-q", "--workers", "1")
+    code, _, err = cmd.wait()
+    assert code == 0, err
+    statuses = point_statuses(tmp_path / "out")
+    status, cause = statuses.pop("0.8")
+    assert status == "failed" and cause.startswith(
+        "FMU 'plant' (FaultLink): the process crashed with signal SIGSEGV (Segmentation "
+        "fault) in fmi2DoStep at t = 0.05 s; FMU log: ")
+    assert {s for s, _ in statuses.values()} == {"ok"} and len(statuses) == 9
+    assert instances(tmp_path) == 11
+    assert cmd.leftovers()[0] == []
+
+
+def test_a_limit_counts_per_run_in_a_batch_and_stops_only_its_point(tmp_path, fault_fmu,
+                                                                    monkeypatch):
+    """Five points of three runs in one batch with a timeout of twice what a run takes:
+    the batch and each point take longer than that, their runs do not, so none is
+    stopped and none is run twice; then the fourth of four points hangs in a doStep: it
+    alone fails, for its call_timeout."""
+    from tdcim_cosim.sweep import files
+    from tdcim_cosim.sweep.engine import plan
+    from tdcim_cosim.sweep.points import expand, load_sweep
+    from tdcim_cosim.sweep.worker import run_points
+
+    monkeypatch.setenv("FAULTLINK_COUNTER", str(tmp_path / "instances"))  # read by its C
+    monkeypatch.setattr(files, "_cache", tmp_path / "cache")  # this process as a worker
+    path = sweep_experiment(tmp_path, fault_fmu, HANG)
+
+    def prepared(indices: list[int], runs: int = 1, **process):
+        data = yaml.safe_load(path.read_text())
+        data.update(duration=20.0, process=process, controllers=CONTROLLERS[:runs])
+        path.write_text(yaml.safe_dump(data))
+        base, spec = load_sweep(path)
+        p = plan(base, [expand(spec)[i] for i in indices])
+        files.install(p.bundle.files, tmp_path / "cache")
+        return p.tasks
+
+    one = prepared([0])
+    run = min(_seconds(run_points, one) for _ in range(2))  # one point alone: not batched
+    made = instances(tmp_path)
+    batch = prepared([1, 2, 4, 5, 6], runs=3, timeout=2 * run, call_timeout=0.5)
+    seconds = _seconds(lambda tasks: _statuses(run_points(tasks), [["ok"] * 3] * 5), batch)
+    assert seconds > 5 * 2 * run and instances(tmp_path) == made + 15, (seconds, run)
+    hanging = prepared([7, 8, 9, 3], call_timeout=0.5)
+    done = run_points(hanging)
+    _statuses(done, [["ok"]] * 3 + [["failed"]])
+    assert done[3][0][0]["failure"]["cause"].startswith(
+        "FMU 'plant' (FaultLink): fmi2DoStep did not return within 0.5 s at t = 0.05 s")
+
+
+def _seconds(fn: Callable, *args) -> float:
+    start = time.monotonic()
+    fn(*args)
+    return time.monotonic() - start
+
+
+def _statuses(done: list, expected: list[list[str]]) -> None:
+    assert [[r["status"] for r in entries] for entries, _ in done] == expected, done
+
+
 @pytest.mark.parametrize("workers", ["2", "1"], ids=["single points", "batches of 2"])
 def test_a_point_that_kills_its_worker_is_the_only_error(tmp_path, fault_fmu, workers):
     """Without isolation the segfault kills the worker process: it is replaced and every

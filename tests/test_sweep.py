@@ -302,3 +302,25 @@ def test_shipped_stability_map_experiment_is_valid():
     assert sorted({p[MBAR] for p in points})[:2] == [0.05, 0.1]
     assert max(p[MBAR] for p in points) == 2.5
     assert experiment.divergence.max_abs_tau is not None
+
+
+def test_a_batch_of_points_in_one_child_equals_each_point_run_alone(tmp_path, monkeypatch):
+    """The shipped map's points, stable and diverging (sweep.worker.run_points: their
+    runs in one isolation child) give the summary entries of each point with each run in
+    a child of its own (run_point)."""
+    from tdcim_cosim.paths import EXPERIMENTS
+    from tdcim_cosim.sweep import files
+    from tdcim_cosim.sweep.engine import plan
+    from tdcim_cosim.sweep.worker import run_point, run_points
+
+    map_base, spec = load_sweep(EXPERIMENTS / "stability_map_1dof.yaml")
+    chosen = [20, 26, 39, 76, 112, 150, 250]  # ok; TDCIM diverges; both; ...
+    points = plan(map_base, [expand(spec)[i] for i in chosen])
+    monkeypatch.setattr(files, "_cache", tmp_path)  # this process as a worker
+    files.install(points.bundle.files, tmp_path)
+    tasks = points.tasks
+    batch = run_points(tasks)
+    alone = [run_point(task) for task in tasks]
+    assert [entries for entries, _ in batch] == alone
+    assert {r["status"] for entries in alone for r in entries} == {"ok", "failed"}
+    assert [r["points"] for r in alone[2]] == [346, 9]  # Mbar = 2: both diverge

@@ -97,7 +97,8 @@ class _Ending:
 def run_isolated(target: Callable, job, *, key: tuple, shared=None, limits: Limits,
                  progress: Callable | None, stopped: Callable,
                  empty_signals: dict[str, int], values: bool = True):
-    """Run ``target(job, storage, progress)`` (which returns a RunResult) in a child.
+    """Run ``target(shared, job, storage, progress)`` (which returns a RunResult without
+    its recording) in a child.
 
     The child is kept for the next run with the same ``key`` (the objects it was forked
     with, compared by identity): it is forked at the first run, and again only after a
@@ -106,8 +107,9 @@ def run_isolated(target: Callable, job, *, key: tuple, shared=None, limits: Limi
     Parameters
     ----------
     target : callable
-        ``target(shared, job, storage, progress)`` -> RunResult, with ``storage`` for its
-        :class:`~tdcim_cosim.master.observers.Recorder`; called in the child
+        ``target(shared, job, storage, progress)`` -> RunResult (its recording None), with
+        ``storage`` for its :class:`~tdcim_cosim.master.observers.Recorder`; called in
+        the child
     job
         what to run (pickled to the child)
     key : tuple
@@ -141,7 +143,7 @@ def run_isolated(target: Callable, job, *, key: tuple, shared=None, limits: Limi
     ending = _Ending()
     sent = None if shared is child.shared else shared
     try:
-        _send(child.jobs, (sent is not None, sent, job))
+        _send(child.jobs, (sent is not None, sent, [job]))
         child.shared = shared
     except OSError:  # it died idle: its run fails as a crash would
         pass
@@ -156,6 +158,52 @@ def run_isolated(target: Callable, job, *, key: tuple, shared=None, limits: Limi
         return _result(folder, board, ending, empty_signals, stopped, values)
     finally:
         shutil.rmtree(folder, ignore_errors=True)
+
+
+def run_batch(target: Callable, jobs: list, *, key: tuple, limits: Limits) -> list[tuple]:
+    """Run ``target(None, job, storage, None)`` for each of ``jobs`` in one child, sent in
+    one message, their outcomes received as each ends: the cost of a child's round trip
+    shared by the runs of several sweep points (``target`` runs its runs in the child's
+    own process and calls :meth:`~tdcim_cosim.master.calls.CallBoard.begin_run` before
+    each, from which its ``limits`` count). The child is kept for the next batch with the
+    same ``key``, as by :func:`run_isolated`.
+
+    Returns
+    -------
+    list of tuple
+        per job done, in order: ``(value, None)`` or, if it raised, ``(None, error)``
+        (the child's warnings issued here). Fewer than ``jobs`` when the child did not
+        end normally (a crash, a limit): the job in progress and those after it are not
+        done, and the child is gone; the caller runs them alone to tell which and why.
+
+    Raises
+    ------
+    KeyboardInterrupt
+        on Ctrl-C; the child is stopped
+    """
+    child = _child_for(target, key)
+    _clear(child.folder)
+    child.board.reset()
+    done: list[tuple] = []
+    try:
+        _send(child.jobs, (True, None, jobs))
+        child.shared = None
+    except OSError:  # it died idle
+        close(kill=False)
+        return done
+    for _ in jobs:
+        ending = _supervise(child, child.board, limits, None)
+        if ending.outcome is None or ending.killed_for is not None or ending.interrupted:
+            _pass_on_output(child.folder)
+            close(kill=not ending.died)
+            if ending.interrupted:
+                raise KeyboardInterrupt
+            return done
+        kind, value, caught = ending.outcome
+        reissue(caught)
+        done.append((value, None) if kind == "result" else (None, value))
+    _pass_on_output(child.folder)
+    return done
 
 
 def _clear(folder: Path) -> None:
@@ -309,9 +357,10 @@ def _serve(target: Callable, jobs: int, done: int, board: CallBoard, folder: Pat
                 continue
             if message is None:
                 break
-            new, value, job = message
+            new, value, batch = message
             shared = value if new else shared
-            _send(done, _run_job(target, shared, job, folder, board), pickled=True)
+            for job in batch:  # an outcome sent as each ends
+                _send(done, _run_job(target, shared, job, folder, board), pickled=True)
         code = 0
     finally:
         with contextlib.suppress(BaseException):
@@ -324,8 +373,8 @@ def _run_job(target: Callable, shared, job, folder: Path, board: CallBoard) -> b
     """One run in the child (recorded into ``folder``): its outcome, pickled."""
     with warnings.catch_warnings(record=True) as caught:
         try:
-            result = target(shared, job, _file_storage(folder, board), board.add_steps)
-            outcome = ("result", replace(result, recording=None))
+            outcome = ("result", target(shared, job, _file_storage(folder, board),
+                                        board.add_steps))
         except BaseException as err:  # noqa: BLE001 -- everything goes to the parent
             outcome = ("error", err)
     with contextlib.suppress(BaseException):
@@ -408,10 +457,12 @@ def _supervise(child: _Child, board: CallBoard, limits: Limits,
     start = time.monotonic()
     reported = 0
     watched = (0, 0.0, start)  # (call code, time, since when)
-    pid, pipe = child.pid, child.done
+    pid, pipe, runs = child.pid, child.done, board.runs
     try:
         while not select.select([pipe], [], [], POLL)[0]:
             now = time.monotonic()
+            if board.runs != runs:  # the next run of a batch: its timeout from now
+                start, runs = now, board.runs
             if progress is not None and board.steps > reported:
                 progress(board.steps - reported)
                 reported = board.steps
@@ -536,8 +587,7 @@ def _result(folder: Path, board: CallBoard, ending: _Ending, empty_signals: dict
     outcome = ending.outcome
     if ended_well:
         kind, value, caught = outcome
-        for message, category in caught:  # the child's warnings, issued here
-            warnings.warn(message, category, stacklevel=3)
+        reissue(caught, stacklevel=4)
         if kind == "error":
             raise value
         return replace(value, recording=recording)
@@ -545,6 +595,12 @@ def _result(folder: Path, board: CallBoard, ending: _Ending, empty_signals: dict
     failure = Failure(_time(board, recording), _cause(folder, board, ending, recording),
                       contained=status == "failed")
     return stopped(status, failure, recording)
+
+
+def reissue(caught: list[tuple], *, stacklevel: int = 2) -> None:
+    """Issue here the warnings (message, category) a child caught."""
+    for message, category in caught:
+        warnings.warn(message, category, stacklevel=stacklevel + 1)
 
 
 def _recording(folder: Path, board: CallBoard, empty_signals: dict[str, int],

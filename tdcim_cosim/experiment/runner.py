@@ -337,8 +337,9 @@ def _run_isolated(experiment: Experiment, index: int, model: FMUModel,
     n = experiment.plant.n
 
     def target(shared, job, storage, child_progress):  # in the child: its FMUs, forked
-        return run_in_process(shared, job, model=model, components=components,
-                              progress=child_progress, storage=storage)
+        return replace(run_in_process(shared, job, model=model, components=components,
+                                      progress=child_progress, storage=storage),
+                       recording=None)  # the parent reads it from the storage
 
     def stopped(status, failure, recording):
         return _result(spec, status, failure, recording, _extra_units(experiment, model))

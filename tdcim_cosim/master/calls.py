@@ -29,8 +29,9 @@ LOG_SLOTS = 8
 _LOG_BYTES = 400
 _TABLE_BYTES = 32768
 # int64 slots: 0 code of the call in progress, 1 steps done, 2 log messages written,
-# 3 bytes used in the code table, 4 recorded rows; float64 slot 5: time [s]
-_CODE, _STEPS, _LOGS, _TABLE_USED, _ROWS, _TIME = range(6)
+# 3 bytes used in the code table, 4 recorded rows; float64 slot 5: time [s]; int64 slot
+# 6: runs begun (in a batch of runs)
+_CODE, _STEPS, _LOGS, _TABLE_USED, _ROWS, _TIME, _RUNS = range(7)
 _HEADER = 64
 TIME_OFFSET = 8 * _TIME
 """Byte offset of the time slot in the block."""
@@ -115,9 +116,16 @@ class CallBoard:
 
     def reset(self) -> None:
         """Clear the state of a run (not the code table) before the next run."""
-        for slot in (_CODE, _STEPS, _LOGS, _ROWS):
+        for slot in (_CODE, _STEPS, _LOGS, _ROWS, _RUNS):
             self.ints[slot] = 0
         self.time[0] = 0.0
+
+    def begin_run(self) -> None:
+        """A run of a batch begins (in the process that runs it): the state of the last
+        one cleared, the runs counted (the parent times each run from its beginning)."""
+        runs = self.ints[_RUNS]
+        self.reset()
+        self.ints[_RUNS] = runs + 1
 
     def add_steps(self, n: int) -> None:
         """Count ``n`` more communication steps done."""
@@ -137,6 +145,11 @@ class CallBoard:
     @property
     def steps(self) -> int:
         return self.ints[_STEPS]
+
+    @property
+    def runs(self) -> int:
+        """Runs begun since the last :meth:`reset` (:meth:`begin_run`)."""
+        return self.ints[_RUNS]
 
     @property
     def rows(self) -> memoryview:

@@ -11,6 +11,7 @@ isolation child, which restarts the system of the run before
 from __future__ import annotations
 
 import atexit
+from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
@@ -22,6 +23,7 @@ from tdcim_cosim.experiment.runner import (
     run_controller,
 )
 from tdcim_cosim.experiment.schema import Component, Plant
+from tdcim_cosim.master import calls
 from tdcim_cosim.master.slave import FMUModel
 from tdcim_cosim.outputs.results import summary_dict
 from tdcim_cosim.sweep.backends import describe
@@ -57,6 +59,7 @@ def run_point(task: PointTask) -> list[dict[str, Any]]:
         check_component_variables(c, models[c.name].variables, source=experiment.source)
     runs = []
     for index in range(len(experiment.controllers)):
+        calls.BOARD.begin_run()  # the run's limits count from here (in a batch's child)
         runs.append(run_controller(experiment, index, model=model, components=models,
                                    values=False))  # the metrics are the child's
         if runs[-1].status == "interrupted":
@@ -65,18 +68,58 @@ def run_point(task: PointTask) -> list[dict[str, Any]]:
     return [{"failure": None, **entry} for entry in entries]
 
 
-def run_points(tasks: list[PointTask]) -> list[tuple[list[dict[str, Any]] | None,
-                                                     str | None]]:
+Outcome = tuple[list[dict[str, Any]] | None, str | None]
+
+
+def run_points(tasks: list[PointTask]) -> list[Outcome]:
     """:func:`run_point` of each task, one after another (a batch of points sent to a
     worker at once); per task (summary entries, None) or, when it raised, (None, the
-    error as ``ExceptionType: message``)."""
-    out: list[tuple[list[dict[str, Any]] | None, str | None]] = []
-    for task in tasks:
+    error as ``ExceptionType: message``).
+
+    Isolated points with the same limits go to the isolation child together
+    (:func:`~tdcim_cosim.experiment.isolation.run_batch`), which runs their runs in its
+    own process: one round trip per batch, not per run. From a point whose child crashed
+    or reached a limit on, the points are run as usual, each run in the child on its own,
+    so that the crash or limit is reported exactly as for a single run (that point is
+    computed twice).
+    """
+    done = _run_batched(tasks) if _batchable(tasks) else []
+    for task in tasks[len(done):]:
         try:
-            out.append((run_point(task), None))
+            done.append((run_point(task), None))
         except Exception as err:  # noqa: BLE001 -- the point's error, the others go on
-            out.append((None, describe(err)))
-    return out
+            done.append((None, describe(err)))
+    return done
+
+
+def _batchable(tasks: list[PointTask]) -> bool:
+    processes = {t.experiment.process for t in tasks}
+    return len(tasks) > 1 and len(processes) == 1 and processes.pop().isolated
+
+
+def _run_batched(tasks: list[PointTask]) -> list[Outcome]:
+    """The points in one isolation child, as far as it got (see :func:`run_points`)."""
+    from tdcim_cosim.experiment.isolation import Limits, run_batch
+
+    models = []
+    for task in tasks:  # loaded here: the child shares them, and the next batch's child
+        experiment, paths = localise(task)
+        models.append(_model(experiment.plant, paths[PLANT]))
+        models += [_model(c, paths[f"components.{c.name}"]) for c in experiment.components]
+    key = (_point_in_child, *dict.fromkeys(models))
+    p = tasks[0].experiment.process
+    done = run_batch(_point_in_child, tasks, key=key,
+                     limits=Limits(p.timeout, p.call_timeout, p.memory))
+    return [(value, None if error is None else describe(error)) for value, error in done]
+
+
+def _point_in_child(shared: None, task: PointTask, storage: Any, progress: Any
+                    ) -> list[dict[str, Any]]:
+    """:func:`run_point` in the isolation child, its runs in this process."""
+    experiment = task.experiment
+    process = experiment.process.model_copy(update={"isolated": False})
+    return run_point(replace(task, experiment=experiment.model_copy(
+        update={"process": process})))
 
 
 def _model(section: Plant | Component, path: Path | None = None) -> FMUModel:
