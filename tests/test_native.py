@@ -23,6 +23,9 @@ from tdcim_cosim.experiment.runner import (
     run_in_process,
 )
 from tdcim_cosim.experiment.schema import Experiment, load_experiment
+from tdcim_cosim.experiment.trajectories import PaperRamp
+from tdcim_cosim.master import native as native_loop
+from tdcim_cosim.master.blocks import TrajectoryBlock
 from tdcim_cosim.master.execution import Execution, ExecutionResult
 from tdcim_cosim.master.native import NativeUnavailableError
 from tdcim_cosim.master.observers import Recorder
@@ -340,3 +343,22 @@ def test_an_error_of_the_controller_fmu_stops_alike_in_both_loops(fmi_version, f
     assert "q_d[1] = nan refused: not a finite number" in python.failure.cause
     assert len(python.recording) == 20
     assert_same_bits(python, native)
+
+
+def test_the_reference_kept_between_runs_follows_the_trajectory_s_data():
+    """The rows sampled ahead are reused only for a trajectory with the same data on the
+    same grid: one changed in place, another of equal data, another grid."""
+    trajectory = PaperRamp(acceleration=1.0, t_cross=1.0)
+    block = TrajectoryBlock("ref", trajectory)
+    first = native_loop._kept_rows(block, 2501, 0.0, 1e-3)
+    assert native_loop._kept_rows(block, 2501, 0.0, 1e-3) is first
+    assert native_loop._kept_rows(TrajectoryBlock("ref", PaperRamp(acceleration=1.0)), 2501, 0.0,
+                             1e-3) is first  # equal data: the same rows
+    trajectory.acceleration[0] = 2.0  # changed in place
+    changed = native_loop._kept_rows(block, 2501, 0.0, 1e-3)
+    assert np.array_equal(changed, native_loop._reference_rows(block, 2501, 0.0, 1e-3))
+    assert not np.array_equal(changed, first)
+    other_grid = native_loop._kept_rows(block, 2501, 0.0, 2e-3)
+    assert np.array_equal(other_grid, native_loop._reference_rows(block, 2501, 0.0, 2e-3))
+    assert not np.array_equal(other_grid[:, 0], changed[:, 0])
+    assert native_loop._same_data(-0.0, -0.0) and not native_loop._same_data(0.0, -0.0)

@@ -29,6 +29,7 @@ The library is compiled on first use with the compiler checks and cache of
 
 from __future__ import annotations
 
+import copy
 import ctypes
 from ctypes import POINTER, Structure, c_double, c_int32, c_int64, c_size_t, c_void_p
 from functools import lru_cache
@@ -332,12 +333,13 @@ def _copies(pairs, what: str) -> list[_Copy]:
 
 
 _LAST_ROWS: tuple = ()
-"""(trajectory, n_points, t0, L, chunk, rows) of the last :func:`_kept_rows`."""
+"""(copy of the trajectory, n_points, t0, L, chunk, rows) of the last :func:`_kept_rows`."""
 
 
 def _kept_rows(block: TrajectoryBlock, n_points: int, t0: float, L: float) -> np.ndarray:
     """:func:`_reference_rows`, read-only, kept for the next run on the same grid of a
-    trajectory with the same data (the points of a sweep that do not change it)."""
+    trajectory with the same data as this one had (the points of a sweep that do not
+    change it; a copy is kept, so a trajectory changed in place is sampled again)."""
     global _LAST_ROWS
     last = _LAST_ROWS
     if last and last[1:5] == (n_points, t0, L, block.chunk) and \
@@ -345,7 +347,10 @@ def _kept_rows(block: TrajectoryBlock, n_points: int, t0: float, L: float) -> np
         return last[5]
     rows = _reference_rows(block, n_points, t0, L)
     rows.flags.writeable = False
-    _LAST_ROWS = (block.trajectory, n_points, t0, L, block.chunk, rows)
+    try:
+        _LAST_ROWS = (copy.deepcopy(block.trajectory), n_points, t0, L, block.chunk, rows)
+    except Exception:  # noqa: BLE001 -- a trajectory that cannot be copied: not kept
+        _LAST_ROWS = ()
     return rows
 
 
