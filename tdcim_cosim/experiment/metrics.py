@@ -174,7 +174,18 @@ def _window(time: Array) -> int:
     if time.size < 2:
         return 1
     steps = np.diff(time)
+    shortest, longest = float(steps.min()), float(steps.max())
+    if math.isnan(shortest):  # numpy's median of them is NaN
+        return 1
+    if shortest > 0 and _points(shortest) == _points(longest):
+        return _points(shortest)  # the median lies between them: so does its window
     half = steps.size // 2  # the median as numpy's: the middle one, or the mean of two
     middle = np.partition(steps, [half - 1, half] if steps.size % 2 == 0 else half)
     step = float(middle[half] if steps.size % 2 else (middle[half - 1] + middle[half]) / 2)
-    return max(1, int(round(CHATTER_WINDOW / step))) if step > 0 else 1
+    return _points(step) if step > 0 else 1
+
+
+def _points(step: float) -> int:
+    """Points in CHATTER_WINDOW at steps of ``step`` [s] > 0 (at least 1; fewer or as
+    many for a longer step)."""
+    return max(1, int(round(CHATTER_WINDOW / step)))
