@@ -32,7 +32,7 @@ from __future__ import annotations
 import copy
 import ctypes
 from ctypes import POINTER, Structure, c_double, c_int32, c_int64, c_size_t, c_void_p
-from functools import lru_cache
+from functools import cache, lru_cache
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -165,7 +165,14 @@ class _Outcome(Structure):
 
 
 def _array(struct: type, items: list) -> ctypes.Array:
-    return (struct * max(len(items), 1))(*items)
+    return (struct * len(items))(*items) if items else _empty(struct)
+
+
+@cache
+def _empty(struct: type) -> ctypes.Array:
+    """One zeroed ``struct``: the array of an empty list, shared (the C loop reads no
+    element of it, and writes only into the slaves' array, never empty)."""
+    return (struct * 1)()
 
 
 @lru_cache(maxsize=1)
