@@ -48,6 +48,7 @@ def test_metrics_are_their_definitions_bit_for_bit(kind, m, n):
     table = rng.standard_normal((m, 3 * n + 4))  # signals are columns of one table
     if m > 10:
         table[m // 2, 0] = np.nan  # a NaN error counts as the worst
+        table[m // 3, 2 * n] = np.nan  # a NaN torque: NaN figures, no division by it
     time = _times(kind, m, rng)
     q_d, q, tau = table[:, :n], table[:, n:2 * n], table[:, 2 * n:3 * n]
     metrics = tracking_metrics(time, q_d, q, tau)

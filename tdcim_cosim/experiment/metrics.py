@@ -139,25 +139,34 @@ def tracking_metrics(time: Array, q_d: Array, q: Array, tau: Array, *,
     e = (q_d - q) * (np.rad2deg(1.0) if scale is None else np.asarray(scale))
     abs_e = np.abs(e)
     abs_e[np.isnan(abs_e)] = np.inf  # a NaN error counts as the worst
-    i_max = np.argmax(abs_e, axis=0).tolist()
+    i_max = abs_e.argmax(axis=0).tolist()
     variation = _variation(tau)
     return TrackingMetrics(
         max_abs_error_deg=[float(abs_e[i, j]) for j, i in enumerate(i_max)],
-        rms_error_deg=np.sqrt(np.mean(e**2, axis=0)).tolist(),
-        max_abs_torque=np.max(np.abs(tau), axis=0).tolist(),
+        rms_error_deg=np.sqrt(_sum(e * e, axis=0) / e.shape[0]).tolist(),
+        max_abs_torque=_max(np.abs(tau), axis=0).tolist(),
         t_max_error=time[i_max].tolist(),
         torque_variation=variation.tolist(),
         torque_chattering=_chattering(time, tau, variation).tolist(),
     )
 
 
+# np.sum, np.max, np.min, np.diff and np.mean (a sum over the count) without their Python
+# wrappers, the same operations: the metrics are one short pass after every run
+_sum, _max, _min = np.add.reduce, np.maximum.reduce, np.minimum.reduce
+
+
+def _diff(x: Array) -> Array:
+    return x[1:] - x[:-1]
+
+
 def _variation(x: Array) -> Array:
-    return np.sum(np.abs(np.diff(x, axis=0)), axis=0)
+    return _sum(np.abs(_diff(x)), axis=0)
 
 
 def _chattering(time: Array, tau: Array, raw: Array) -> Array:
     """Total variation ``raw`` of tau over that of its moving average (window
-    CHATTER_WINDOW)."""
+    CHATTER_WINDOW); 1 where neither varies, inf where only tau does."""
     width = _window(time)
     if tau.shape[0] <= width:
         return np.ones(tau.shape[1])
@@ -165,16 +174,16 @@ def _chattering(time: Array, tau: Array, raw: Array) -> Array:
     smooth = np.column_stack([np.convolve(tau[:, j], kernel, mode="valid")
                               for j in range(tau.shape[1])])
     base = _variation(smooth)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        return np.where(base > 0, raw / base, np.where(raw > 0, np.inf, 1.0))
+    out = np.where(raw > 0, np.inf, 1.0)
+    return np.divide(raw, base, out=out, where=base > 0)
 
 
 def _window(time: Array) -> int:
     """Points in CHATTER_WINDOW at the median step of ``time`` (at least 1)."""
     if time.size < 2:
         return 1
-    steps = np.diff(time)
-    shortest, longest = float(steps.min()), float(steps.max())
+    steps = _diff(time)
+    shortest, longest = float(_min(steps)), float(_max(steps))
     if math.isnan(shortest):  # numpy's median of them is NaN
         return 1
     if shortest > 0 and _points(shortest) == _points(longest):
