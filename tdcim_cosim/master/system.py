@@ -784,10 +784,12 @@ class System:
         """The live buffer of port ``"element.port"``, shape (size,) (do not resize)."""
         if isinstance(ref, str):
             ref = _port_ref(ref)
-        if ref in self._outputs:
-            return self._outputs[ref]
-        if ref in self._inputs:
-            return self._inputs[ref].values
+        output = self._outputs.get(ref)
+        if output is not None:
+            return output
+        port = self._inputs.get(ref)
+        if port is not None:
+            return port.values
         for block in self.blocks:
             if block.name == ref.element:
                 if ref.port in block.outputs:

@@ -42,8 +42,9 @@ class PaperRamp(Trajectory):
 
     def sample_times(self, t: Vector) -> tuple[Vector, Vector, Vector]:
         dt = t[:, None] - self.t_cross
-        a = np.broadcast_to(self.acceleration, dt.shape)
-        return self.q0 + 0.5 * a * dt * dt, a * dt, a.copy()
+        a = np.empty(dt.shape)
+        a[...] = self.acceleration  # qdd_d, a new array (np.broadcast_to costs more)
+        return self.q0 + 0.5 * a * dt * dt, a * dt, a
 
     def events(self, t_end: float) -> list[tuple[float, int]]:
         """Zero-velocity crossings: at ``t_cross`` for every joint with a != 0."""
