@@ -325,13 +325,7 @@ def _run_isolated(experiment: Experiment, index: int, model: FMUModel,
                   values: bool = True) -> RunResult:
     from tdcim_cosim.experiment.isolation import Limits, run_isolated
 
-    for m in (model, *components.values()):
-        m.unzip_dir  # noqa: B018 -- extracted here, once, not in each child
-    if experiment.execution != "python":  # our compiled loop loaded once, not per child
-        from tdcim_cosim.master.native import library
-
-        with contextlib.suppress(Exception):  # not available: the child says why
-            library()
+    load_before_fork(experiment, [model, *components.values()])
     spec = experiment.controllers[index]
     p = experiment.process
     n = experiment.plant.n
@@ -349,6 +343,18 @@ def _run_isolated(experiment: Experiment, index: int, model: FMUModel,
                         limits=Limits(p.timeout, p.call_timeout, p.memory),
                         progress=progress, stopped=stopped,
                         empty_signals={"q_d": n, "qd_d": n, "q": n, "tau": n}, values=values)
+
+
+def load_before_fork(experiment: Experiment, models: Sequence[FMUModel]) -> None:
+    """Load here, once, what each child process forked from here to run the experiment
+    would otherwise load itself: the FMUs extracted, our compiled loop."""
+    for m in models:
+        m.unzip_dir  # noqa: B018 -- extracts it
+    if experiment.execution != "python":
+        from tdcim_cosim.master.native import library
+
+        with contextlib.suppress(Exception):  # not available: the child says why
+            library()
 
 
 def run_in_process(experiment: Experiment, index: int, *, model: FMUModel,

@@ -20,6 +20,7 @@ from tdcim_cosim.experiment.runner import (
     ExperimentResult,
     fmu_options,
     fmu_source,
+    load_before_fork,
     run_controller,
 )
 from tdcim_cosim.experiment.schema import Component, Plant
@@ -106,7 +107,9 @@ def _run_batched(tasks: list[PointTask]) -> list[Outcome]:
         experiment, paths = localise(task)
         models.append(_model(experiment.plant, paths[PLANT]))
         models += [_model(c, paths[f"components.{c.name}"]) for c in experiment.components]
-    key = (_point_in_child, *dict.fromkeys(models))
+    models = list(dict.fromkeys(models))
+    load_before_fork(tasks[0].experiment, models)
+    key = (_point_in_child, *models)
     p = tasks[0].experiment.process
     done = run_batch(_point_in_child, tasks, key=key,
                      limits=Limits(p.timeout, p.call_timeout, p.memory))
