@@ -19,16 +19,75 @@ FMU, ``never`` none. A restart that fails builds the system anew.
 from __future__ import annotations
 
 import threading
+from dataclasses import dataclass, field
+from typing import Any
 
 from tdcim_cosim.experiment.schema import Experiment
+from tdcim_cosim.master.execution import Execution
+from tdcim_cosim.master.observers import DivergenceGuard, Recorder
 from tdcim_cosim.master.system import System, SystemDescription
 
 
-class _Kept(threading.local):
+@dataclass(eq=False)
+class RunTemplate:
+    """What the runs of one structure share (:func:`template_key`): the description (its
+    blocks and slaves' parameters set again per run), what is derived from it, and the
+    system with the recorder, guard and execution on it (patched per run, see
+    :func:`tdcim_cosim.experiment.runner`'s ``_run``). ``system`` and the observers are
+    None until the first run builds them (and again after a rebuild).
+
+    Attributes
+    ----------
+    key : tuple or None
+        :func:`template_key` of its runs (None: not kept)
+    description : SystemDescription
+    derived : dict
+        what the runner derived from the description once (recorded signals, units)
+    """
+
+    key: tuple | None
+    description: SystemDescription
+    derived: dict[str, Any] = field(default_factory=dict)
     system: System | None = None
+    recorder: Recorder | None = None
+    guard: DivergenceGuard | None = None
+    execution: Execution | None = None
+
+
+class _Kept(threading.local):
+    template: RunTemplate | None = None
+
+    @property
+    def system(self) -> System | None:
+        """The kept template's system."""
+        return None if self.template is None else self.template.system
 
 
 _KEPT = _Kept()
+
+_PER_RUN = frozenset({"name", "description", "step", "start_time", "duration", "trajectory",
+                      "divergence", "controllers", "outputs", "process", "sweep", "plant",
+                      "components"})
+"""The experiment's fields a run sets on the template (or that do not shape the system);
+``plant``, ``components`` and the run's controller enter the key but their parameters."""
+
+
+def template_key(experiment: Experiment, spec, models: tuple, shapes: tuple) -> tuple:
+    """What makes two runs of the same structure: every field of the experiment that
+    shapes its system — all but the values set per run (:data:`_PER_RUN`: step, times,
+    trajectory, bounds, the parameters of the plant, the components and the controller)
+    — the controller entry but its label, class and parameters (the block's controller is
+    set per run), ``outputs.record_every``, the FMU objects ``models`` and ``shapes``
+    (joints of the reference and the controller). A field
+    added to the schema is part of the key unless listed: at worst a run is built anew."""
+    def fields(section, *skip: str) -> tuple:
+        return tuple(getattr(section, name) for name in type(section).model_fields
+                     if name not in skip)
+
+    return (fields(experiment, *_PER_RUN), fields(experiment.plant, "parameters"),
+            tuple(fields(c, "parameters") for c in experiment.components),
+            fields(spec, "label", "class_", "params"), experiment.outputs.record_every, models,
+            shapes)
 
 
 def reusable(experiment: Experiment, *, controller_fmu: bool) -> bool:
@@ -43,28 +102,44 @@ def reusable(experiment: Experiment, *, controller_fmu: bool) -> bool:
                                                for c in experiment.components)
 
 
-def start(experiment: Experiment, description: SystemDescription, *, reuse: bool) -> System:
-    """The system of a run: the kept one restarted when ``reuse`` and it has
-    ``description``'s structure and build options, else ``description`` built.
+def take(key: tuple | None) -> RunTemplate | None:
+    """The kept template of runs of ``key`` (taken: kept again by :func:`keep`), else
+    None (a kept one of another key closed)."""
+    kept, _KEPT.template = _KEPT.template, None
+    if kept is not None and key is not None and kept.key == key and kept.system is not None \
+            and not kept.system.closed:
+        return kept
+    if kept is not None and kept.system is not None:
+        kept.system.close()
+    return None
+
+
+def start(experiment: Experiment, template: RunTemplate) -> System:
+    """The system of a run: the template's restarted (its description, this run's values
+    set) when it has one, else the description built (the observers made again).
 
     Raises
     ------
     SystemDescriptionError, FMUError, SimulationError
         as :meth:`~tdcim_cosim.master.system.SystemDescription.build`
     """
-    kept, _KEPT.system = _KEPT.system, None
+    kept, template.system = template.system, None
     stop = experiment.start_time + experiment.duration
-    if kept is not None and reuse and not kept.closed and _fits(kept, experiment):
+    if kept is not None and not kept.closed and _fits(kept, experiment):
         try:
-            kept.restart(description, start_time=experiment.start_time, stop_time=stop)
+            kept.restart(template.description, start_time=experiment.start_time,
+                         stop_time=stop)
+            template.system = kept
             return kept
-        except Exception:  # noqa: BLE001 -- another structure; or a new build gives the
-            # FMU's error, if any
+        except Exception:  # noqa: BLE001 -- a new build gives the FMU's error, if any
             pass
     if kept is not None:
         kept.close()
-    return description.build(start_time=experiment.start_time, stop_time=stop,
-                             algorithm=experiment.algorithm, loop_break=experiment.loop_break)
+    template.recorder = template.guard = template.execution = None
+    template.system = template.description.build(
+        start_time=experiment.start_time, stop_time=stop, algorithm=experiment.algorithm,
+        loop_break=experiment.loop_break)
+    return template.system
 
 
 def _fits(system: System, experiment: Experiment) -> bool:
@@ -73,21 +148,24 @@ def _fits(system: System, experiment: Experiment) -> bool:
             and system.loop_break == experiment.loop_break)
 
 
-def keep(system: System, *, reuse: bool, ended_well: bool) -> None:
-    """After a run: keep ``system`` for the next one when ``reuse``, the run
-    ``ended_well`` (not interrupted) and no FMU call of it failed; else close it."""
-    if not (reuse and ended_well and system.can_restart
+def keep(template: RunTemplate, *, ended_well: bool) -> None:
+    """After a run: keep ``template`` for the next run of its key (not None) when the run
+    ``ended_well`` (not interrupted) and no FMU call of it failed; else close its system."""
+    system = template.system
+    if system is None:
+        return
+    if not (template.key is not None and ended_well and system.can_restart
             and not any(s.failed for s in system.slaves.values())):
         system.close()
         return
     release()
-    _KEPT.system = system
+    _KEPT.template = template
     for slave in system.slaves.values():
         slave.model.on_close(system.close)  # freed before its FMU's library is unloaded
 
 
 def release() -> None:
     """Close the system kept by this thread, if any."""
-    kept, _KEPT.system = _KEPT.system, None
-    if kept is not None:
-        kept.close()
+    kept, _KEPT.template = _KEPT.template, None
+    if kept is not None and kept.system is not None:
+        kept.system.close()

@@ -43,9 +43,10 @@ from tdcim_cosim.experiment.fmu_checks import check_component_variables, check_p
 from tdcim_cosim.experiment.initial_state import check_initial_state
 from tdcim_cosim.experiment.joints import block_units, effort_units, port_units, shown
 from tdcim_cosim.experiment.metrics import TrackingMetrics, tracking_metrics
-from tdcim_cosim.experiment.reuse import keep as keep_system
-from tdcim_cosim.experiment.reuse import reusable
+from tdcim_cosim.experiment.reuse import RunTemplate, reusable, template_key
+from tdcim_cosim.experiment.reuse import keep as keep_template
 from tdcim_cosim.experiment.reuse import start as start_system
+from tdcim_cosim.experiment.reuse import take as take_template
 from tdcim_cosim.experiment.schema import Component, Experiment, Plant, parameter_items
 from tdcim_cosim.experiment.trajectories import Trajectory
 from tdcim_cosim.master.blocks import ControllerBlock, TrajectoryBlock
@@ -372,40 +373,82 @@ def run_in_process(experiment: Experiment, index: int, *, model: FMUModel,
 
 def _run(experiment: Experiment, spec, model: FMUModel, components, progress,
          ctrl_model: FMUModel | None = None, storage: Storage | None = None) -> RunResult:
+    # The same path for the first run of a structure and the next: the template (kept
+    # by reuse, else made here) gets this run's values, its system is restarted or
+    # built, its observers and execution made if missing, then given this run's values.
     trajectory = experiment.trajectory.build()
     controller = ctrl_model if ctrl_model is not None else spec.make(experiment.plant.n)
-    description = describe_system(experiment, model, trajectory, controller,
-                                  components=components, spec=spec)
-    signals = _signals(experiment, description)
     reuse = reusable(experiment, controller_fmu=ctrl_model is not None)
+    key = _key(experiment, spec, model, components, trajectory, controller) if reuse else None
+    template = take_template(key) or _template(experiment, spec, model, components,
+                                               trajectory, controller, key)
+    description = template.description
+    set_run_values(description, experiment, model, trajectory, controller,
+                   components=components, spec=spec)
+    derived = template.derived
     try:
-        system = start_system(experiment, description, reuse=reuse)
+        system = start_system(experiment, template)
     except SimulationError as err:  # the FMU refused a parameter or failed to initialise
         return _result(spec, "failed", Failure(experiment.start_time, err.cause),
-                       _empty_recording(signals, description), _extra_units(experiment, model),
+                       _empty_recording(derived["signals"], description),
+                       _extra_units(experiment, model),
                        joints=experiment.plant.joint_kinds)
+    if "units" not in derived:  # the components' once the system is built
+        derived["units"] = _extra_units(experiment, model, description)
     outcome = None
     try:
         q_d, qd_d, _ = trajectory.sample(experiment.start_time)
         notes = check_initial_state(experiment, system, model, q_d, qd_d)
-        every = experiment.outputs.record_every
-        recorder = Recorder(system, signals, storage=storage, every=every)
-        guard = _guard(experiment, system, recorder if every == 1 else None)
-        execution = Execution(system, step=experiment.step, start_time=experiment.start_time,
-                              observers=[recorder, guard], progress=progress,
-                              mode=experiment.execution)
+        execution = _execution(template, experiment, system, storage, progress)
         outcome = execution.run(experiment.n_steps)
     finally:
-        keep_system(system, reuse=reuse,
-                    ended_well=outcome is not None and outcome.status != "interrupted")
+        keep_template(template,
+                      ended_well=outcome is not None and outcome.status != "interrupted")
     breaks = tuple(str(c) for c in system.breaks)
     steps, iterations = system.iterations
-    return _result(spec, outcome.status, outcome.failure, recorder.recording(),
-                   _extra_units(experiment, model, description), notes,
+    return _result(spec, outcome.status, outcome.failure, template.recorder.recording(),
+                   derived["units"], notes,
                    () if system.iterate else breaks, joints=experiment.plant.joint_kinds,
                    executor=outcome.executor, executor_reason=outcome.reason,
                    iterated=breaks if system.iterate else (),
                    iterations=iterations / steps if steps else 0.0)
+
+
+def _key(experiment: Experiment, spec, model: FMUModel, components, trajectory,
+         controller) -> tuple:
+    """The template key of a run (:func:`~tdcim_cosim.experiment.reuse.template_key`)."""
+    models = (model, *((components or {}).get(c.name) for c in experiment.components))
+    if isinstance(controller, FMUModel):
+        return template_key(experiment, spec, (*models, controller), (trajectory.n,))
+    return template_key(experiment, spec, models, (trajectory.n, controller.n))
+
+
+def _template(experiment: Experiment, spec, model: FMUModel, components, trajectory,
+              controller, key: tuple | None) -> RunTemplate:
+    """A new template: the run's description and what is derived from it once."""
+    description = describe_system(experiment, model, trajectory, controller,
+                                  components=components, spec=spec)
+    return RunTemplate(key, description, {"signals": _signals(experiment, description)})
+
+
+def _execution(template: RunTemplate, experiment: Experiment, system: System,
+               storage: Storage | None, progress: Progress | None) -> Execution:
+    """The template's execution of ``system`` (with its recorder and guard, made for the
+    first run on it), given this run's storage, bounds, step, start time and progress."""
+    if template.execution is None:
+        every = experiment.outputs.record_every
+        recorder = Recorder(system, template.derived["signals"], every=every)
+        guard = _guard(experiment, system, recorder if every == 1 else None)
+        template.recorder, template.guard = recorder, guard
+        template.execution = Execution(system, step=experiment.step,
+                                       start_time=experiment.start_time,
+                                       observers=[recorder, guard],
+                                       mode=experiment.execution)
+    template.recorder.use_storage(storage)
+    template.guard.set_bounds(*_bounds(experiment, system))
+    template.execution.configure(step=experiment.step, start_time=experiment.start_time,
+                                 progress=progress)
+    return template.execution
 
 
 def _extra_units(experiment: Experiment, model: FMUModel,
@@ -435,14 +478,11 @@ def describe_system(experiment: Experiment, model: FMUModel, trajectory: Traject
     recorded = {f"rec{j}": [name] for j, name in enumerate(plant.recorded_outputs)}
     description = SystemDescription()
     description.add_slave("plant", model, ports={**ports, **recorded},
-                          parameters=_plant_parameters(experiment, model, trajectory),
                           units=port_map.units(), scaling=port_map.scaling(),
                           port_units=_plant_port_units(types, ports))
     for c in experiment.components:
-        c_model = (components or {})[c.name]
-        description.add_slave(c.name, c_model, ports=c.mapping(), units=c.units(),
-                              scaling=c.scaling(),
-                              parameters=_parameters(c_model, c.parameters))
+        description.add_slave(c.name, (components or {})[c.name], ports=c.mapping(),
+                              units=c.units(), scaling=c.scaling())
     blocks = block_units(types)
     description.add_block(TrajectoryBlock("ref", trajectory), units=blocks)
     if isinstance(controller, FMUModel):
@@ -456,7 +496,27 @@ def describe_system(experiment: Experiment, model: FMUModel, trajectory: Traject
     for text in _default_connections(ports):
         if Connection.parse(text).target not in targets:
             description.connect(text)
+    set_run_values(description, experiment, model, trajectory, controller,
+                   components=components, spec=spec)
     return description
+
+
+def set_run_values(description: SystemDescription, experiment: Experiment, model: FMUModel,
+                   trajectory: Trajectory, controller, *,
+                   components: dict[str, FMUModel] | None = None, spec=None) -> None:
+    """Set on a description of :func:`describe_system` what differs between runs of one
+    structure: the slaves' parameters (the plant's start state from the reference where
+    asked), the reference's trajectory and the controller (a Python controller on block
+    ``ctrl``; a controller FMU's parameters)."""
+    slaves, blocks = description.slaves, description.blocks
+    slaves["plant"].parameters = _plant_parameters(experiment, model, trajectory)
+    for c in experiment.components:
+        slaves[c.name].parameters = _parameters((components or {})[c.name], c.parameters)
+    blocks["ref"].trajectory = trajectory
+    if isinstance(controller, FMUModel):
+        slaves["ctrl"].parameters = _controller_parameters(experiment, controller, spec)
+    else:
+        blocks["ctrl"].controller = controller
 
 
 def _plant_port_units(types: Sequence[str], ports: dict[str, list[str]]
@@ -477,15 +537,21 @@ def _add_controller_slave(description: SystemDescription, experiment: Experiment
     plant_ports = experiment.plant.port_map.mapping()
     n, velocity = experiment.plant.n, "qd" in plant_ports
     ports = ports_of(spec, model, n, velocity=velocity, acceleration="qdd" in plant_ports)
-    if spec.builtin_fmu:
-        parameters = slave_parameters(spec, n, velocity=velocity, step=experiment.step)
-    else:
-        parameters = _parameters(model, spec.params)
     units = {p: [v.unit for v in names] for p, names in (spec.ports or {}).items()}
-    description.add_slave("ctrl", model, ports=ports, parameters=parameters, units=units,
+    description.add_slave("ctrl", model, ports=ports, units=units,
                           port_units={p: u for p, u in block_units(
                               experiment.plant.joint_kinds).items() if p in ports},
                           feedthrough=spec.feedthrough)
+
+
+def _controller_parameters(experiment: Experiment, model: FMUModel, spec
+                           ) -> dict[str, float | int | bool]:
+    """The parameters of the controller FMU of entry ``spec``."""
+    if not spec.builtin_fmu:
+        return _parameters(model, spec.params)
+    return slave_parameters(spec, experiment.plant.n,
+                            velocity="qd" in experiment.plant.port_map.mapping(),
+                            step=experiment.step)
 
 
 def _default_connections(ports: dict[str, list[str]]) -> list[str]:
@@ -560,6 +626,13 @@ def _signals(experiment: Experiment, description: SystemDescription) -> dict[str
 
 def _guard(experiment: Experiment, system: System, recorder: Recorder | None
            ) -> DivergenceGuard:
+    bounds, errors = _bounds(experiment, system)
+    return DivergenceGuard(system, bounds=bounds, errors=errors, recorder=recorder)
+
+
+def _bounds(experiment: Experiment, system: System
+            ) -> tuple[dict[str, Bound], dict[tuple[str, str], Bound]]:
+    """The divergence bounds of a run: (port -> bound, (reference, measured) -> bound)."""
     d = experiment.divergence
     inf = float("inf")
 
@@ -571,7 +644,7 @@ def _guard(experiment: Experiment, system: System, recorder: Recorder | None
     if system.has_port("plant.qd"):
         bounds["plant.qd"] = bound("|qd|", d.max_abs_qd, "rad/s")
     errors = {("ref.q_d", "plant.q"): bound("joint error |q_d - q|", d.max_abs_error, "rad")}
-    return DivergenceGuard(system, bounds=bounds, errors=errors, recorder=recorder)
+    return bounds, errors
 
 
 def _empty_recording(signals: dict[str, str], description: SystemDescription) -> Recording:

@@ -125,20 +125,28 @@ class Execution:
                  observers: Sequence[Observer] = (), manipulators: Sequence[Manipulator] = (),
                  progress: Callable[[int], object] | None = None,
                  progress_every: int = 500, mode: Mode = "auto") -> None:
-        if not step > 0:
-            raise ValueError(f"step: expected a positive communication step [s], got {step}")
         if mode not in get_args(Mode):
             raise ValueError(f"mode: expected one of {list(get_args(Mode))}, got {mode!r}")
         self.mode = mode
         self.system = system
-        self.step = step
-        self.start_time = start_time
         self.observers = list(observers)
         self.manipulators = list(manipulators)
-        self.progress = progress
         self.progress_every = progress_every
+        self.configure(step=step, start_time=start_time, progress=progress)
         self._points = 0  # communication points seen by every observer in the current run
         self._executor, self._reason = "python", ""
+        self._native = None  # the compiled loop's plan of the last run, for the next
+
+    def configure(self, *, step: float, start_time: float,
+                  progress: Callable[[int], object] | None) -> None:
+        """Set what may differ from one run of this execution to the next (a system
+        restarted, :meth:`~tdcim_cosim.master.system.System.restart`): the communication
+        step L [s], t0 [s] and the progress callback."""
+        if not step > 0:
+            raise ValueError(f"step: expected a positive communication step [s], got {step}")
+        self.step = step
+        self.start_time = start_time
+        self.progress = progress
 
     def time(self, k: int) -> float:
         """t_k = t0 + k L [s]."""
@@ -166,13 +174,19 @@ class Execution:
             return partial(self._loop, n_steps), "python", "execution: python"
         from tdcim_cosim.master import native
 
+        kept, self._native = self._native, None
         try:
-            loop = native.NativeLoop(self, n_steps)
+            if kept is not None and kept.fits(self):
+                kept.prepare(n_steps)  # the plan of the last run, this run's values set
+                loop = kept
+            else:
+                loop = native.NativeLoop(self, n_steps)
         except (native.NotNativeError, BuildError) as err:
             if self.mode == "native":
                 raise native.NativeUnavailableError(f"execution: native: {err}; use 'auto' or "
                                                "'python'") from None
             return partial(self._loop, n_steps), "python", f"auto: {err}"
+        self._native = loop
         why = "execution: native" if self.mode == "native" else \
             "auto: every part of the system runs compiled"
         return loop.run, "native", why

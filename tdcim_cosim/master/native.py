@@ -445,7 +445,9 @@ class NativeLoop:
         self._through_inputs: list[tuple[np.ndarray, np.ndarray]] = []
         self._through_reads: list[OutputPort] = []
         self._iteration_reads: list[OutputPort] = []
-        blocks = [self._block(e, n_steps) for e in system.evaluations()]
+        self._references: list[tuple[TrajectoryBlock, _Reference]] = []
+        self._controllers: list[tuple[ControllerBlock, _Controller]] = []
+        blocks = [self._block(e) for e in system.evaluations()]
         p.blocks, p.n_blocks = self._keep_array(_Block, blocks), len(blocks)
         p.through_writes = self._ports(self._through_writes)
         p.through_inputs = self._keep_array(_Copy, _copies(self._through_inputs,
@@ -458,9 +460,56 @@ class NativeLoop:
         else:
             self._iterated_steps(self._iteration)
         self._observers(execution.observers)
-        p.t0, p.step = execution.start_time, execution.step
         self._c_slaves = p.slaves
-        self._base_iterations = list(system.iterations)
+        self._basis = self._parts(execution)
+        self.prepare(n_steps)
+
+    @staticmethod
+    def _parts(execution: Execution) -> tuple:
+        """What the plan's structure is made of: the system, its evaluations and output
+        reads (the blocks and ports it points into) and the observers."""
+        system = execution.system
+        return (system, system.iterate, tuple(system._evaluations), tuple(system._reads),
+                tuple(execution.observers), bool(execution.manipulators))
+
+    def fits(self, execution: Execution) -> bool:
+        """Whether this plan can run ``execution`` again after :meth:`prepare`: the same
+        execution, system, blocks, ports and observers (a system restarted on the same
+        description keeps them), no iterated loop (its FMU states are per run)."""
+        if execution is not self.execution or self._iteration is not None:
+            return False
+        parts = self._parts(execution)
+        return len(parts) == len(self._basis) and all(
+            a is b or a == b for a, b in zip(parts, self._basis, strict=True))
+
+    def prepare(self, n_steps: int) -> None:
+        """Set what differs from run to run of the same structure: ``n_steps``, t0, L,
+        the slaves' times, the reference rows, the controllers' laws (their parameters
+        and period), the recorder's table and the bounds' limits — read from the
+        execution, its blocks (bound) and observers (started). Made once per run, also
+        by the constructor: one way to set them."""
+        e = self.execution
+        self.n_steps = n_steps
+        p = self._plan
+        p.t0, p.step = e.start_time, e.step
+        for i, slave in enumerate(self.slaves):
+            self._c_slaves[i].time = slave.time
+        self._base_iterations = list(e.system.iterations)
+        self._run_keep: list = []  # what this run's plan points to
+        for block, ref in self._references:
+            rows = _kept_rows(block, n_steps + 1, e.start_time, e.step)
+            self._run_keep.append(rows)
+            ref.rows, ref.k0, ref.n_rows = rows.ctypes.data, 0, rows.shape[0]
+        for block, c in self._controllers:
+            law = ControlLaw(block.controller, velocity="qd" in block.inputs,
+                             acceleration="qdd" in block.inputs)
+            self._run_keep.append(law)
+            c.law = law.address
+            for name, v in zip(("q_d", "qd_d", "qdd_d", "q", "qd", "qdd"), block._views,
+                               strict=True):
+                setattr(c, name, None if v is None else _address(v, "an input"))
+            c.tau, c.every, c.k = _address(block._tau, "the torque"), block._every, block._k
+        self._observed(n_steps)
 
     def _keep_array(self, struct: type, items: list) -> ctypes.Array:
         array = _array(struct, items)  # a pointer field of the plan takes it as it is
@@ -470,29 +519,23 @@ class NativeLoop:
     def _ports(self, ports: list) -> ctypes.Array:
         return self._keep_array(_Port, [_port(port, self.slaves) for port in ports])
 
-    def _block(self, evaluate, n_steps: int) -> _Block:
+    def _block(self, evaluate) -> _Block:
         """The C block of one of the system's evaluations (a block's ``do_step`` or a
         feedthrough slave's ``evaluate``)."""
         block = getattr(evaluate, "__self__", None)
         if type(block) is FeedthroughEvaluation:
             return self._feedthrough(block)
-        if type(block) is TrajectoryBlock:
-            e = self.execution
-            rows = _kept_rows(block, n_steps + 1, e.start_time, e.step)
-            self._keep.append(rows)
-            ref = _Reference(_address(block._buffer, "the reference buffer"), rows.shape[1],
-                             rows.ctypes.data, 0, rows.shape[0])
+        if type(block) is TrajectoryBlock:  # its rows: prepare
+            ref = _Reference(_address(block._buffer, "the reference buffer"),
+                             block._buffer.size, None, 0, 0)
             self._keep.append(ref)
+            self._references.append((block, ref))
             return _Block(BLOCK_REFERENCE, 0, ctypes.addressof(ref))
-        if type(block) is ControllerBlock:
-            law = ControlLaw(block.controller, velocity="qd" in block.inputs,
-                             acceleration="qdd" in block.inputs)
-            self._keep.append(law)
-            views = block._views
-            c = _Controller(law.address, *(None if v is None else _address(v, "an input")
-                                           for v in views),
-                            _address(block._tau, "the torque"), block._every, block._k)
+        if type(block) is ControllerBlock:  # its law and buffers: prepare
+            _kind(block.controller)  # NotNativeError for a Python controller
+            c = _Controller()
             self._keep.append(c)
+            self._controllers.append((block, c))
             return _Block(BLOCK_CONTROLLER, 0, ctypes.addressof(c))
         name = getattr(block, "name", getattr(evaluate, "__name__", "?"))
         raise NotNativeError(f"block {name!r} ({type(block).__name__}) is Python code")
@@ -601,23 +644,31 @@ class NativeLoop:
             raise NotNativeError("a DivergenceGuard that does not check its Recorder's rows")
         self.recorder = recorders[0] if recorders else None
         self.guard = guards[0] if guards else None
+        if self.recorder is not None:
+            r = self.recorder
+            p.width = r._table.shape[1]
+            sources = [_Source(_address(s, "a recorded buffer"), s.size) for s in r._sources]
+            p.sources, p.n_sources = self._keep_array(_Source, sources), len(sources)
+
+    def _observed(self, n_steps: int) -> None:
+        """The run's recorder table (or a time array of its own) and bounds."""
+        p = self._plan
         if self.recorder is None:
-            time = np.zeros(self.n_steps + 1)
-            self._keep.append(time)
+            time = np.zeros(n_steps + 1)
+            self._run_keep.append(time)
             p.time, p.table, p.width = time.ctypes.data, None, 0
         else:
             r = self.recorder
             p.time = _address(r._time, "the recorder's time")
             p.table = _address(r._table, "the recorder's table")
-            p.width = r._table.shape[1]
-            sources = [_Source(_address(s, "a recorded buffer"), s.size) for s in r._sources]
-            p.sources, p.n_sources = self._keep_array(_Source, sources), len(sources)
         self._bounds = []
         if self.guard is not None:
             self._bounds = ([(b, _Bound(i, -1, limit)) for i, limit, b in self.guard._single]
                             + [(b, _Bound(i, j, limit))
                                for i, j, limit, b in self.guard._pairs])
-        p.bounds = self._keep_array(_Bound, [c for _, c in self._bounds])
+        bounds = _array(_Bound, [c for _, c in self._bounds])
+        self._run_keep.append(bounds)
+        p.bounds = bounds
         p.n_bounds = len(self._bounds)
 
     # -- running -------------------------------------------------------------------------

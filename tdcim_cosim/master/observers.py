@@ -92,12 +92,17 @@ class Recorder:
         self._time = np.zeros(0)
         self._table = np.zeros((0, start))
         self._n = 0
-        self._storage = storage or _private_storage
+        self.use_storage(storage)
         self._rows = memoryview(bytearray(8)).cast("q")
         self.every = every
         self._last = 0
         if every > 1:
             self.observe = self._observe_every  # type: ignore[method-assign]
+
+    def use_storage(self, storage: Storage | None) -> None:
+        """Keep the tables of the next runs in ``storage`` (see the class; None: private
+        arrays)."""
+        self._storage = storage or _private_storage
 
     def columns(self, ref: str) -> slice | None:
         """The columns of a row that hold port ``ref`` (``"plant.q"``), None if not recorded."""
@@ -206,6 +211,25 @@ class DivergenceGuard:
             for p, src in zip(ports, self._sources, strict=True):
                 columns[p], start = slice(start, start + src.size), start + src.size
             self._buffer = np.zeros(start)
+
+        self._ports_columns = columns
+        self.set_bounds(bounds, errors)
+
+    def set_bounds(self, bounds: Mapping[str, Bound],
+                   errors: Mapping[tuple[str, str], Bound]) -> None:
+        """Check these bounds from the next point on: the same ports as the guard was made
+        for (other limits; a run after another on a system restarted).
+
+        Raises
+        ------
+        ValueError
+            for a port the guard was not made for
+        """
+        columns = self._ports_columns
+        unknown = [p for p in [*bounds, *(p for pair in errors for p in pair)]
+                   if p not in columns]
+        if unknown:
+            raise ValueError(f"DivergenceGuard: made without port {unknown[0]!r}")
 
         def indices(p: str) -> range:
             return range(columns[p].start, columns[p].stop)

@@ -722,15 +722,21 @@ class System:
         FMUError, FMUCallError
             when a slave rejects the reset, a parameter, or fails to initialise
         """
-        if self._structure is None:
-            self._structure = self.description.structure()
-        if not self.can_restart or description.structure() != self._structure:
-            raise SystemDescriptionError("restart: the description has another structure "
-                                         "than the system's (or a model-exchange slave)")
+        same = description is self.description  # its blocks' inputs already connected
+        if not same:
+            if self._structure is None:
+                self._structure = self.description.structure()
+            if description.structure() != self._structure:
+                raise SystemDescriptionError("restart: the description has another "
+                                             "structure than the system's")
+        if not self.can_restart:
+            raise SystemDescriptionError("restart: a model-exchange slave")
         description._units = self.description._units
         self.description = description
-        self.blocks = [description.blocks[name] for name in self._evaluation_order
-                       if name in description.blocks]
+        blocks = [description.blocks[name] for name in self._evaluation_order
+                  if name in description.blocks]
+        same = same and all(a is b for a, b in zip(blocks, self.blocks, strict=True))
+        self.blocks = blocks
         self.iterations[:] = [0, 0]
         for port in self._inputs.values():
             port.values[...] = 0.0
@@ -740,8 +746,9 @@ class System:
             slave.reset()
             slave.setup(start_time=start_time, stop_time=stop_time, parameters=desc.parameters)
         self._read_all()
-        self._connect_blocks()
-        self._evaluations = self._evaluation_calls()
+        if not same:
+            self._connect_blocks()
+            self._evaluations = self._evaluation_calls()
 
     def _feedthrough_evaluation(self, name: str) -> Callable[[float], None]:
         """``evaluate(t)`` of feedthrough slave ``name`` (:class:`FeedthroughEvaluation`)."""
