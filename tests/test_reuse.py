@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 from foreign_fmus import shared_layer_fmu
 
+from tdcim_cosim.controllers.base import DiscreteController
 from tdcim_cosim.experiment import reuse
 from tdcim_cosim.experiment.runner import component_models, plant_model, run_controller
 from tdcim_cosim.experiment.schema import Experiment, load_experiment
@@ -169,3 +170,70 @@ def test_runs_after_changes_equal_fresh_python_runs():
     assert all(a.metrics == b.metrics for a, b in zip(fresh, runs, strict=True))
     assert len({r.metrics.max_abs_error_deg[0] for r in runs}) >= 6  # the changes matter
     assert all(s is kept[0] for s in kept) and kept[0] is not None
+
+
+class Negative(DiscreteController):
+    """A user controller (Python code, no C law): tau = -50 (q - q_d)."""
+
+    def reset(self) -> None:
+        pass
+
+    def step(self, sample):
+        return -50.0 * (sample.q - sample.q_d)
+
+
+def _kept_parts() -> tuple:
+    """The kept template and the compiled loop's plan on it (None where none)."""
+    template = reuse._KEPT.template
+    execution = None if template is None else template.execution
+    return template, None if execution is None else execution._native
+
+
+def test_the_run_template_follows_every_change_between_runs():
+    """The template of a structure (description, blocks, recorder, guard, execution, the
+    compiled loop's plan) is kept from run to run, and each run sets what it changes: a
+    later start time, other divergence bounds (a run that now diverges, then one that
+    no longer does), a Python controller on the block of a built-in one (the Python
+    loop, then the compiled one again), and progress reported. Bit for bit what new
+    instances give under the Python loop."""
+    e = _map_points()[0]
+    tight = e.model_copy(update={"divergence": e.divergence.model_copy(
+        update={"max_abs_error": 2e-4})})
+    user = e.model_copy(update={"controllers": [e.controllers[0].model_copy(
+        update={"class_": f"{__name__}:Negative", "params": {}})]})
+    sequence = [e, _changed(e, start_time=0.25, duration=1.0), tight, e, user, e]
+    fresh, _ = _runs([x.model_copy(update={"execution": "python"}) for x in sequence],
+                     "never")
+    runs, parts, steps = [], [], []
+    with plant_model(sequence[0]) as model:
+        for x in (_with(x, "auto") for x in sequence):
+            for i in range(len(x.controllers)):
+                done: list[int] = []
+                runs.append(run_controller(x, i, model=model, progress=done.append))
+                parts.append(_kept_parts())
+                steps.append((sum(done), x.n_steps))
+    assert len(runs) == len(fresh) and all(_same(a, b) for a, b in zip(fresh, runs,
+                                                                      strict=True))
+    assert all(a.metrics == b.metrics for a, b in zip(fresh, runs, strict=True))
+    assert runs[4].status == "failed" and "joint error" in runs[4].failure.cause  # tight
+    assert runs[0].status == runs[6].status == "ok"
+    assert [r.executor for r in runs] == ["native"] * 8 + ["python"] + ["native"] * 2
+    assert runs[2].recording.time[0] == 0.25
+    assert all(d == n for (d, n), r in zip(steps, runs, strict=True) if r.status == "ok")
+    templates = {id(t) for t, _ in parts}
+    plans = {id(p) for _, p in parts if p is not None}
+    assert len(templates) == 1 and len(plans) == 2  # the plan made again after Python
+
+
+def test_a_run_of_another_structure_builds_its_own_template():
+    """A change of what shapes the system (here: recording every 3rd step) makes a new
+    template and system, whose runs equal fresh ones."""
+    e = _map_points()[1]
+    every = e.model_copy(update={"outputs": e.outputs.model_copy(
+        update={"record_every": 3})})
+    sequence = [e, every, e]
+    fresh, _ = _runs(sequence, "never")
+    runs, kept = _runs(sequence, "auto")
+    assert all(_same(a, b) for a, b in zip(fresh, runs, strict=True))
+    assert len(runs[2].recording.time) < len(runs[0].recording.time)
+    assert kept[1] is kept[0] and kept[2] is not kept[1] and kept[4] is not kept[2]
