@@ -3,12 +3,16 @@
 Runs after each other that build the same system — the points of a sweep, the runs of a
 tuning grid: the same FMUs, ports, units, blocks and connections, other parameter values,
 gains or reference — need not instantiate their FMUs, bind their ports and resolve their
-units again. After a run whose FMUs ended well, :func:`keep` keeps its system (one per
-thread); :func:`start` restarts it for the next run of the same
-:meth:`~tdcim_cosim.master.system.SystemDescription.structure`
+units again, nor build what sits on the system: its description and blocks, recorder,
+divergence guard, execution and the compiled loop's plan. After a run whose FMUs ended
+well, :func:`keep` keeps its :class:`RunTemplate` (one per thread); :func:`take` gives
+it to the next run of the same :func:`template_key`, which sets on it what it changes
+and :func:`start` restarts its system
 (:meth:`~tdcim_cosim.master.system.System.restart`: fmi2Reset / fmi3Reset, then the new
-parameters and initialisation, as a new instance gets them) and builds a new one
-otherwise. Results are bit for bit those of new instances (tests/test_reuse.py).
+parameters and initialisation, as a new instance gets them); a run of another key gets
+a new template, built. The first run of a structure and the next ones take the same path
+(the runner's ``_run``): what a run sets, it sets on a new template too. Results are bit
+for bit those of new instances (tests/test_reuse.py).
 
 A reset is part of every FMU's interface (FMI 2.0 and 3.0), but not every exporting tool
 implements it well, so by default (``auto``) only the FMUs tdcim-cosim builds (built-in
@@ -20,6 +24,7 @@ from __future__ import annotations
 
 import threading
 from dataclasses import dataclass, field
+from functools import lru_cache
 from typing import Any
 
 from tdcim_cosim.experiment.schema import Experiment
@@ -81,13 +86,18 @@ def template_key(experiment: Experiment, spec, models: tuple, shapes: tuple) -> 
     (joints of the reference and the controller). A field
     added to the schema is part of the key unless listed: at worst a run is built anew."""
     def fields(section, *skip: str) -> tuple:
-        return tuple(getattr(section, name) for name in type(section).model_fields
-                     if name not in skip)
+        values = vars(section)  # a pydantic model's fields
+        return tuple(values[name] for name in _names(type(section), skip))
 
     return (fields(experiment, *_PER_RUN), fields(experiment.plant, "parameters"),
             tuple(fields(c, "parameters") for c in experiment.components),
             fields(spec, "label", "class_", "params"), experiment.outputs.record_every, models,
             shapes)
+
+
+@lru_cache(maxsize=64)
+def _names(cls: type, skip: tuple[str, ...]) -> tuple[str, ...]:
+    return tuple(name for name in cls.model_fields if name not in skip)
 
 
 def reusable(experiment: Experiment, *, controller_fmu: bool) -> bool:

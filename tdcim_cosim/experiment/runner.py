@@ -383,9 +383,9 @@ def _run(experiment: Experiment, spec, model: FMUModel, components, progress,
     template = take_template(key) or _template(experiment, spec, model, components,
                                                trajectory, controller, key)
     description = template.description
-    set_run_values(description, experiment, model, trajectory, controller,
-                   components=components, spec=spec)
     derived = template.derived
+    set_run_values(description, experiment, model, trajectory, controller,
+                   components=components, spec=spec, memo=derived)
     try:
         system = start_system(experiment, template)
     except SimulationError as err:  # the FMU refused a parameter or failed to initialise
@@ -397,8 +397,10 @@ def _run(experiment: Experiment, spec, model: FMUModel, components, progress,
         derived["units"] = _extra_units(experiment, model, description)
     outcome = None
     try:
-        q_d, qd_d, _ = trajectory.sample(experiment.start_time)
-        notes = check_initial_state(experiment, system, model, q_d, qd_d)
+        notes = []
+        if experiment.plant.initial_state == "from_reference":  # checked (initial_state)
+            q_d, qd_d, _ = trajectory.sample(experiment.start_time)
+            notes = check_initial_state(experiment, system, model, q_d, qd_d)
         execution = _execution(template, experiment, system, storage, progress)
         outcome = execution.run(experiment.n_steps)
     finally:
@@ -503,15 +505,28 @@ def describe_system(experiment: Experiment, model: FMUModel, trajectory: Traject
 
 def set_run_values(description: SystemDescription, experiment: Experiment, model: FMUModel,
                    trajectory: Trajectory, controller, *,
-                   components: dict[str, FMUModel] | None = None, spec=None) -> None:
+                   components: dict[str, FMUModel] | None = None, spec=None,
+                   memo: dict | None = None) -> None:
     """Set on a description of :func:`describe_system` what differs between runs of one
     structure: the slaves' parameters (the plant's start state from the reference where
     asked), the reference's trajectory and the controller (a Python controller on block
-    ``ctrl``; a controller FMU's parameters)."""
+    ``ctrl``; a controller FMU's parameters).
+
+    ``memo`` (of the runs of one template: the same FMUs and sections but their
+    parameters) keeps the slaves' parameters of the values they were computed from (as
+    written, to the bit), for the next run with the same."""
     slaves, blocks = description.slaves, description.blocks
-    slaves["plant"].parameters = _plant_parameters(experiment, model, trajectory)
+    plant = experiment.plant
+    q_d = qd_d = None
+    if plant.initial_state == "from_reference":
+        q_d, qd_d, _ = trajectory.sample(experiment.start_time)
+    slaves["plant"].parameters = _memo(
+        memo, ("plant", repr(plant.parameters), _bits(q_d), _bits(qd_d)),
+        lambda: _plant_parameters(experiment, model, trajectory))
     for c in experiment.components:
-        slaves[c.name].parameters = _parameters((components or {})[c.name], c.parameters)
+        slaves[c.name].parameters = _memo(
+            memo, (c.name, repr(c.parameters)),
+            lambda c=c: _parameters((components or {})[c.name], c.parameters))
     blocks["ref"].trajectory = trajectory
     if isinstance(controller, FMUModel):
         slaves["ctrl"].parameters = _controller_parameters(experiment, controller, spec)
@@ -542,6 +557,22 @@ def _add_controller_slave(description: SystemDescription, experiment: Experiment
                           port_units={p: u for p, u in block_units(
                               experiment.plant.joint_kinds).items() if p in ports},
                           feedthrough=spec.feedthrough)
+
+
+def _bits(x) -> bytes | None:
+    return None if x is None else np.asarray(x, dtype=float).tobytes()
+
+
+def _memo(memo: dict | None, key: tuple, make: Callable[[], Any]) -> Any:
+    """``make()``, or the value kept in ``memo`` for ``key`` (the last one per
+    ``key[0]``) when it was made for the same key."""
+    if memo is None:
+        return make()
+    slot = ("parameters", key[0])
+    last = memo.get(slot)
+    if last is None or last[0] != key:
+        last = memo[slot] = (key, make())
+    return last[1]
 
 
 def _controller_parameters(experiment: Experiment, model: FMUModel, spec

@@ -23,6 +23,11 @@ of steps, between which Python calls ``progress`` and sees KeyboardInterrupt. A
 divergence, a loop that does not converge or an FMU error ends the run with the exception
 the Python loop raises (same cause, same time).
 
+An execution keeps the plan of its last run: the next run on the same system, blocks and
+observers (a system restarted, :mod:`tdcim_cosim.experiment.reuse`) sets only what
+differs (:meth:`NativeLoop.prepare`: steps, t0, L, reference rows, controller laws,
+recorder table, bounds), as the first run sets it.
+
 The library is compiled on first use with the compiler checks and cache of
 :mod:`tdcim_cosim.compiler` (those of the FMUs).
 """
@@ -212,14 +217,27 @@ def _parameters_type() -> type[Structure]:
     return ControlLawParameters
 
 
-def _kind(controller) -> int:
+@cache
+def _kinds() -> tuple[type, dict[type, int]]:
+    """(TDCIM, the other built-in classes with a C law -> their kind)."""
     from tdcim_cosim.controllers.pid import PD, PID
     from tdcim_cosim.controllers.tdc import TDC
     from tdcim_cosim.controllers.tdcim import TDCIM
 
-    if type(controller) is TDCIM:
+    return TDCIM, {TDC: _TDC, PD: _PD, PID: _PID}
+
+
+@cache
+def _law_sizes() -> tuple[int, int]:
+    """(most joints of a C law, bytes of a ControlLaw)."""
+    lib = library()
+    return lib.control_law_max_joints(), lib.control_law_size()
+
+
+def _kind(controller) -> int:
+    tdcim, kinds = _kinds()
+    if type(controller) is tdcim:
         return _TDCIM_COMPACT if controller.form == "compact" else _TDCIM
-    kinds = {TDC: _TDC, PD: _PD, PID: _PID}
     if type(controller) not in kinds:
         raise NotNativeError(f"controller {type(controller).__name__} is Python code")
     return kinds[type(controller)]
@@ -238,9 +256,9 @@ class ControlLaw:
     def __init__(self, controller, *, velocity: bool, acceleration: bool) -> None:
         kind = _kind(controller)
         lib, n = library(), controller.n
-        if n > lib.control_law_max_joints():
-            raise NotNativeError(f"{n} joints: the C controllers take at most "
-                            f"{lib.control_law_max_joints()}")
+        most, size = _law_sizes()
+        if n > most:
+            raise NotNativeError(f"{n} joints: the C controllers take at most {most}")
         p = _parameters_type()()
         p.kind, p.n, p.estimator = kind, n, _ESTIMATORS[controller.acceleration]
         p.measured_velocity, p.measured_acceleration = int(velocity), int(acceleration)
@@ -249,7 +267,7 @@ class ControlLaw:
         if kind == _PID:
             p.KI[:n] = controller.KI.tolist()
         p.filter_time_constant, p.L = controller.filter_time_constant, controller._L
-        self._c = ctypes.create_string_buffer(lib.control_law_size())
+        self._c = ctypes.create_string_buffer(size)
         message = ctypes.create_string_buffer(256)
         if lib.control_law_configure(self._c, ctypes.byref(p), message, len(message)):
             raise NotNativeError(f"controller {type(controller).__name__}: "
@@ -504,11 +522,7 @@ class NativeLoop:
             law = ControlLaw(block.controller, velocity="qd" in block.inputs,
                              acceleration="qdd" in block.inputs)
             self._run_keep.append(law)
-            c.law = law.address
-            for name, v in zip(("q_d", "qd_d", "qdd_d", "q", "qd", "qdd"), block._views,
-                               strict=True):
-                setattr(c, name, None if v is None else _address(v, "an input"))
-            c.tau, c.every, c.k = _address(block._tau, "the torque"), block._every, block._k
+            c.law, c.every, c.k = law.address, block._every, block._k
         self._observed(n_steps)
 
     def _keep_array(self, struct: type, items: list) -> ctypes.Array:
@@ -533,7 +547,9 @@ class NativeLoop:
             return _Block(BLOCK_REFERENCE, 0, ctypes.addressof(ref))
         if type(block) is ControllerBlock:  # its law and buffers: prepare
             _kind(block.controller)  # NotNativeError for a Python controller
-            c = _Controller()
+            views = block._views  # of the buffers of the system's ports: they stay
+            c = _Controller(None, *(None if v is None else _address(v, "an input")
+                                    for v in views), _address(block._tau, "the torque"))
             self._keep.append(c)
             self._controllers.append((block, c))
             return _Block(BLOCK_CONTROLLER, 0, ctypes.addressof(c))

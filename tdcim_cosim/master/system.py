@@ -713,7 +713,9 @@ class System:
         the same buffers), every port buffer as a new system has it.
 
         ``description`` must have this system's :meth:`SystemDescription.structure`; it
-        then takes its place (its units are this system's, already resolved).
+        then takes its place (its units are this system's, already resolved). The
+        system's own description (its blocks kept, other parameters set on it) is
+        restarted without checking or connecting again.
 
         Raises
         ------
