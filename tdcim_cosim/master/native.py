@@ -677,15 +677,14 @@ class NativeLoop:
             r = self.recorder
             p.time = _address(r._time, "the recorder's time")
             p.table = _address(r._table, "the recorder's table")
-        self._bounds = []
-        if self.guard is not None:
-            self._bounds = ([(b, _Bound(i, -1, limit)) for i, limit, b in self.guard._single]
-                            + [(b, _Bound(i, j, limit))
-                               for i, j, limit, b in self.guard._pairs])
-        bounds = _array(_Bound, [c for _, c in self._bounds])
-        self._run_keep.append(bounds)
-        p.bounds = bounds
-        p.n_bounds = len(self._bounds)
+        lists = (self.guard._single, self.guard._pairs) if self.guard is not None else ()
+        if getattr(self, "_bound_lists", None) != lists:  # made again by set_bounds
+            self._bound_lists = lists
+            self._bounds = [] if not lists else (
+                [(b, _Bound(i, -1, limit)) for i, limit, b in lists[0]]
+                + [(b, _Bound(i, j, limit)) for i, j, limit, b in lists[1]])
+            self._bound_array = _array(_Bound, [c for _, c in self._bounds])
+            p.bounds, p.n_bounds = self._bound_array, len(self._bounds)
 
     # -- running -------------------------------------------------------------------------
 
