@@ -446,8 +446,11 @@ def _execution(template: RunTemplate, experiment: Experiment, system: System,
                                        start_time=experiment.start_time,
                                        observers=[recorder, guard],
                                        mode=experiment.execution)
+        template.derived["divergence"] = experiment.divergence  # the guard's bounds
     template.recorder.use_storage(storage)
-    template.guard.set_bounds(*_bounds(experiment, system))
+    if template.derived["divergence"] != experiment.divergence:
+        template.guard.set_bounds(*_bounds(experiment, system))
+        template.derived["divergence"] = experiment.divergence
     template.execution.configure(step=experiment.step, start_time=experiment.start_time,
                                  progress=progress)
     return template.execution
