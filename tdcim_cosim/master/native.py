@@ -244,8 +244,9 @@ def _kind(controller) -> int:
 
 
 class ControlLaw:
-    """A ControlLaw of the library configured as the built-in ``controller`` (bound to
-    its period), for a block measuring ``velocity`` / ``acceleration``.
+    """A ControlLaw of the library for a block measuring ``velocity`` / ``acceleration``,
+    configured as the built-in ``controller`` (bound to its period) and again by each
+    :meth:`configure` (all its history forgotten, as a new one).
 
     Attributes
     ----------
@@ -253,26 +254,35 @@ class ControlLaw:
         of the C struct
     """
 
-    def __init__(self, controller, *, velocity: bool, acceleration: bool) -> None:
+    def __init__(self, controller=None, *, velocity: bool, acceleration: bool) -> None:
+        self.velocity, self.acceleration = velocity, acceleration
+        self._c = ctypes.create_string_buffer(_law_sizes()[1])
+        self._message = ctypes.create_string_buffer(256)
+        self.address = ctypes.addressof(self._c)
+        if controller is not None:
+            self.configure(controller)
+
+    def configure(self, controller) -> None:
+        """Set the law and parameters of the built-in ``controller`` (bound), its state
+        reset; NotNativeError for a controller without a C law."""
         kind = _kind(controller)
-        lib, n = library(), controller.n
-        most, size = _law_sizes()
+        n = controller.n
+        most = _law_sizes()[0]
         if n > most:
             raise NotNativeError(f"{n} joints: the C controllers take at most {most}")
         p = _parameters_type()()
         p.kind, p.n, p.estimator = kind, n, _ESTIMATORS[controller.acceleration]
-        p.measured_velocity, p.measured_acceleration = int(velocity), int(acceleration)
+        p.measured_velocity = int(self.velocity)
+        p.measured_acceleration = int(self.acceleration)
         p.Mbar[:n], p.KD[:n], p.KP[:n] = (controller.Mbar.tolist(), controller.KD.tolist(),
                                           controller.KP.tolist())
         if kind == _PID:
             p.KI[:n] = controller.KI.tolist()
         p.filter_time_constant, p.L = controller.filter_time_constant, controller._L
-        self._c = ctypes.create_string_buffer(size)
-        message = ctypes.create_string_buffer(256)
-        if lib.control_law_configure(self._c, ctypes.byref(p), message, len(message)):
+        message = self._message
+        if library().control_law_configure(self._c, ctypes.byref(p), message, len(message)):
             raise NotNativeError(f"controller {type(controller).__name__}: "
-                            f"{message.value.decode()}")
-        self.address = ctypes.addressof(self._c)
+                                 f"{message.value.decode()}")
 
 
 # -- what can run natively -----------------------------------------------------------------
@@ -464,7 +474,7 @@ class NativeLoop:
         self._through_reads: list[OutputPort] = []
         self._iteration_reads: list[OutputPort] = []
         self._references: list[tuple[TrajectoryBlock, _Reference]] = []
-        self._controllers: list[tuple[ControllerBlock, _Controller]] = []
+        self._controllers: list[tuple[ControllerBlock, ControlLaw, _Controller]] = []
         blocks = [self._block(e) for e in system.evaluations()]
         p.blocks, p.n_blocks = self._keep_array(_Block, blocks), len(blocks)
         p.through_writes = self._ports(self._through_writes)
@@ -518,11 +528,9 @@ class NativeLoop:
             rows = _kept_rows(block, n_steps + 1, e.start_time, e.step)
             self._run_keep.append(rows)
             ref.rows, ref.k0, ref.n_rows = rows.ctypes.data, 0, rows.shape[0]
-        for block, c in self._controllers:
-            law = ControlLaw(block.controller, velocity="qd" in block.inputs,
-                             acceleration="qdd" in block.inputs)
-            self._run_keep.append(law)
-            c.law, c.every, c.k = law.address, block._every, block._k
+        for block, law, c in self._controllers:
+            law.configure(block.controller)
+            c.every, c.k = block._every, block._k
         self._observed(n_steps)
 
     def _keep_array(self, struct: type, items: list) -> ctypes.Array:
@@ -548,10 +556,11 @@ class NativeLoop:
         if type(block) is ControllerBlock:  # its law and buffers: prepare
             _kind(block.controller)  # NotNativeError for a Python controller
             views = block._views  # of the buffers of the system's ports: they stay
-            c = _Controller(None, *(None if v is None else _address(v, "an input")
-                                    for v in views), _address(block._tau, "the torque"))
+            law = ControlLaw(velocity="qd" in block.inputs, acceleration="qdd" in block.inputs)
+            c = _Controller(law.address, *(None if v is None else _address(v, "an input")
+                                           for v in views), _address(block._tau, "the torque"))
             self._keep.append(c)
-            self._controllers.append((block, c))
+            self._controllers.append((block, law, c))
             return _Block(BLOCK_CONTROLLER, 0, ctypes.addressof(c))
         name = getattr(block, "name", getattr(evaluate, "__name__", "?"))
         raise NotNativeError(f"block {name!r} ({type(block).__name__}) is Python code")
