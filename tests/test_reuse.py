@@ -77,6 +77,7 @@ def test_the_kept_system_is_freed_with_its_fmu():
         system = reuse._KEPT.system
         assert system is not None and not system.closed
     assert system.closed  # closed before the FMU's library was unloaded
+    assert reuse._KEPT.template is None  # nor is the run's template kept (its recording)
 
 
 def test_a_run_whose_fmu_failed_is_not_kept(paper_dict):

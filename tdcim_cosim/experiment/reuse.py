@@ -58,6 +58,15 @@ class RunTemplate:
     guard: DivergenceGuard | None = None
     execution: Execution | None = None
 
+    def close(self) -> None:
+        """Close the system and let go of what the runs left on the template (the last
+        recording's table, the plan); no longer kept."""
+        if _KEPT.template is self:
+            _KEPT.template = None
+        if self.system is not None:
+            self.system.close()
+        self.recorder = self.guard = self.execution = None
+
 
 class _Kept(threading.local):
     template: RunTemplate | None = None
@@ -171,7 +180,7 @@ def keep(template: RunTemplate, *, ended_well: bool) -> None:
     release()
     _KEPT.template = template
     for slave in system.slaves.values():
-        slave.model.on_close(system.close)  # freed before its FMU's library is unloaded
+        slave.model.on_close(template.close)  # freed before its FMU's library is unloaded
 
 
 def release() -> None:
