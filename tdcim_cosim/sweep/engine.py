@@ -30,7 +30,7 @@ from tdcim_cosim.experiment.fmubuild import sources_fixed
 from tdcim_cosim.experiment.schema import Experiment
 from tdcim_cosim.sweep.backends import Backend, Done, LocalBackend
 from tdcim_cosim.sweep.files import FileBundle, PointTask, pack
-from tdcim_cosim.sweep.points import PreparedPoint, prepare, result_data
+from tdcim_cosim.sweep.points import PreparedPoint, Preparer, result_data
 from tdcim_cosim.sweep.store import PointStore
 from tdcim_cosim.sweep.worker import run_points
 
@@ -143,7 +143,8 @@ def plan(base: Experiment, points: Sequence[Mapping[str, Any]], *,
     """Prepare the points, take what the store holds and read the files of the rest
     (the first half of :func:`evaluate`)."""
     with sources_fixed():  # the built-in FMUs' sources are checked once, not per point
-        prepared = [prepare(base, p) for p in points]
+        preparer = Preparer(base)
+        prepared = [preparer.prepare(p) for p in points]
         point_store = PointStore(store) if store is not None else None
         found = _known_results(prepared, point_store)
         todo = list({p.key: p for p in prepared if p.key not in found}.values())

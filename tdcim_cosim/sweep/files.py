@@ -121,14 +121,23 @@ class FileBundle:
 def experiment_files(experiment: Experiment) -> dict[str, Path]:
     """Role -> file of the client, for every file a run of ``experiment`` opens (a
     built-in FMU is built first if needed)."""
+    return {**fmu_files(experiment), **trajectory_files(experiment.trajectory)}
+
+
+def fmu_files(experiment: Experiment) -> dict[str, Path]:
+    """Role -> file of the plant's FMU and of each component's."""
     files = {PLANT: fmu_source(experiment.plant)[0]}
     for c in experiment.components:
         files[f"components.{c.name}"] = fmu_source(c)[0]
-    params = experiment.trajectory.params
-    for name in getattr(trajectory_class(experiment.trajectory.type), "path_parameters", ()):
-        if isinstance(params.get(name), str):
-            files[f"trajectory.{name}"] = Path(params[name])
     return files
+
+
+def trajectory_files(trajectory: TrajectorySpec) -> dict[str, Path]:
+    """Role -> file, for the files a trajectory opens (its class's ``path_parameters``)."""
+    params = trajectory.params
+    return {f"trajectory.{name}": Path(params[name])
+            for name in getattr(trajectory_class(trajectory.type), "path_parameters", ())
+            if isinstance(params.get(name), str)}
 
 
 def pack(experiment: Experiment, bundle: FileBundle) -> PointTask:

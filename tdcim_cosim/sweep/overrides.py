@@ -9,16 +9,22 @@ that itself contains dots or brackets (an FMU variable ``q_start[1]``) is taken 
 The key ``controllers`` with a list of labels keeps only those controllers, in that
 order (applied after the other overrides, whose indices refer to the full list).
 
-Every change re-validates the whole experiment, so a bad value gives the experiment's
-own error message naming the key path.
+Every change re-validates the experiment, so a bad value gives the experiment's own error
+message naming the key path. Many points of one base (a sweep) go through one
+:class:`Overrider`, which validates each distinct section value once (see there).
 """
 
 from __future__ import annotations
 
 import copy
+import json
 import re
+import typing
 from collections.abc import Mapping
+from pathlib import Path
 from typing import Any
+
+from pydantic import BaseModel
 
 from tdcim_cosim.errors import ExperimentError
 from tdcim_cosim.experiment.schema import Experiment, experiment_from_dict
@@ -61,17 +67,146 @@ def apply_overrides(experiment: Experiment, overrides: Mapping[str, Any]) -> Exp
     ExperimentError
         naming the key path, when a path does not exist or the result is invalid
     """
-    data = experiment_data(experiment)
-    where = experiment.source or "<experiment>"
-    labels = None
-    for path, value in overrides.items():
-        if is_selection(path, value):
-            labels = list(value)
-        else:
-            set_path(data, path, copy.deepcopy(value), where=where)
-    if labels is not None:
-        data["controllers"] = _select(data["controllers"], labels, where)
-    return experiment_from_dict(data, source=experiment.source)
+    return Overrider(experiment).apply(overrides)
+
+
+PLAIN = (str, int, float, bool, type(None))
+"""The types of a JSON scalar (exact types: a subclass may validate differently)."""
+MAX_PARTS = 4096
+"""Most validated sections an :class:`Overrider` keeps (then it starts anew)."""
+
+
+class Overrider:
+    """:func:`apply_overrides` for many points of one base experiment (a sweep's).
+
+    The base's YAML form is made once, and each section of it (the plant, the list of
+    controllers, the trajectory, ...) validated once per distinct set of overrides that
+    change it: a point whose plant is overridden as that of an earlier point (the same
+    key paths, in the same order, to the same values) gets that point's validated plant,
+    which pydantic takes as it is; only its other sections are overridden and validated,
+    and the experiment's own checks, those that tie the sections together, always run. A
+    section is validated from its value and the base's file alone, so the experiment, and
+    the error of an invalid point, are those of validating the whole point anew.
+
+    Parameters
+    ----------
+    base : Experiment
+        the experiment the overrides apply to (not changed)
+    """
+
+    def __init__(self, base: Experiment) -> None:
+        self.base = base
+        self.where = base.source or "<experiment>"
+        self._data = experiment_data(base)
+        self._base_dir = Path(base.source).resolve().parent if base.source else None
+        # (section, its overrides: ((key path, value as text), ...)) -> validated section
+        self._parts: dict[tuple[str, tuple], Any] = {}
+
+    def apply(self, overrides: Mapping[str, Any]) -> Experiment:
+        """``base`` with ``overrides`` (key path -> value) applied, validated (as
+        :func:`apply_overrides`, which says what is raised)."""
+        changes = self._changes(overrides)
+        if changes is None:
+            return self._from_dict(self._overridden(overrides))
+        known = {name: self._parts.get((name, change)) for name, change in changes.items()}
+        todo = {name for name, part in known.items() if part is None}
+        data = self._overridden(overrides, todo)
+        experiment = self._from_dict(
+            {**data, **{name: part for name, part in known.items() if part is not None}})
+        if len(self._parts) > MAX_PARTS:
+            self._parts.clear()
+        for name in todo:
+            self._parts[name, changes[name]] = getattr(experiment, _SECTIONS[name])
+        return experiment
+
+    def _changes(self, overrides: Mapping[str, Any]) -> dict[str, tuple] | None:
+        """Section -> the overrides that change it, as ((key path, value as text), ...),
+        for every section (the empty tuple for those left as they are); None when a
+        value is not plain JSON, or the whole plant is replaced (an SSP package to expand
+        changes other sections too)."""
+        changes: dict[str, list] = {name: [] for name in _SECTIONS if name in self._data}
+        for path, value in overrides.items():
+            text = _text(value)
+            if text is None or path == "plant":  # a new plant may be an SSP package
+                return None
+            for name, change in changes.items():
+                if _under(path, name):
+                    change.append((path, text))
+        return {name: tuple(change) for name, change in changes.items()}
+
+    def _overridden(self, overrides: Mapping[str, Any], sections: set[str] | None = None
+                    ) -> dict[str, Any]:
+        """The point's YAML form; with ``sections``, the overrides of the other sections
+        are left out (their validated objects replace them)."""
+        data = dict(self._data)
+        copied: set[str] = set()
+        labels = None
+        for path, value in overrides.items():
+            if is_selection(path, value):
+                labels = list(value)
+                continue
+            under = [k for k in _SECTIONS if k in data and _under(path, k)]
+            if sections is not None and under and under[0] not in sections:
+                continue
+            for key in [k for k in data if k not in copied and _under(path, k)]:
+                data[key] = _copy(data[key])
+                copied.add(key)
+            set_path(data, path, _copy(value), where=self.where)
+        if labels is not None and (sections is None or "controllers" in sections):
+            data["controllers"] = _select(data["controllers"], labels, self.where)
+        return data
+
+    def _from_dict(self, data: dict[str, Any]) -> Experiment:
+        return experiment_from_dict(data, source=self.base.source, base_dir=self._base_dir)
+
+
+def _sections() -> dict[str, str]:
+    """YAML key -> field name, of the fields of Experiment that are models (``plant``)
+    or lists of models (``controllers``): the sections validated once per change."""
+    sections = {}
+    for name, info in Experiment.model_fields.items():
+        kind, args = info.annotation, typing.get_args(info.annotation)
+        if typing.get_origin(kind) is list:
+            kind = args[0]
+        if isinstance(kind, type) and issubclass(kind, BaseModel):
+            sections[info.alias or name] = name
+    return sections
+
+
+_SECTIONS = _sections()
+
+
+def _text(value: Any) -> str | None:
+    """A value as text that tells it from any other (repr of a scalar, JSON of a plain
+    container); None for other values (a tuple, a numpy number: they read as JSON like
+    a list or a float but may validate differently)."""
+    if type(value) in PLAIN:
+        return repr(value)
+    return json.dumps(value, separators=(",", ":")) if _plain(value) else None
+
+
+def _plain(value: Any) -> bool:
+    """Whether ``value`` is plain JSON: dicts with string keys, lists and exact JSON
+    scalars."""
+    if type(value) is dict:
+        return all(type(k) is str and _plain(v) for k, v in value.items())
+    if type(value) is list:
+        return all(_plain(v) for v in value)
+    return type(value) in PLAIN
+
+
+def _under(path: str, key: str) -> bool:
+    """Whether setting ``path`` may change the top-level section ``key``."""
+    return path == key or path.startswith((f"{key}.", f"{key}["))
+
+
+def _copy(value: Any) -> Any:
+    """A deep copy of a JSON-like value (plain containers copied by hand: faster)."""
+    if type(value) is dict:
+        return {k: _copy(v) for k, v in value.items()}
+    if type(value) is list:
+        return [_copy(v) for v in value]
+    return value if type(value) in PLAIN else copy.deepcopy(value)
 
 
 def set_path(data: dict[str, Any], path: str, value: Any, *, where: object = "<experiment>"
@@ -130,9 +265,9 @@ def _set_items(node: dict, name: str, indices: list[str], tail: str, here: str, 
         parents = targets
     for items, i, at in targets:
         if tail:
-            _set(items[i], tail, at, copy.deepcopy(value), what)
+            _set(items[i], tail, at, _copy(value), what)
         else:
-            items[i] = copy.deepcopy(value)
+            items[i] = _copy(value)
 
 
 def _select(controllers: list[dict[str, Any]], labels: list[str], where: object

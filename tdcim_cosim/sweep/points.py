@@ -26,8 +26,14 @@ from tdcim_cosim.errors import ExperimentError, UserError
 from tdcim_cosim.experiment.fmu_checks import check_plant_variables
 from tdcim_cosim.experiment.runner import fmu_source
 from tdcim_cosim.experiment.schema import Experiment, load_experiment
-from tdcim_cosim.sweep.files import PLANT, experiment_files, file_hash
-from tdcim_cosim.sweep.overrides import SELECT, apply_overrides, experiment_data
+from tdcim_cosim.sweep.files import (
+    PLANT,
+    experiment_files,
+    file_hash,
+    fmu_files,
+    trajectory_files,
+)
+from tdcim_cosim.sweep.overrides import SELECT, Overrider, experiment_data
 from tdcim_cosim.sweep.spec import SweepSpec, axis_values, parse_sweep
 
 _NOT_RESULTS = ("name", "description", "outputs", "sweep", "execution", "process")
@@ -96,23 +102,24 @@ def check_values(base: Experiment, spec: SweepSpec) -> None:
         ``<file>: sweep.grid.<key path>: item i (value): <why>``
     """
     where = base.source or "<experiment>"
+    preparer = Preparer(base)
     if spec.controllers:
-        _check(base, {SELECT: list(spec.controllers)}, f"{where}: sweep.controllers")
+        _check(preparer, {SELECT: list(spec.controllers)}, f"{where}: sweep.controllers")
     for section, axes in spec.axes().items():
         for key, axis in axes.items():
             values = (list(axis.bounds) if section == "random"
                       else axis_values(axis, f"{section}.{key}"))
             for i, value in enumerate(values):
                 what = "bound" if section == "random" else "item"
-                _check(base, {key: value},
+                _check(preparer, {key: value},
                        f"{where}: sweep.{section}.{key}: {what} {i} ({value!r})")
 
 
-def _check(base: Experiment, overrides: dict[str, Any], prefix: str) -> None:
+def _check(preparer: Preparer, overrides: dict[str, Any], prefix: str) -> None:
     try:
-        prepare_experiment(base, overrides)
+        preparer.experiment(overrides)
     except ExperimentError as err:
-        raise ExperimentError(f"{prefix}: {_unsourced(str(err), base)}") from None
+        raise ExperimentError(f"{prefix}: {_unsourced(str(err), preparer.base)}") from None
 
 
 def _unsourced(message: str, base: Experiment) -> str:
@@ -127,22 +134,73 @@ def prepare_experiment(base: Experiment, overrides: Mapping[str, Any]) -> Experi
     ExperimentError
         naming the key path
     """
-    experiment = apply_overrides(base, overrides)
-    check_plant_variables(experiment.plant, fmu_variables(experiment),
-                          source=experiment.source)
-    return experiment
+    return Preparer(base).experiment(overrides)
 
 
 def prepare(base: Experiment, overrides: Mapping[str, Any]) -> PreparedPoint:
     """The experiment and store key of one point (an error instead when it is invalid)."""
-    overrides = dict(overrides)
-    try:
-        experiment = prepare_experiment(base, overrides)
-    except UserError as err:
-        seed = {"base": result_data(base), "overrides": overrides, "version": __version__}
-        return PreparedPoint(overrides, "invalid-" + _sha(seed), None,
-                             _unsourced(str(err), base))
-    return PreparedPoint(overrides, point_key(experiment), experiment)
+    return Preparer(base).prepare(overrides)
+
+
+class Preparer:
+    """:func:`prepare` for many points of one base experiment (a sweep's): the overrides
+    applied by one :class:`~tdcim_cosim.sweep.overrides.Overrider` (each distinct section
+    validated once), the plant's parameters checked against its FMU once per plant, each
+    file hashed once. Same experiments, errors and keys as :func:`prepare` point by point.
+
+    Parameters
+    ----------
+    base : Experiment
+        the experiment the overrides apply to
+    """
+
+    def __init__(self, base: Experiment) -> None:
+        self.base = base
+        self._overrider = Overrider(base)
+        self._checked: dict[int, Any] = {}  # id -> plant checked (kept: ids stay unique)
+        self._fmus: dict[tuple[int, ...], tuple[tuple[Any, ...], dict[str, Path]]] = {}
+        self._sha256: dict[Path, str] = {}
+        self._base_data: dict[str, Any] | None = None
+
+    def experiment(self, overrides: Mapping[str, Any]) -> Experiment:
+        """As :func:`prepare_experiment`."""
+        experiment = self._overrider.apply(overrides)
+        plant = experiment.plant
+        if self._checked.get(id(plant)) is not plant:
+            check_plant_variables(plant, fmu_variables(experiment), source=experiment.source)
+            self._checked[id(plant)] = plant
+        return experiment
+
+    def prepare(self, overrides: Mapping[str, Any]) -> PreparedPoint:
+        """As :func:`prepare`."""
+        overrides = dict(overrides)
+        try:
+            experiment = self.experiment(overrides)
+        except UserError as err:
+            if self._base_data is None:
+                self._base_data = result_data(self.base)
+            seed = {"base": self._base_data, "overrides": overrides, "version": __version__}
+            return PreparedPoint(overrides, "invalid-" + _sha(seed), None,
+                                 _unsourced(str(err), self.base))
+        return PreparedPoint(overrides, _key(experiment, self._hashes(experiment)),
+                             experiment)
+
+    def _hashes(self, experiment: Experiment) -> dict[str, str]:
+        """Role -> SHA-256 of every file the experiment opens (the FMUs looked up once
+        per plant and components, each file hashed once)."""
+        parts = (experiment.plant, *experiment.components)
+        ids = tuple(id(p) for p in parts)
+        known = self._fmus.get(ids)
+        if known is None or any(a is not b for a, b in zip(known[0], parts, strict=True)):
+            known = parts, fmu_files(experiment)
+            self._fmus[ids] = known
+        files = {**known[1], **trajectory_files(experiment.trajectory)}
+        return {role: self._hash(path) for role, path in files.items()}
+
+    def _hash(self, path: Path) -> str:
+        if path not in self._sha256:
+            self._sha256[path] = file_hash(path)
+        return self._sha256[path]
 
 
 def result_data(experiment: Experiment) -> dict[str, Any]:
@@ -155,7 +213,16 @@ def point_key(experiment: Experiment) -> str:
     """The store key of an experiment: SHA-256 [hex] of its canonical JSON, the package
     version and the SHA-256 of every file it opens (the plant's FMU; the components' FMUs
     and the trajectory's files where it has them)."""
-    hashes = {role: file_hash(path) for role, path in experiment_files(experiment).items()}
+    return _key(experiment, file_hashes(experiment))
+
+
+def file_hashes(experiment: Experiment) -> dict[str, str]:
+    """Role -> SHA-256 [hex] of every file a run of ``experiment`` opens."""
+    return {role: file_hash(path) for role, path in experiment_files(experiment).items()}
+
+
+def _key(experiment: Experiment, hashes: dict[str, str]) -> str:
+    hashes = dict(hashes)
     data = {"experiment": result_data(experiment), "version": __version__,
             "fmu": hashes.pop(PLANT)}
     if hashes:

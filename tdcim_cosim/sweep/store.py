@@ -4,7 +4,10 @@ A file is written under a temporary name in the same folder and renamed into pla
 (:func:`os.replace`), so a crash never leaves a half-written file under a point's name. A
 file only counts as done when it parses, names its own key and holds a status and the
 runs; anything else (a stray temporary file, a truncated file) is ignored and the point
-is computed again.
+is computed again. That is also why a point's file is not flushed to the disk before it
+is renamed (``fsync``: a millisecond a point): if the machine itself goes down, a file it
+had not written out yet reads as truncated, and only that point is computed again. A
+record is JSON on one line, keys sorted (``python -m json.tool`` shows it indented).
 """
 
 from __future__ import annotations
@@ -50,9 +53,14 @@ class PointStore:
         record = {**record, "key": key}
         if not _complete(record, key):
             raise ValueError(f"point {key}: a record needs status in {DONE_STATUSES} and runs")
-        self.folder.mkdir(parents=True, exist_ok=True)
-        write_atomic(self.path(key), json.dumps(record, indent=1, sort_keys=True) + "\n")
-        return self.path(key)
+        path = self.path(key)
+        text = json.dumps(record, sort_keys=True, separators=(",", ":")) + "\n"
+        try:
+            write_atomic(path, text, durable=False)
+        except FileNotFoundError:  # the first point: make the folder (once, not per point)
+            self.folder.mkdir(parents=True, exist_ok=True)
+            write_atomic(path, text, durable=False)
+        return path
 
     def done_keys(self) -> set[str]:
         """Keys of the complete records in the store."""
@@ -119,14 +127,17 @@ def _read_id(manifest: Path) -> str | None:
         return None
 
 
-def write_atomic(path: Path, text: str) -> None:
-    """Write a text file under a temporary name in its folder, then rename it into place."""
+def write_atomic(path: Path, text: str, *, durable: bool = True) -> None:
+    """Write a text file under a temporary name in its folder, then rename it into place
+    (``durable``: on the disk before it is renamed, so that even a crash of the machine
+    leaves the old file or the new one whole)."""
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
     try:
         with os.fdopen(fd, "w", encoding="utf-8") as f:
             f.write(text)
-            f.flush()
-            os.fsync(f.fileno())
+            if durable:
+                f.flush()
+                os.fsync(f.fileno())
         os.replace(tmp, path)
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
