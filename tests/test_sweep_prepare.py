@@ -185,3 +185,18 @@ def test_stored_record_reads_back_as_written(base, tmp_path):
     assert json.loads(path.read_text()) == {**record, "key": point.key}
     assert store.load(point.key) == {**record, "key": point.key}
     assert [p.name for p in store.folder.iterdir()] == [f"{point.key}.json"]  # no temp file
+
+
+@pytest.mark.parametrize(("n", "workers"), [(300, 2), (300, 1), (10, 4), (3, 4), (5000, 8)],
+                         ids=["300-on-2", "300-on-1", "10-on-4", "3-on-4", "5000-on-8"])
+def test_guided_batches_shrink_and_cover_every_point_once(n, workers):
+    from tdcim_cosim.sweep.engine import GUIDED_LARGEST, guided_batches
+
+    out = guided_batches(n, workers)
+    assert [i for batch in out for i in batch] == list(range(n))
+    sizes = [len(b) for b in out]
+    assert sizes == sorted(sizes, reverse=True) and max(sizes) <= GUIDED_LARGEST
+    assert sizes[0] == min(GUIDED_LARGEST, -(-n // (2 * workers)))
+    assert len(out) >= min(n, workers)  # no worker left without a batch
+    if n == 300 and workers == 2:
+        assert len(out) == 17 and sizes[-1] == 1  # (38 of 8 with engine.batches)

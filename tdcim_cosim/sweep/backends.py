@@ -65,6 +65,10 @@ class Done:
 class Backend(ABC):
     """Runs ``fn(item)`` calls in worker processes."""
 
+    few_calls = False
+    """Whether each call costs a round trip through a scheduler before the worker has
+    its next one (Dask): the engine then sends fewer, larger batches of points."""
+
     @property
     @abstractmethod
     def workers(self) -> int:
@@ -282,6 +286,8 @@ class DaskBackend(Backend):
         send the source of the controller modules named by import path (their top-level
         module or package) to the workers, which import it from there
     """
+
+    few_calls = True  # one task per worker thread at a time (worker-saturation 1.0)
 
     def __init__(self, address: str | None = None, n_workers: int | None = None, *,
                  ship_code: bool = False) -> None:

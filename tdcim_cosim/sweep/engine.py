@@ -149,7 +149,7 @@ def plan(base: Experiment, points: Sequence[Mapping[str, Any]], *,
         found = _known_results(prepared, point_store)
         todo = list({p.key: p for p in prepared if p.key not in found}.values())
         bundle = FileBundle()
-        tasks = [pack(p.experiment, bundle) for p in todo]
+        tasks = [pack(p.experiment, bundle, preparer.files(p.experiment)) for p in todo]
     return Plan(prepared, found, todo, tasks, bundle, point_store)
 
 
@@ -205,8 +205,15 @@ def _known_results(prepared: list[PreparedPoint], store: PointStore | None
 
 
 BATCH = 8
-"""Most points sent to a worker at once (fewer, larger messages; a batch is split into
-single points when its worker dies)."""
+"""Most points sent to a local worker at once (fewer, larger messages; a batch is split
+into single points when its worker dies)."""
+GUIDED_SHARE = 2
+"""A batch of :func:`guided_batches` is 1 / (GUIDED_SHARE x workers) of the points left."""
+GUIDED_SMALLEST = 2
+"""Fewest points in a batch of :func:`guided_batches` (fewer when workers would idle)."""
+GUIDED_LARGEST = 256
+"""Most points in a batch of :func:`guided_batches` (what a worker's death or a Ctrl-C
+costs again)."""
 
 
 def batches(n_points: int, workers: int) -> list[list[int]]:
@@ -214,6 +221,21 @@ def batches(n_points: int, workers: int) -> list[list[int]]:
     enough that every worker gets about four (the last ones end together)."""
     size = max(1, min(BATCH, n_points // (4 * max(workers, 1))))
     return [list(range(i, min(i + size, n_points))) for i in range(0, n_points, size)]
+
+
+def guided_batches(n_points: int, workers: int) -> list[list[int]]:
+    """The point indices 0 ... n_points - 1 in batches that shrink (guided scheduling):
+    each a share of the points still left (:data:`GUIDED_SHARE`), so that few calls go
+    through a scheduler, which costs a round trip each (300 points, 2 workers: 16 calls of
+    75, 57, ... 2 points), and the last ones, small, end together."""
+    out, start, workers = [], 0, max(workers, 1)
+    while start < n_points:
+        left = n_points - start
+        share = -(-left // (GUIDED_SHARE * workers))  # (rounded up)
+        size = min(GUIDED_LARGEST, max(min(GUIDED_SMALLEST, -(-left // workers)), share))
+        out.append(list(range(start, min(start + size, n_points))))
+        start += size
+    return out
 
 
 def _compute(plan: Plan, backend: Backend | None, progress: bool, *, done: int,
@@ -226,7 +248,8 @@ def _compute(plan: Plan, backend: Backend | None, progress: bool, *, done: int,
         backend = LocalBackend(min(os.cpu_count() or 1, len(plan.todo)))
     try:
         with _Progress(done + len(plan.todo), done, enabled=progress) as bar:
-            todo = batches(len(plan.todo), backend.workers)
+            split = guided_batches if backend.few_calls else batches
+            todo = split(len(plan.todo), backend.workers)
             while todo:
                 again = []
                 tasks = [[plan.tasks[i] for i in batch] for batch in todo]

@@ -140,12 +140,13 @@ def trajectory_files(trajectory: TrajectorySpec) -> dict[str, Path]:
             if isinstance(params.get(name), str)}
 
 
-def pack(experiment: Experiment, bundle: FileBundle) -> PointTask:
-    """The task of one point, its files read into ``bundle`` (and its controller modules
-    noted there)."""
+def pack(experiment: Experiment, bundle: FileBundle,
+         files: Mapping[str, Path] | None = None) -> PointTask:
+    """The task of one point, its files (``files``, else :func:`experiment_files`) read
+    into ``bundle`` (and its controller modules noted there)."""
     bundle.modules.update(controller_modules([experiment]))
-    return PointTask(experiment, {role: bundle.add(path)
-                                  for role, path in experiment_files(experiment).items()})
+    files = experiment_files(experiment) if files is None else files
+    return PointTask(experiment, {role: bundle.add(path) for role, path in files.items()})
 
 
 def file_hash(path: Path) -> str:

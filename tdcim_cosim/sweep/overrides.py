@@ -101,6 +101,7 @@ class Overrider:
         self._base_dir = Path(base.source).resolve().parent if base.source else None
         # (section, its overrides: ((key path, value as text), ...)) -> validated section
         self._parts: dict[tuple[str, tuple], Any] = {}
+        self._of_path: dict[str, list[str]] = {}  # key path -> top-level keys it may change
 
     def apply(self, overrides: Mapping[str, Any]) -> Experiment:
         """``base`` with ``overrides`` (key path -> value) applied, validated (as
@@ -129,10 +130,20 @@ class Overrider:
             text = _text(value)
             if text is None or path == "plant":  # a new plant may be an SSP package
                 return None
-            for name, change in changes.items():
-                if _under(path, name):
-                    change.append((path, text))
+            name = self._section(path)
+            if name is not None:
+                changes[name].append((path, text))
         return {name: tuple(change) for name, change in changes.items()}
+
+    def _section(self, path: str) -> str | None:
+        """The section (of :data:`_SECTIONS`) that setting ``path`` may change, if any."""
+        return next((k for k in self._keys(path) if k in _SECTIONS), None)
+
+    def _keys(self, path: str) -> list[str]:
+        """The top-level keys of the base's YAML form that setting ``path`` may change."""
+        if path not in self._of_path:
+            self._of_path[path] = [k for k in self._data if _under(path, k)]
+        return self._of_path[path]
 
     def _overridden(self, overrides: Mapping[str, Any], sections: set[str] | None = None
                     ) -> dict[str, Any]:
@@ -145,12 +156,13 @@ class Overrider:
             if is_selection(path, value):
                 labels = list(value)
                 continue
-            under = [k for k in _SECTIONS if k in data and _under(path, k)]
-            if sections is not None and under and under[0] not in sections:
+            section = self._section(path)
+            if sections is not None and section is not None and section not in sections:
                 continue
-            for key in [k for k in data if k not in copied and _under(path, k)]:
-                data[key] = _copy(data[key])
-                copied.add(key)
+            for key in self._keys(path):
+                if key not in copied:
+                    data[key] = _copy(data[key])
+                    copied.add(key)
             set_path(data, path, _copy(value), where=self.where)
         if labels is not None and (sections is None or "controllers" in sections):
             data["controllers"] = _select(data["controllers"], labels, self.where)

@@ -185,17 +185,20 @@ class Preparer:
         return PreparedPoint(overrides, _key(experiment, self._hashes(experiment)),
                              experiment)
 
-    def _hashes(self, experiment: Experiment) -> dict[str, str]:
-        """Role -> SHA-256 of every file the experiment opens (the FMUs looked up once
-        per plant and components, each file hashed once)."""
+    def files(self, experiment: Experiment) -> dict[str, Path]:
+        """As :func:`~tdcim_cosim.sweep.files.experiment_files`, the FMUs looked up once
+        per plant and components."""
         parts = (experiment.plant, *experiment.components)
         ids = tuple(id(p) for p in parts)
         known = self._fmus.get(ids)
         if known is None or any(a is not b for a, b in zip(known[0], parts, strict=True)):
             known = parts, fmu_files(experiment)
             self._fmus[ids] = known
-        files = {**known[1], **trajectory_files(experiment.trajectory)}
-        return {role: self._hash(path) for role, path in files.items()}
+        return {**known[1], **trajectory_files(experiment.trajectory)}
+
+    def _hashes(self, experiment: Experiment) -> dict[str, str]:
+        """Role -> SHA-256 of every file the experiment opens (each file hashed once)."""
+        return {role: self._hash(path) for role, path in self.files(experiment).items()}
 
     def _hash(self, path: Path) -> str:
         if path not in self._sha256:
