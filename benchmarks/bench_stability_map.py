@@ -14,9 +14,12 @@ cluster is timed twice: started with the sweep, and already running ("dask start
 its start-up outside the clock), as a cluster that serves many sweeps is.
 
 The machine is shared and its speed moves: ``--repeat`` rounds, each the ideal and every
-backend in turn, the min of each shown.
+backend in turn, the min of each shown. Also shown: the CPU time of the parent's
+:func:`~tdcim_cosim.sweep.engine.plan` alone (the points prepared, keyed and packed),
+the serial part of its share.
 
-Usage: ``python benchmarks/bench_stability_map.py [--points N] [--dask] [--repeat R]``
+Usage: ``python benchmarks/bench_stability_map.py [--points N] [--dask] [--repeat R]
+[--only TEXT]``
 """
 
 from __future__ import annotations
@@ -32,7 +35,7 @@ from bench_closed_loop import c_loop_limit, make_case
 from tdcim_cosim.paths import EXPERIMENTS
 from tdcim_cosim.sweep import load_sweep
 from tdcim_cosim.sweep.backends import Backend, DaskBackend, LocalBackend
-from tdcim_cosim.sweep.engine import evaluate
+from tdcim_cosim.sweep.engine import evaluate, plan
 from tdcim_cosim.sweep.points import expand, prepare
 
 
@@ -127,6 +130,8 @@ def main() -> None:
     parser.add_argument("--repeat", type=int, default=2,
                         help="rounds (ideal and every backend in each, interleaved); the "
                              "min of each is shown")
+    parser.add_argument("--only", metavar="TEXT",
+                        help="only the backends whose name has TEXT ('dask started')")
     args = parser.parse_args()
     base, spec = load_sweep(EXPERIMENTS / "stability_map_1dof.yaml")
     points = expand(spec)[:args.points]
@@ -137,10 +142,15 @@ def main() -> None:
             for n in (1, 2):
                 name = f"dask{' started' * started}, {n} worker{'s' * (n > 1)}"
                 backends[name] = (n, lambda n=n: DaskBackend(n_workers=n), started)
-    ideals, rows = [], {name: [] for name in backends}
+    if args.only:
+        backends = {k: v for k, v in backends.items() if args.only in k}
+    ideals, plans, rows = [], [], {name: [] for name in backends}
     for _ in range(args.repeat):
         ideal, ideal_steps = ideal_cpu(base, points)
         ideals.append(ideal)
+        cpu = _cpu()
+        plan(base, points)
+        plans.append(_cpu() - cpu)
         for name, (_, make, started) in backends.items():
             wall, parent, worker_cpu, steps = sweep(make, base, points, started=started)
             assert steps == ideal_steps, (steps, ideal_steps)  # the same runs, stopped alike
@@ -160,12 +170,15 @@ def main() -> None:
         print(f"{name:<24} {wall:9.2f} {cpu:8.2f} {wall / n * 1e3:13.2f} {cpu / n * 1e3:12.2f} "
               f"{ideal / n * 1e3:14.2f} {cpu / ideal:10.2f} {wall / (ideal / workers):11.2f}"
               f"   (parent {parent:.2f} s, workers {worker_cpu:.2f} s)")
-    local = walls["local, 1 worker"] / walls["local, 2 workers"]
-    dask = (f", dask {walls['dask, 1 worker'] / walls['dask, 2 workers']:.2f}x (cluster "
-            f"started with the sweep), "
-            f"{walls['dask started, 1 worker'] / walls['dask started, 2 workers']:.2f}x "
-            "(cluster running)") if args.dask else ""
-    print(f"2 workers / 1 worker (wall): local {local:.2f}x{dask} (target >= 1.8x); "
+    print(f"plan (prepare, key, pack {n} points): {min(plans):.3f} s CPU")
+    ratios = []
+    for prefix, what in (("local", "local"), ("dask", "dask (cluster started with the "
+                                                       "sweep)"),
+                         ("dask started", "dask (cluster running)")):
+        one, two = f"{prefix}, 1 worker", f"{prefix}, 2 workers"
+        if one in walls and two in walls:
+            ratios.append(f"{what} {walls[one] / walls[two]:.2f}x")
+    print(f"2 workers / 1 worker (wall): {', '.join(ratios)} (target >= 1.8x); "
           "CPU/ideal target <= 1.5")
     print(f"machine: load average {os.getloadavg()[0]:.2f}, {os.cpu_count()} CPUs")
 

@@ -21,6 +21,7 @@ lost scheduler ends the points not yet computed with an error saying so.
 from __future__ import annotations
 
 import contextlib
+import importlib
 import logging
 import multiprocessing
 import os
@@ -41,6 +42,7 @@ from tdcim_cosim.sweep.files import FileBundle, install, missing_modules, pack_m
 from tdcim_cosim.tempdirs import make_temp_dir
 
 SATURATION = "distributed.scheduler.worker-saturation"
+log = logging.getLogger(__name__)
 
 
 @dataclass(frozen=True)
@@ -303,6 +305,36 @@ class DaskBackend(Backend):
         self._cluster = None
         self._plugins: set[str] = set()  # names of the file plugins registered
         self._seen = 0  # most workers seen at once
+        self._starting: threading.Thread | None = None
+        self._start_error: BaseException | None = None
+
+    def start(self, fn: Callable[[Any], Any]) -> None:
+        # a local cluster, in a thread: it takes seconds to start, a worker a second to
+        # import the module of ``fn``; the caller prepares the points meanwhile (a
+        # scheduler's address is contacted only when there is something to compute)
+        if self.address is not None:
+            return
+        self._starting = threading.Thread(target=self._start, args=(fn.__module__,),
+                                          daemon=True, name="start the Dask workers")
+        self._starting.start()
+
+    def _start(self, module: str) -> None:
+        try:
+            self._connect().run(_preload, module)
+        except BaseException as err:  # noqa: BLE001 -- raised again by the caller's thread
+            self._start_error = err
+
+    def _started(self) -> None:
+        """Wait for :meth:`start` (if called); raise what it raised (a scheduler out of
+        reach)."""
+        if self._starting is not None:
+            self._starting.join()
+            self._starting = None
+        err, self._start_error = self._start_error, None
+        if isinstance(err, UserError):
+            raise err
+        if err is not None:  # the workers will say it again when they get the points
+            log.debug("starting the Dask workers: %s", describe(err))
 
     def _connect(self):
         if self._client is None:
@@ -327,6 +359,8 @@ class DaskBackend(Backend):
 
     @property
     def workers(self) -> int:
+        if threading.current_thread() is not self._starting:
+            self._started()
         if self._client is None:
             return self.n_workers or (os.cpu_count() or 1) if self.address is None else 0
         return self._count_workers()
@@ -353,6 +387,7 @@ class DaskBackend(Backend):
             bundle: FileBundle | None = None) -> Iterator[Done]:
         from distributed import as_completed as dask_completed
 
+        self._started()
         client = self._connect()
         items = list(items)
         if not items:
@@ -415,6 +450,8 @@ class DaskBackend(Backend):
             _check_modules(client.run(missing_modules, modules))
 
     def close(self) -> None:
+        with contextlib.suppress(Exception):  # (a start that failed: nothing to close)
+            self._started()
         if self._client is not None:
             for name in self._plugins if self._client.status == "running" else ():
                 with contextlib.suppress(OSError, ValueError):  # dropped by the scheduler
@@ -429,6 +466,12 @@ class DaskBackend(Backend):
     def __repr__(self) -> str:
         where = self.address or f"local cluster, {self.workers} workers"
         return f"DaskBackend({where})"
+
+
+def _preload(module: str) -> None:
+    """Import ``module`` (on a Dask worker, before its first point)."""
+    with contextlib.suppress(ImportError):  # said by the points themselves
+        importlib.import_module(module)
 
 
 def _killed(err: BaseException) -> str:
