@@ -200,3 +200,21 @@ def test_guided_batches_shrink_and_cover_every_point_once(n, workers):
     assert len(out) >= min(n, workers)  # no worker left without a batch
     if n == 300 and workers == 2:
         assert len(out) == 17 and sizes[-1] == 1  # (38 of 8 with engine.batches)
+
+
+def test_a_local_dask_cluster_starts_while_the_points_are_prepared(base):
+    """DaskBackend.start (called by evaluate first): the cluster starts in the background
+    and its workers import the worker module then, not with their first point."""
+    from tdcim_cosim.sweep.backends import DaskBackend
+    from tdcim_cosim.sweep.engine import evaluate
+    from tdcim_cosim.sweep.worker import run_points
+
+    with DaskBackend(n_workers=1) as dask:
+        dask.start(run_points)
+        assert dask.workers == 1  # waits for the start
+        # (eval: a function of this file would import this file, and the module, there)
+        imported = dask._client.run(eval, f"{run_points.__module__!r} in "
+                                          "__import__('sys').modules")
+        assert list(imported.values()) == [True]
+        results = evaluate(base, [{MBAR: 0.5}], backend=dask, progress=False)
+    assert results[0].status == "ok", results[0].error
