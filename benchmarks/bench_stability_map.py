@@ -101,10 +101,13 @@ def _tree_cpu() -> float:
 
 
 def sweep(make_backend, base, points, *, started: bool = False
-          ) -> tuple[float, float, float, int]:
-    """(wall s, CPU s of the parent, of the workers, steps simulated) of one sweep on a
-    fresh backend; ``started``: a Dask cluster started (its workers running) before the
-    clock starts, as a cluster that serves many sweeps is."""
+          ) -> tuple[float, float, float, int, float]:
+    """(wall s, CPU s of the parent, of the workers, steps simulated, wall s of closing
+    the backend) of one sweep on a fresh backend; ``started``: a Dask cluster started (its
+    workers running) before the clock starts, as a cluster that serves many sweeps is.
+    The wall time ends when the results are in (as the throughput ``tdcim-cosim sweep``
+    reports); closing the backend (stopping a local cluster: a fraction of a second) is
+    timed apart."""
     backend: Backend = make_backend()
     before = 0.0
     if started:
@@ -113,14 +116,16 @@ def sweep(make_backend, base, points, *, started: bool = False
     cpu, server, wall = _cpu(), _server_cpu(), time.perf_counter()
     try:
         results = evaluate(base, points, backend=backend, progress=False)
+        wall = time.perf_counter() - wall
         cpu, workers = _cpu() - cpu, _workers_cpu(backend) - server - before
     finally:
+        close = time.perf_counter()
         backend.close()
-    wall = time.perf_counter() - wall
+        close = time.perf_counter() - close
     errors = [r.error for r in results if r.status == "error"]
     assert not errors, errors[:3]
     steps = sum(run["points"] - 1 for r in results for run in r.runs)
-    return wall, cpu, workers, steps
+    return wall, cpu, workers, steps, close
 
 
 def main() -> None:
@@ -152,9 +157,10 @@ def main() -> None:
         plan(base, points)
         plans.append(_cpu() - cpu)
         for name, (_, make, started) in backends.items():
-            wall, parent, worker_cpu, steps = sweep(make, base, points, started=started)
+            wall, parent, worker_cpu, steps, close = sweep(make, base, points,
+                                                           started=started)
             assert steps == ideal_steps, (steps, ideal_steps)  # the same runs, stopped alike
-            rows[name].append((wall, parent, worker_cpu))
+            rows[name].append((wall, parent, worker_cpu, close))
     ideal, n = min(ideals), len(points)
     print(f"stability map: {n} points; C-loop limit {ideal:.2f} s CPU for {ideal_steps} "
           f"steps ({ideal / ideal_steps * 1e6:.2f} us/step); min of {args.repeat} rounds "
@@ -167,9 +173,10 @@ def main() -> None:
         parent, worker_cpu = min((r[1] + r[2], r[1], r[2]) for r in rows[name])[1:]
         cpu = parent + worker_cpu
         walls[name] = wall
+        close = min(r[3] for r in rows[name])
         print(f"{name:<24} {wall:9.2f} {cpu:8.2f} {wall / n * 1e3:13.2f} {cpu / n * 1e3:12.2f} "
               f"{ideal / n * 1e3:14.2f} {cpu / ideal:10.2f} {wall / (ideal / workers):11.2f}"
-              f"   (parent {parent:.2f} s, workers {worker_cpu:.2f} s)")
+              f"   (parent {parent:.2f} s, workers {worker_cpu:.2f} s; close {close:.2f} s)")
     print(f"plan (prepare, key, pack {n} points): {min(plans):.3f} s CPU")
     ratios = []
     for prefix, what in (("local", "local"), ("dask", "dask (cluster started with the "
