@@ -547,6 +547,7 @@ class Slave:
         self._setters: dict[str, tuple] = {}  # set_value's bound calls, by variable
         self._saved_time = 0.0
         self._board = calls.BOARD
+        self._codes: dict[str, int] = {}  # the board's code of each function (_code)
         prefix = "fmi2" if model.fmi_version == 2 else "fmi3"
         try:
             with self._board.calling(self._code(f"{prefix}Instantiate (loading the library)")):
@@ -600,9 +601,7 @@ class Slave:
         for function, call in self._fmi.initialization(start_time, stop_time):
             if function.endswith("ExitInitializationMode"):
                 self._set_in_initialization(parameters)
-            with self._board.calling(self._code(function)):
-                status = call()
-            self._check(status, function)
+            self._checked_call(function, call)
 
     def reset(self) -> None:
         """Back to the state of a new instance (fmi2Reset / fmi3Reset), its ports kept
@@ -619,10 +618,7 @@ class Slave:
             self._fmi._no_set_state.value = True
         self.messages.clear()
         self.time = 0.0
-        function = self._fmi.reset_name
-        with self._board.calling(self._code(function)):
-            status = self._fmi.reset()
-        self._check(status, function)
+        self._checked_call(self._fmi.reset_name, self._fmi.reset)
         if self._log_categories:  # as a new instance has them
             self._set_debug_logging(self._log_categories)
 
@@ -666,9 +662,7 @@ class Slave:
             self._setters[name] = self._bind("set", [name], var.kind)
         call, function, buf = self._setters[name]
         buf[0] = value
-        with self._board.calling(self._code(function)):
-            status = call()
-        self._check(status, function)
+        self._checked_call(function, call)
 
     def _set_array(self, var: Variable, values: list[float]) -> None:
         """fmi3SetFloat64 of an array variable (nValues = its size)."""
@@ -779,6 +773,18 @@ class Slave:
 
     # -- status and log --------------------------------------------------------------
 
+    def _checked_call(self, function: str, call: Callable[[], int]) -> None:
+        """``call()`` of FMI function ``function``, marked on the call board as in progress
+        (as :meth:`~tdcim_cosim.master.calls.CallBoard.calling` marks a call, without a
+        context manager: a run's set-up makes a few dozen), its status checked."""
+        board = self._board_ints
+        board[0] = self._code(function)
+        try:
+            status = call()
+        finally:
+            board[0] = 0
+        self._check(status, function)
+
     def _check(self, status: int, function: str) -> None:
         if status > 1:
             self._fail(function, status)
@@ -793,8 +799,13 @@ class Slave:
                            time=self.time, cause=f"FMU {self.name!r}: {cause}")
 
     def _code(self, function: str) -> int:
-        """The call board's code of ``function`` of this slave (see master.calls)."""
-        return self._board.code(self.name, self.model.model_name, function)
+        """The call board's code of ``function`` of this slave (see master.calls), asked
+        of the board once per function."""
+        code = self._codes.get(function)
+        if code is None:
+            code = self._codes[function] = self._board.code(self.name, self.model.model_name,
+                                                            function)
+        return code
 
     def _log(self, status: int, category: bytes | None, message: bytes | None) -> None:
         text = (message or b"").decode("utf-8", "replace")
