@@ -121,22 +121,32 @@ class FileBundle:
 def experiment_files(experiment: Experiment) -> dict[str, Path]:
     """Role -> file of the client, for every file a run of ``experiment`` opens (a
     built-in FMU is built first if needed)."""
+    return {**fmu_files(experiment), **trajectory_files(experiment.trajectory)}
+
+
+def fmu_files(experiment: Experiment) -> dict[str, Path]:
+    """Role -> file of the plant's FMU and of each component's."""
     files = {PLANT: fmu_source(experiment.plant)[0]}
     for c in experiment.components:
         files[f"components.{c.name}"] = fmu_source(c)[0]
-    params = experiment.trajectory.params
-    for name in getattr(trajectory_class(experiment.trajectory.type), "path_parameters", ()):
-        if isinstance(params.get(name), str):
-            files[f"trajectory.{name}"] = Path(params[name])
     return files
 
 
-def pack(experiment: Experiment, bundle: FileBundle) -> PointTask:
-    """The task of one point, its files read into ``bundle`` (and its controller modules
-    noted there)."""
+def trajectory_files(trajectory: TrajectorySpec) -> dict[str, Path]:
+    """Role -> file, for the files a trajectory opens (its class's ``path_parameters``)."""
+    params = trajectory.params
+    return {f"trajectory.{name}": Path(params[name])
+            for name in getattr(trajectory_class(trajectory.type), "path_parameters", ())
+            if isinstance(params.get(name), str)}
+
+
+def pack(experiment: Experiment, bundle: FileBundle,
+         files: Mapping[str, Path] | None = None) -> PointTask:
+    """The task of one point, its files (``files``, else :func:`experiment_files`) read
+    into ``bundle`` (and its controller modules noted there)."""
     bundle.modules.update(controller_modules([experiment]))
-    return PointTask(experiment, {role: bundle.add(path)
-                                  for role, path in experiment_files(experiment).items()})
+    files = experiment_files(experiment) if files is None else files
+    return PointTask(experiment, {role: bundle.add(path) for role, path in files.items()})
 
 
 def file_hash(path: Path) -> str:
