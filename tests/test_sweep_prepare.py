@@ -199,7 +199,7 @@ def test_guided_batches_shrink_and_cover_every_point_once(n, workers):
     assert sizes[0] == min(GUIDED_LARGEST, -(-n // (2 * workers)))
     assert len(out) >= min(n, workers)  # no worker left without a batch
     if n == 300 and workers == 2:
-        assert len(out) == 17 and sizes[-1] == 1  # (38 of 8 with engine.batches)
+        assert len(out) == 19 and sizes[-1] == 1  # (38 of 8 with engine.batches)
 
 
 def test_a_local_dask_cluster_starts_while_the_points_are_prepared(base):

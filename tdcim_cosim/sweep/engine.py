@@ -211,9 +211,9 @@ GUIDED_SHARE = 2
 """A batch of :func:`guided_batches` is 1 / (GUIDED_SHARE x workers) of the points left."""
 GUIDED_SMALLEST = 2
 """Fewest points in a batch of :func:`guided_batches` (fewer when workers would idle)."""
-GUIDED_LARGEST = 256
-"""Most points in a batch of :func:`guided_batches` (what a worker's death or a Ctrl-C
-costs again)."""
+GUIDED_LARGEST = 32
+"""Most points in a batch of :func:`guided_batches`: a batch's results arrive (and are
+stored) when it ends, so this bounds what a Ctrl-C or a lost worker costs again."""
 
 
 def batches(n_points: int, workers: int) -> list[list[int]]:
@@ -226,8 +226,8 @@ def batches(n_points: int, workers: int) -> list[list[int]]:
 def guided_batches(n_points: int, workers: int) -> list[list[int]]:
     """The point indices 0 ... n_points - 1 in batches that shrink (guided scheduling):
     each a share of the points still left (:data:`GUIDED_SHARE`), so that few calls go
-    through a scheduler, which costs a round trip each (300 points, 2 workers: 16 calls of
-    75, 57, ... 2 points), and the last ones, small, end together."""
+    through a scheduler, which costs a round trip each (300 points, 2 workers: 19 calls of
+    32, ..., 27, 21, ... 1 points), and the last ones, small, end together."""
     out, start, workers = [], 0, max(workers, 1)
     while start < n_points:
         left = n_points - start
