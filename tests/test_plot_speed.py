@@ -1,6 +1,7 @@
 """Fast single runs (issue 15): the figures drawn side by side by forked helpers
-(:mod:`tdcim_cosim.outputs.forked`), matplotlib imported while the child simulates
-(:mod:`tdcim_cosim.outputs.preload`); the same files as drawn one after another."""
+(:mod:`tdcim_cosim.outputs.forked`), matplotlib imported by a helper on standby while the
+child simulates (:mod:`tdcim_cosim.outputs.preload`); the same files as drawn one after
+another."""
 
 from __future__ import annotations
 
@@ -8,9 +9,12 @@ import os
 import signal
 import subprocess
 import sys
+import threading
 import time
 import warnings
+from pathlib import Path
 
+import numpy as np
 import pytest
 import yaml
 
@@ -140,32 +144,6 @@ def test_figures_drawn_by_helpers_are_the_files_drawn_here(short_circle, tmp_pat
         assert a.read_bytes() == b.read_bytes(), a.name
 
 
-PRELOAD = r"""
-import os, sys
-from tdcim_cosim.outputs import preload
-assert "matplotlib" not in sys.modules
-preload.during_runs()
-assert preload._thread is None  # not before the fork
-first = os.fork()
-if first == 0:
-    os._exit(0)
-assert preload._thread is not None  # started by the fork
-second = os.fork()  # waits for the import: the child gets it whole
-if second == 0:
-    plots = sys.modules.get("tdcim_cosim.outputs.plots")
-    os._exit(0 if hasattr(plots, "write_plots") else 3)
-assert os.waitpid(first, 0)[1] == 0
-assert os.waitpid(second, 0)[1] == 0, "forked while importing"
-print("ok")
-"""
-
-
-def test_matplotlib_is_imported_after_the_fork_and_never_during_one():
-    r = subprocess.run([sys.executable, "-c", PRELOAD], capture_output=True, text=True,
-                       timeout=60)
-    assert r.returncode == 0 and r.stdout == "ok\n", r.stderr
-
-
 def test_a_helpers_warnings_are_issued_here(three_cpus):
     def warns():
         warnings.warn(f"drawn by {os.getpid()}", RuntimeWarning, stacklevel=1)
@@ -183,3 +161,207 @@ def test_without_a_fork_the_tasks_are_done_here(monkeypatch, three_cpus):
 
     monkeypatch.setattr(os, "fork", no_fork)
     assert forked.do_all([os.getpid, os.getpid, os.getpid], [3.0, 2.0, 1.0]) == [os.getpid()] * 3
+
+
+# A helper on standby (forked.Standby): the targets it is sent, by name
+
+def _pid_and_double(x: int) -> tuple[int, int]:
+    return os.getpid(), 2 * x
+
+
+def _here_only(parent: int) -> str:
+    """Kills the process it runs in unless that is ``parent``."""
+    if os.getpid() != parent:
+        os.kill(os.getpid(), signal.SIGKILL)
+    return "made here"
+
+
+def _fails(parent: int) -> None:
+    raise ValueError(f"failed in {'this process' if os.getpid() == parent else 'the helper'}")
+
+
+def _warns() -> int:
+    warnings.warn(f"drawn by {os.getpid()}", RuntimeWarning, stacklevel=1)
+    return os.getpid()
+
+
+def _sleeps(folder: str) -> None:
+    (Path(folder) / f"{os.getpid()}.pid").write_text("")
+    time.sleep(60)
+
+
+HERE = __name__  # how the helper finds this module's functions
+
+
+def test_a_helper_on_standby_makes_the_call_and_ends():
+    with forked.Standby(()) as standby:
+        helper = standby.pid
+        assert helper is not None and helper != os.getpid()
+        assert standby.call(f"{HERE}:_pid_and_double", 21) == (helper, 42)
+        assert standby.pid is None and _gone(helper)
+        assert standby.call(f"{HERE}:_pid_and_double", 1) == (os.getpid(), 2)  # once only
+
+
+def test_an_unused_helper_on_standby_is_killed_and_reaped():
+    with forked.Standby(()) as standby:
+        helper = standby.pid
+    assert _gone(helper)
+
+
+@pytest.mark.parametrize("target", ["_here_only", "_fails"], ids=["crashed", "raised"])
+def test_a_call_the_helper_does_not_answer_is_made_here(target):
+    with forked.Standby(()) as standby:
+        if target == "_fails":
+            with pytest.raises(ValueError, match="failed in this process"):
+                standby.call(f"{HERE}:{target}", os.getpid())
+        else:
+            assert standby.call(f"{HERE}:{target}", os.getpid()) == "made here"
+
+
+def test_arguments_that_do_not_pickle_are_made_here():
+    with forked.Standby(()) as standby:
+        helper = standby.pid
+        assert standby.call("builtins:map", lambda x: x, [1]) is not None  # no pickle
+        assert _gone(helper)
+
+
+def test_the_warnings_of_the_helper_on_standby_are_issued_here():
+    with forked.Standby(()) as standby, pytest.warns(RuntimeWarning) as caught:
+        pid = standby.call(f"{HERE}:_warns")
+    assert pid != os.getpid()
+    assert [str(w.message) for w in caught] == [f"drawn by {pid}"]
+
+
+def test_ctrl_c_while_the_helper_on_standby_works_kills_and_reaps_it(tmp_path):
+    timer = threading.Timer(1.0, os.kill, (os.getpid(), signal.SIGINT))
+    with forked.Standby(()) as standby:
+        timer.start()
+        try:
+            with pytest.raises(KeyboardInterrupt):
+                standby.call(f"{HERE}:_sleeps", str(tmp_path))
+        finally:
+            timer.cancel()
+    helpers = [int(p.stem) for p in tmp_path.glob("*.pid")]
+    assert len(helpers) == 1 and helpers[0] != os.getpid() and _gone(helpers[0])
+
+
+STANDBY = r"""
+import os, sys
+from tdcim_cosim.outputs.forked import Standby
+
+def probe():
+    return os.getpid(), "matplotlib" in sys.modules
+
+with Standby(["tdcim_cosim.outputs.plots"]) as standby:
+    helper = standby.pid
+    assert standby.call("__main__:probe") == (helper, True)
+assert "matplotlib" not in sys.modules
+print("ok")
+"""
+
+
+def test_the_helper_on_standby_imports_its_modules_and_this_process_does_not():
+    r = subprocess.run([sys.executable, "-c", STANDBY], capture_output=True, text=True,
+                       timeout=60)
+    assert r.returncode == 0 and r.stdout == "ok\n", r.stderr
+
+
+RUN = r"""
+import sys
+from pathlib import Path
+from tdcim_cosim import cli
+experiment, out = sys.argv[1:]
+sys.argv = ["tdcim-cosim", "run", experiment, "-q", "-o", out]
+try:
+    cli.entry()
+except SystemExit as exit:
+    assert not exit.code, exit.code
+assert "matplotlib" not in sys.modules, "the run command imported matplotlib"
+print(sorted(p.name for p in Path(out).glob("*.png")))
+"""
+
+
+def test_the_run_command_draws_in_its_helper_without_importing_matplotlib(tmp_path):
+    r = subprocess.run([sys.executable, "-c", RUN, str(EXPERIMENTS / "paper_1dof_coulomb.yaml"),
+                        str(tmp_path / "out")], capture_output=True, text=True, timeout=120)
+    assert r.returncode == 0, r.stderr
+    assert r.stdout == "['error.png', 'torque.png']\n"
+
+
+def test_figures_drawn_by_the_helper_on_standby_are_the_files_drawn_here(short_circle,
+                                                                         tmp_path):
+    from tdcim_cosim.outputs import preload
+    from tdcim_cosim.outputs.plots import write_plots
+
+    names = short_circle.experiment.outputs.plots
+    (tmp_path / "standby").mkdir()
+    with preload.standby() as standby:
+        helper = standby.pid
+        drawn = preload.draw(short_circle, tmp_path / "standby", names)
+    assert helper is not None and _gone(helper)
+    (tmp_path / "here").mkdir()
+    alone = write_plots(short_circle, tmp_path / "here", names)
+    assert [p.name for p in drawn] == [p.name for p in alone]
+    for a, b in zip(drawn, alone, strict=True):
+        assert a.read_bytes() == b.read_bytes(), a.name
+
+
+# What makes each figure cheaper must not change what it shows
+
+@pytest.mark.parametrize("alpha", [255, 128], ids=["opaque", "translucent"])
+def test_a_png_file_holds_the_pixels_it_was_given(tmp_path, alpha):
+    from PIL import Image
+
+    from tdcim_cosim.outputs.png import write_png
+
+    rng = np.random.default_rng(1)
+    rgba = rng.integers(0, 256, (37, 53, 4), dtype=np.uint8)
+    rgba[:, :, 3] = 255
+    rgba[5, 7, 3] = alpha
+    path = write_png(tmp_path / "a.png", rgba, dpi=120, text={"Software": "test"})
+    with Image.open(path) as image:
+        assert image.mode == ("RGB" if alpha == 255 else "RGBA")
+        np.testing.assert_array_equal(np.asarray(image.convert("RGBA")), rgba)
+        assert image.info["Software"] == "test"
+        assert image.info["dpi"] == pytest.approx((120, 120), abs=0.05)  # px per metre
+
+
+def test_figures_have_the_pixels_matplotlib_would_write(short_circle, tmp_path, monkeypatch):
+    from PIL import Image
+
+    from tdcim_cosim.outputs import plots
+
+    ours = plots._save
+
+    def both(fig, path):
+        fig.savefig(path.with_suffix(".savefig.png"), dpi=plots.DPI)
+        return ours(fig, path)
+
+    monkeypatch.setattr(plots, "_save", both)
+    for name in ("error", "xy"):
+        path = plots.PLOTS[name](short_circle, tmp_path / f"{name}.png")
+        with Image.open(path) as a, Image.open(path.with_suffix(".savefig.png")) as b:
+            assert a.size == b.size
+            np.testing.assert_array_equal(np.asarray(a.convert("RGB")),
+                                          np.asarray(b.convert("RGB")), err_msg=name)
+
+
+@pytest.mark.parametrize(("value", "label"), [(1e-9, "10⁻⁹"), (1e-3, "10⁻³"), (1.0, "10⁰"),
+                                              (100.0, "10²")])
+def test_log_panels_label_their_decades_in_plain_text(value, label):
+    from tdcim_cosim.outputs.plots import _DecadeFormatter
+
+    assert _DecadeFormatter()(value) == label
+
+
+def test_the_error_figures_log_panels_need_no_mathtext(short_circle, tmp_path, monkeypatch):
+    from tdcim_cosim.outputs import plots
+
+    figures = []
+    ours = plots._save
+    monkeypatch.setattr(plots, "_save", lambda fig, path: figures.append(fig) or ours(fig, path))
+    plots.plot_errors(short_circle, tmp_path / "error.png")
+    log = figures[0].axes[1]
+    assert log.get_yscale() == "log"
+    labels = [t.get_text() for t in log.get_yticklabels() if t.get_text()]
+    assert len(labels) >= 3 and all("$" not in t and t.startswith("10") for t in labels), labels

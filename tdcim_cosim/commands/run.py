@@ -83,17 +83,26 @@ def run(args: argparse.Namespace) -> int:
     need = check_memory(experiment)
     if not args.quiet:
         print(f"memory: {len(experiment.controllers)} run(s) recording {need} each")
-    if experiment.outputs.plots:
-        from tdcim_cosim.outputs import preload
-
-        preload.during_runs()  # matplotlib imported while the child simulates
-    with OutdirLock(outdir, "run"):
+    with _plotter(experiment), OutdirLock(outdir, "run"):
         with _progress_bar(experiment, args.quiet) as update:
             result = run_experiment(experiment, progress=update)
         write_results(result, outdir, force=args.force)
     if not args.quiet:
         _print_runs(result, outdir)
     return _exit_status(result, outdir)
+
+
+@contextmanager
+def _plotter(experiment: Experiment) -> Iterator[None]:
+    """When the experiment has plots, a helper that imports matplotlib while the runs go
+    on and draws them (:mod:`tdcim_cosim.outputs.preload`)."""
+    if not experiment.outputs.plots:
+        yield
+        return
+    from tdcim_cosim.outputs import preload
+
+    with preload.standby():
+        yield
 
 
 @contextmanager

@@ -1,5 +1,7 @@
 """Independent tasks (the figures of a results folder) shared out between this process and
-forked helper processes, one per further CPU, so that they are done side by side.
+forked helper processes, one per further CPU, so that they are done side by side; and a
+helper forked ahead of a call (:class:`Standby`), which imports what the call needs
+while this process does something else.
 
 Each task is done once and its result (small, picklable: the file written) comes back in
 order. A helper does its share, then sends back the results of the tasks it finished and
@@ -15,9 +17,12 @@ from __future__ import annotations
 
 import contextlib
 import gc
+import importlib
 import os
 import pickle
 import select
+import socket
+import struct
 import sys
 import time
 import warnings
@@ -88,15 +93,20 @@ def _groups(costs: Sequence[float], n: int) -> list[list[int]]:
     return [sorted(g) for g in groups if g]
 
 
-def _fork(tasks: Sequence[Callable[[], R]], group: list[int]) -> _Helper | None:
-    """A helper doing ``group``, None if none could be forked."""
+def _flush() -> None:
     for stream in (sys.stdout, sys.stderr):  # nothing buffered is written twice
         with contextlib.suppress(Exception):
             stream.flush()
+
+
+def _fork(tasks: Sequence[Callable[[], R]], group: list[int]) -> _Helper | None:
+    """A helper doing ``group``, None if none could be forked."""
+    _flush()
     try:
         read, write = os.pipe()
     except OSError:
         return None
+    frozen = gc.get_freeze_count()  # a helper on standby froze its imports: they stay so
     gc.freeze()  # the helper's collector leaves the inherited objects (and pages) alone
     try:
         pid = os.fork()
@@ -105,7 +115,8 @@ def _fork(tasks: Sequence[Callable[[], R]], group: list[int]) -> _Helper | None:
     if pid == 0:  # the helper: never returns
         os.close(read)
         _serve(tasks, group, write)
-    gc.unfreeze()
+    if not frozen:
+        gc.unfreeze()
     os.close(write)
     if pid < 0:
         os.close(read)
@@ -159,3 +170,139 @@ def _end(helper: _Helper) -> None:
         os.close(helper.pipe)
     kill_process(helper.pid)
     reap_process(helper.pid)
+
+
+class Standby:
+    """A helper process forked now that imports ``modules`` at once, on a CPU of its own,
+    then waits for the one call :meth:`call` sends it (its arguments pickled through a
+    socket, its result and warnings sent back the same way).
+
+    A call the helper does not answer (its arguments do not pickle, it raised, crashed
+    or was killed) is made again here, so that it fails here as it would without the
+    helper, with its own error and traceback. The helper is waited for as long as it
+    lives: it stands in for this process, which has nothing else to do meanwhile (a
+    helper the call forks itself, :func:`do_all`, has its patience). It dies with this
+    process and is killed and reaped by :meth:`close` (or at the end of a ``with``
+    block); none is forked where fork is not available.
+    """
+
+    def __init__(self, modules: Sequence[str]) -> None:
+        self._helper: _Helper | None = None
+        if hasattr(os, "fork"):
+            with deferred_interrupt():  # a helper forked is a helper ended
+                self._helper = _fork_standby(tuple(modules))
+
+    @property
+    def pid(self) -> int | None:
+        """The helper's process id; None when there is none (none forked, or used)."""
+        return self._helper.pid if self._helper is not None else None
+
+    def call(self, target: str, *args: object) -> object:
+        """``function(*args)``, ``target`` naming the function (``"module:name"``): made
+        by the helper (which ends then), else here."""
+        helper, self._helper = self._helper, None
+        if helper is not None:
+            try:
+                answer = _ask(helper, target, args)
+            finally:
+                _end(helper)
+            if answer is not None:
+                value, caught = answer
+                for message, category in caught:  # the helper's warnings, issued here
+                    warnings.warn(message, category, stacklevel=2)
+                return value
+        return _function(target)(*args)
+
+    def close(self) -> None:
+        """Kill and reap the helper if it has not been used."""
+        helper, self._helper = self._helper, None
+        if helper is not None:
+            _end(helper)
+
+    def __enter__(self) -> Standby:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+
+def _function(target: str) -> Callable:
+    module, _, name = target.partition(":")
+    return getattr(importlib.import_module(module), name)
+
+
+def _fork_standby(modules: tuple[str, ...]) -> _Helper | None:
+    _flush()
+    try:
+        here, there = socket.socketpair()
+    except OSError:
+        return None
+    gc.freeze()
+    try:
+        pid = os.fork()
+    except OSError:
+        pid = -1
+    if pid == 0:  # the helper: never returns
+        here.close()
+        _stand_by(modules, there)
+    gc.unfreeze()
+    there.close()
+    if pid < 0:
+        here.close()
+        return None
+    return _Helper(pid, here.detach())
+
+
+def _stand_by(modules: tuple[str, ...], sock: socket.socket) -> None:
+    try:
+        die_with(os.getppid())
+        for name in modules:
+            with contextlib.suppress(Exception):  # imported (and raised) again by the call
+                importlib.import_module(name)
+        gc.freeze()  # the collector leaves what was imported alone from now on
+        target, args = pickle.loads(_receive(sock.fileno()))
+        with warnings.catch_warnings(record=True) as caught:
+            value = _function(target)(*args)
+        _send(sock.fileno(), _pickled({0: (value, [(w.message, w.category) for w in caught])}))
+    finally:
+        os._exit(0)  # no atexit handler, no flush of the parent's buffers
+
+
+def _ask(helper: _Helper, target: str, args: tuple) -> tuple | None:
+    """(value, warnings) of the call made by ``helper``; None if it did not answer."""
+    try:
+        request = pickle.dumps((target, args), protocol=pickle.HIGHEST_PROTOCOL)
+    except Exception:  # noqa: BLE001 -- what does not pickle is done here
+        return None
+    try:
+        _send(helper.pipe, request)
+        return pickle.loads(_receive(helper.pipe))[0]
+    except (OSError, pickle.UnpicklingError, EOFError, ValueError, KeyError):
+        return None
+
+
+_LENGTH = struct.Struct("<Q")
+
+
+def _send(fd: int, data: bytes) -> None:
+    """``data`` with its length in front."""
+    data = memoryview(_LENGTH.pack(len(data)) + data)
+    while data:
+        data = data[os.write(fd, data):]
+
+
+def _receive(fd: int) -> bytes:
+    """What :func:`_send` sent; EOFError if the other side closed first."""
+    (n,) = _LENGTH.unpack(_read(fd, _LENGTH.size))
+    return _read(fd, n)
+
+
+def _read(fd: int, n: int) -> bytes:
+    parts, left = [], n
+    while left:
+        part = os.read(fd, min(left, 1 << 20))
+        if not part:
+            raise EOFError
+        parts.append(part)
+        left -= len(part)
+    return b"".join(parts)

@@ -7,20 +7,23 @@ figure state is touched.
 from __future__ import annotations
 
 import functools
+import re
 import textwrap
 from collections.abc import Sequence
 from pathlib import Path
 
+import matplotlib
 import numpy as np
 from matplotlib.axes import Axes
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
-from matplotlib.ticker import NullLocator
+from matplotlib.ticker import LogFormatterSciNotation, NullLocator
 
 from tdcim_cosim.experiment.joints import effort_units, shown
 from tdcim_cosim.experiment.runner import ExperimentResult, RunResult
 from tdcim_cosim.experiment.schema import parameters_text
 from tdcim_cosim.outputs.forked import do_all
+from tdcim_cosim.outputs.png import write_png
 
 DPI = 120
 
@@ -34,7 +37,7 @@ def _grid(n_rows: int, n_cols: int, title: str, *, width: float, height: float):
     """A figure of n_rows x n_cols axes of ``height`` inches (x shared) under a wrapped
     title, laid out by fixed margins: matplotlib's constrained layout would measure every
     text first, which costs more than drawing the figure."""
-    fig = Figure(figsize=(width, 0.6 + height * n_rows))
+    fig = Figure(figsize=(width, 0.6 + height * n_rows), dpi=DPI)
     FigureCanvasAgg(fig)
     lines = _title(fig, title)
     axes = fig.subplots(n_rows, n_cols, squeeze=False, sharex=True)
@@ -94,6 +97,24 @@ def _finish(ax: Axes, result: ExperimentResult, joint: int, title: str, ylabel: 
     ax.legend(loc="best", fontsize="small")
 
 
+_SUPERSCRIPT = str.maketrans("-0123456789", "⁻⁰¹²³⁴⁵⁶⁷⁸⁹")
+_DECADE = re.compile(r"\$\\mathdefault\{(-?)(\d+)\^\{(-?\d+)\}\}\$")
+
+
+class _DecadeFormatter(LogFormatterSciNotation):
+    """matplotlib's log-axis labels with each decade written as plain text, ``10⁻³``
+    (superscript characters) in place of the mathtext ``$10^{-3}$`` that looks the same:
+    parsing mathtext took a third of the drawing time of a figure with log panels."""
+
+    def __call__(self, x: float, pos: int | None = None) -> str:
+        label = super().__call__(x, pos)
+        match = _DECADE.fullmatch(label)
+        if match is None:
+            return label
+        sign, base, exponent = match.groups()
+        return ("\u2212" if sign else "") + base + exponent.translate(_SUPERSCRIPT)
+
+
 def _joint(n: int, j: int) -> str:
     return f", joint {j + 1}" if n > 1 else ""
 
@@ -134,6 +155,7 @@ def plot_errors(result: ExperimentResult, path: Path) -> Path:
             lin.plot(t, e, linewidth=1.2, label=_run_label(run, j))
             log.semilogy(t, np.abs(e), linewidth=1.0, label=run.label)
         log.yaxis.set_minor_locator(NullLocator())  # dozens of tick objects per decade
+        log.yaxis.set_major_formatter(_DecadeFormatter())
         unit = _shown_unit(result, j)
         for ax, ylabel in ((lin, f"e [{unit}]"), (log, f"|e| [{unit}] (log)")):
             _mark_events(ax, result, j, label=ax is lin)
@@ -289,6 +311,10 @@ def write_plots(result: ExperimentResult, folder: Path, names: Sequence[str]) ->
 
 
 def _save(fig: Figure, path: Path) -> Path:
-    # zlib level 1: a third of the encoding time of the default 6, files ~20 % larger
-    fig.savefig(path, dpi=DPI, pil_kwargs={"compress_level": 1})
-    return path
+    """Draw ``fig`` (at :data:`DPI`) and write it as PNG (:mod:`tdcim_cosim.outputs.png`:
+    half of matplotlib's savefig time, which encodes through Pillow)."""
+    fig.canvas.draw()
+    return write_png(path, np.asarray(fig.canvas.buffer_rgba()), dpi=DPI, text=_SOFTWARE)
+
+
+_SOFTWARE = {"Software": f"Matplotlib version{matplotlib.__version__}, https://matplotlib.org/"}

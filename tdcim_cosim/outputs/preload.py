@@ -1,54 +1,50 @@
-"""The plotting modules (matplotlib, 0.3 s) imported while the simulation runs.
+"""The figures drawn by a helper process that imported the plotting modules (matplotlib,
+0.3 s) while the simulation ran.
 
-:func:`during_runs` asks for the import in a background thread of this process as soon as
-it has forked the child that runs the simulation (:mod:`tdcim_cosim.experiment.isolation`):
-from then on this process only waits for the child (in ``select``, without the GIL), so the
-import costs no time of its own. Never while a fork is under way: a child forked from a
-process that is importing would inherit the import's locks, so each fork first waits for
-the import to end (``os.register_at_fork``); the first fork after :func:`during_runs`
-starts it. Whoever needs the modules imports them as usual (Python's import lock makes
-that wait for the thread); an import that fails in the thread fails again there.
+:func:`standby` forks the helper as soon as a command knows that it will draw (``run``,
+before the simulation): it imports :data:`MODULES` on a CPU of its own, so the import
+takes no time from this process (an import in a thread here would: it holds the GIL that
+this process needs to collect the runs and write the CSVs). :func:`draw` then has the
+helper draw (:class:`tdcim_cosim.outputs.forked.Standby`: what it does not answer is done
+here); without a helper on standby it draws here.
 """
 
 from __future__ import annotations
 
-import os
-import threading
+from collections.abc import Iterator, Sequence
+from contextlib import contextmanager
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+from tdcim_cosim.outputs.forked import Standby
+
+if TYPE_CHECKING:
+    from tdcim_cosim.experiment.runner import ExperimentResult
 
 MODULES = ("tdcim_cosim.outputs.plots",)
+WRITE_PLOTS = "tdcim_cosim.outputs.plots:write_plots"
 
-_thread: threading.Thread | None = None
-_wanted = False
-
-
-def during_runs() -> None:
-    """Import :data:`MODULES` in a thread after this process's next fork (once)."""
-    global _wanted
-    _wanted = _thread is None and hasattr(os, "register_at_fork")
+_standby: Standby | None = None
 
 
-def _before_fork() -> None:
-    if _thread is not None and _thread.is_alive():
-        _thread.join()
+@contextmanager
+def standby() -> Iterator[Standby]:
+    """In the block, a helper that imports :data:`MODULES` now and draws at the next
+    :func:`draw`; killed and reaped when the block ends."""
+    global _standby
+    helper = _standby = Standby(MODULES)
+    try:
+        yield helper
+    finally:
+        _standby = None
+        helper.close()
 
 
-def _after_fork_in_parent() -> None:
-    global _thread, _wanted
-    if _wanted:
-        _wanted = False
-        _thread = threading.Thread(target=_import, name="tdcim-cosim-preload")
-        _thread.start()
+def draw(result: ExperimentResult, folder: Path, names: Sequence[str]) -> list[Path]:
+    """:func:`tdcim_cosim.outputs.plots.write_plots`, made by the helper on standby if
+    there is one."""
+    if _standby is not None:
+        return _standby.call(WRITE_PLOTS, result, folder, list(names))
+    from tdcim_cosim.outputs.plots import write_plots
 
-
-def _import() -> None:
-    import importlib
-
-    for name in MODULES:
-        try:
-            importlib.import_module(name)
-        except Exception:  # noqa: BLE001,S112 -- imported (and raised) again where needed
-            continue
-
-
-if hasattr(os, "register_at_fork"):
-    os.register_at_fork(before=_before_fork, after_in_parent=_after_fork_in_parent)
+    return write_plots(result, folder, names)

@@ -122,9 +122,9 @@ def _write_documents(result: ExperimentResult, folder: Path) -> None:
     csv_names = _csv_names(result.runs)
     plots = []
     if outputs.plots and result.runs:  # matplotlib only when there is something to plot
-        from tdcim_cosim.outputs.plots import write_plots
+        from tdcim_cosim.outputs import preload
 
-        plots = write_plots(result, folder, outputs.plots)
+        plots = preload.draw(result, folder, outputs.plots)
     if outputs.report:
         text = render_report(result, plots=plots, csv_files=csv_names if outputs.csv else ())
         (folder / "report.md").write_text(text, encoding="utf-8")
