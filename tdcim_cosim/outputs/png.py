@@ -1,10 +1,10 @@
 """PNG files of drawn figures, written faster than through Pillow.
 
-Pillow tries five filters on every row to pick the one that compresses best, which takes
-half of a figure's encoding time; on a plot (mostly blank rows, flat colours) that choice
-makes the file only a few per cent smaller. Here rows are not filtered, the alpha channel
-of an opaque image is left out and zlib compresses at level 1: the same pixels, written in
-half the time (a file about 5 % larger than Pillow's at the same level).
+Pillow tries five filters on every row to pick the one that compresses best; on a plot
+(mostly blank rows, flat colours) that search takes half of the encoding time and gains
+little. Here rows are not filtered, the alpha channel of an opaque image is left out and
+zlib compresses at level 1: the same pixels in half the time (measured on the paper
+figures: 14 ms against Pillow's 28 ms at level 1, files 3 % smaller to 4 % larger).
 """
 
 from __future__ import annotations
@@ -17,7 +17,7 @@ import numpy as np
 
 SIGNATURE = b"\x89PNG\r\n\x1a\n"
 LEVEL = 1
-"""zlib level: a third of the default 6's time, files ~10 % larger."""
+"""zlib level: 60 % of level 6's time, files ~20 % larger."""
 
 
 def write_png(path: Path, rgba: np.ndarray, *, dpi: float,
