@@ -56,7 +56,8 @@ def test_no_task_no_helper():
     ([6, 5, 2, 2, 2], 2, [[0, 3], [1, 2, 4]]),
     ([1, 1], 4, [[0], [1]]),
     ([2, 1, 1], 1, [[0, 1, 2]]),
-], ids=["paper-2dof", "fewer-tasks-than-processes", "one-process"])
+    ([4, 2, 4, 1.2, 2], 2, [[0, 1, 3], [2, 4]]),
+], ids=["paper-2dof", "fewer-tasks-than-processes", "one-process", "paper-2dof-measured"])
 def test_groups_balance_the_costs(costs, n, groups):
     assert forked._groups(costs, n) == groups
 

@@ -295,9 +295,10 @@ PLOTS = {"error": plot_errors, "torque": plot_torques, "friction": plot_friction
 """Plot name (experiment ``outputs.plots``) -> function(result, path)."""
 
 
-COSTS = {"error": 3.0, "torque": 1.0, "friction": 1.2, "tracking": 1.0, "joints": 2.5}
-"""Drawing time of a plot per joint, relative (measured); ``xy``: :data:`XY_COST`."""
-XY_COST = 2.0
+COSTS = {"error": 2.0, "torque": 1.0, "friction": 1.0, "tracking": 1.0, "joints": 2.0}
+"""Drawing time of a plot per joint, relative (measured on the 2-DOF paper run: 0.056 s
+per joint for torque); ``xy``: :data:`XY_COST`."""
+XY_COST = 1.2
 
 
 def write_plots(result: ExperimentResult, folder: Path, names: Sequence[str]) -> list[Path]:
