@@ -22,7 +22,13 @@ fresh processes, interleaved:
 Each is the min (median) of ``--repeat`` runs. Target: the 2-DOF paper run, plots
 included, under a second.
 
-Usage: ``python benchmarks/bench_run.py [--repeat R]``
+``--baseline REV`` measures the code of git revision REV too (exported into a temporary
+folder and put first on ``PYTHONPATH``; same interpreter, packages and FMU cache),
+interleaved with this checkout, and prints each phase of both and their ratio. On a
+shared machine, ``--idle`` starts each process only once the CPUs have been idle for a
+moment (up to 30 s of waiting; the count of processes that did not get that is printed).
+
+Usage: ``python benchmarks/bench_run.py [--repeat R] [--baseline REV] [--idle]``
 """
 
 from __future__ import annotations
@@ -33,10 +39,14 @@ import os
 import statistics
 import subprocess
 import sys
+import tarfile
 import tempfile
 import time
+from pathlib import Path
 
 from tdcim_cosim.paths import EXPERIMENTS
+
+ROOT = Path(__file__).resolve().parents[1]
 
 TIMED = r"""
 import json, sys, time
@@ -68,10 +78,10 @@ finally:
 """
 
 
-def timed_phases(path: str, folder: str) -> dict[str, float]:
+def timed_phases(path: str, folder: str, env: dict[str, str]) -> dict[str, float]:
     launch = time.time()
     out = subprocess.run([sys.executable, "-c", TIMED, path, folder], check=True,
-                         capture_output=True, text=True).stdout
+                         capture_output=True, text=True, env=env).stdout
     end = time.time()
     clock = json.loads(out.strip().splitlines()[-1])
 
@@ -89,34 +99,99 @@ def timed_phases(path: str, folder: str) -> dict[str, float]:
     return phases
 
 
-def whole(path: str, folder: str) -> float:
+def whole(path: str, folder: str, env: dict[str, str]) -> float:
     command = os.path.join(os.path.dirname(sys.executable), "tdcim-cosim")
     start = time.perf_counter()
     subprocess.run([command, "run", path, "--force", "-q", "-o", folder], check=True,
-                   capture_output=True)
+                   capture_output=True, env=env)
     return time.perf_counter() - start
+
+
+def export(revision: str, folder: str) -> str:
+    """The tree of git ``revision`` unpacked under ``folder`` (the package finds its FMU
+    sources beside it); the folder to put on PYTHONPATH."""
+    archive = subprocess.run(["git", "-C", str(ROOT), "archive", revision],
+                             check=True, capture_output=True).stdout
+    target = os.path.join(folder, "baseline")
+    with tempfile.TemporaryFile() as f:
+        f.write(archive)
+        f.seek(0)
+        with tarfile.open(fileobj=f) as tar:
+            tar.extractall(target, filter="data")
+    return target
+
+
+def busy(seconds: float = 0.3) -> float:
+    """Share of the CPUs' time not idle over ``seconds`` (Linux /proc/stat; 0 elsewhere)."""
+    def sample() -> tuple[int, int]:
+        with open("/proc/stat") as f:
+            ticks = [int(v) for v in f.readline().split()[1:]]
+        return ticks[3] + ticks[4], sum(ticks)
+
+    try:
+        idle0, total0 = sample()
+        time.sleep(seconds)
+        idle1, total1 = sample()
+    except OSError:
+        return 0.0
+    return 1 - (idle1 - idle0) / max(1, total1 - total0)
+
+
+def wait_idle(limit: float = 0.1, patience: float = 30.0) -> bool:
+    """Wait until the CPUs are less than ``limit`` busy; False if not within ``patience`` s."""
+    deadline = time.monotonic() + patience
+    while time.monotonic() < deadline:
+        if busy() < limit:
+            return True
+    return False
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeat", type=int, default=3)
+    parser.add_argument("--baseline", metavar="REV",
+                        help="git revision to measure too, interleaved (e.g. main)")
+    parser.add_argument("--idle", action="store_true",
+                        help="start each process once the CPUs are idle (shared machines)")
     args = parser.parse_args()
     names = ("paper_1dof_coulomb.yaml", "paper_2dof_circle.yaml")
-    times: dict[str, dict[str, list[float]]] = {n: {} for n in names}
+    times: dict[tuple[str, str], dict[str, list[float]]] = {}
+    not_idle = 0
     with tempfile.TemporaryDirectory() as folder:
+        envs = {"this checkout": {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}}
+        if args.baseline:
+            envs[args.baseline] = {**envs["this checkout"],
+                                   "PYTHONPATH": export(args.baseline, folder)}
         for _ in range(args.repeat):  # interleaved
             for name in names:
                 path = str(EXPERIMENTS / name)
-                for phase, seconds in timed_phases(path, os.path.join(folder, "a")).items():
-                    times[name].setdefault(phase, []).append(seconds)
-                times[name].setdefault("whole command", []).append(
-                    whole(path, os.path.join(folder, "b")))
+                for code, env in envs.items():
+                    phases = times.setdefault((name, code), {})
+                    not_idle += args.idle and not wait_idle()
+                    for phase, s in timed_phases(path, os.path.join(folder, "a"), env).items():
+                        phases.setdefault(phase, []).append(s)
+                    not_idle += args.idle and not wait_idle()
+                    phases.setdefault("whole command", []).append(
+                        whole(path, os.path.join(folder, "b"), env))
+    report(times, names, list(envs), args.repeat)
+    idle = f"; {not_idle} process(es) started on a busy machine" if args.idle else ""
+    print(f"machine: load average {os.getloadavg()[0]:.2f}, {os.cpu_count()} CPUs{idle}; "
+          "target: the 2-DOF whole command < 1 s")
+
+
+def report(times: dict, names: tuple[str, ...], codes: list[str], repeat: int) -> None:
+    """One table per experiment: min (median) per phase of each code, and the ratio of
+    this checkout's min to the baseline's."""
     for name in names:
-        print(f"{name}: wall s, min (median) of {args.repeat} fresh processes")
-        for phase, values in times[name].items():
-            print(f"  {phase:<22} {min(values):6.3f} ({statistics.median(values):6.3f})")
-    print(f"machine: load average {os.getloadavg()[0]:.2f}, {os.cpu_count()} CPUs; target: "
-          "the 2-DOF whole command < 1 s")
+        print(f"{name}: wall s, min (median) of {repeat} fresh processes")
+        print(f"  {'':<22}" + "".join(f" {code[:17]:>17}" for code in codes)
+              + ("   ratio" if len(codes) > 1 else ""))
+        for phase in times[(name, codes[0])]:
+            cells = [times[(name, code)][phase] for code in codes]
+            line = "".join(f" {min(v):7.3f} ({statistics.median(v):6.3f})" for v in cells)
+            ratio = (f"   {min(cells[0]) / min(cells[1]):5.2f}"
+                     if len(codes) > 1 and min(cells[1]) > 0 else "")
+            print(f"  {phase:<22}{line}{ratio}")
 
 
 if __name__ == "__main__":
