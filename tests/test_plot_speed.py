@@ -366,3 +366,44 @@ def test_the_error_figures_log_panels_need_no_mathtext(short_circle, tmp_path, m
     assert log.get_yscale() == "log"
     labels = [t.get_text() for t in log.get_yticklabels() if t.get_text()]
     assert len(labels) >= 3 and all("$" not in t and t.startswith("10") for t in labels), labels
+
+
+def test_ticks_only_in_view_draw_the_same_figures(short_circle, tmp_path, monkeypatch):
+    from tdcim_cosim.outputs import plots
+
+    names = ("error", "joints", "xy")
+    trimmed = [plots.PLOTS[n](short_circle, tmp_path / f"{n}.png") for n in names]
+    figures = []
+    ours = plots._save
+    monkeypatch.setattr(plots, "_save", lambda fig, path: figures.append(fig) or ours(fig, path))
+    monkeypatch.setattr(plots, "_only_ticks_in_view", lambda fig: None)
+    (tmp_path / "all").mkdir()
+    every = [plots.PLOTS[n](short_circle, tmp_path / "all" / f"{n}.png") for n in names]
+    for a, b in zip(trimmed, every, strict=True):
+        assert a.read_bytes() == b.read_bytes(), a.name
+    beyond = 0  # without the trimming, ticks beyond the axes' ends are made (not drawn)
+    for fig in figures:
+        for ax in fig.axes:
+            for axis in (ax.xaxis, ax.yaxis):
+                low, high = sorted(axis.get_view_interval())
+                beyond += sum(not low <= t.get_loc() <= high for t in axis.majorTicks)
+    assert beyond > 10
+
+
+def test_ticks_only_in_view_are_made(short_circle, tmp_path, monkeypatch):
+    from tdcim_cosim.outputs import plots
+
+    figures = []
+    ours = plots._save
+    monkeypatch.setattr(plots, "_save", lambda fig, path: figures.append(fig) or ours(fig, path))
+    for name in ("error", "joints"):
+        plots.PLOTS[name](short_circle, tmp_path / f"{name}.png")
+    for fig in figures:
+        for ax in fig.axes:
+            for axis in (ax.xaxis, ax.yaxis):
+                low, high = sorted(axis.get_view_interval())
+                locs = [t.get_loc() for t in axis.majorTicks]
+                assert len(locs) >= 3, locs
+                margin = 1e-9 * (high - low) if ax.get_yscale() == "linear" or \
+                    axis is ax.xaxis else 1e-9 * high
+                assert all(low - margin <= v <= high + margin for v in locs), (low, high, locs)

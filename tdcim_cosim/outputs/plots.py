@@ -17,7 +17,7 @@ import numpy as np
 from matplotlib.axes import Axes
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
-from matplotlib.ticker import LogFormatterSciNotation, NullLocator
+from matplotlib.ticker import Locator, LogFormatterSciNotation, NullLocator
 
 from tdcim_cosim.experiment.joints import effort_units, shown
 from tdcim_cosim.experiment.runner import ExperimentResult, RunResult
@@ -311,9 +311,49 @@ def write_plots(result: ExperimentResult, folder: Path, names: Sequence[str]) ->
     return [p for p in do_all(tasks, costs) if p is not None]
 
 
+class _InView(Locator):
+    """The major ticks of ``locator`` that lie in the axis's view. matplotlib makes a tick
+    (five artists: a sixth of a figure's drawing time) for every location a locator gives,
+    and locators give one beyond each end of the axis, which is never drawn; the ticks
+    drawn and their labels are the same."""
+
+    def __init__(self, locator: Locator) -> None:
+        self.locator = locator
+
+    def set_axis(self, axis) -> None:
+        super().set_axis(axis)
+        self.locator.set_axis(axis)
+
+    def __call__(self) -> np.ndarray:
+        locs = np.asarray(self.locator(), dtype=float)
+        scale = self.axis.get_transform()  # the axis's scale: drawn where matplotlib draws
+        low, high = np.sort(scale.transform(np.asarray(self.axis.get_view_interval())))
+        at = scale.transform(locs)
+        margin = 1e-9 * (high - low)  # matplotlib draws within 1e-10 of the ends
+        return locs[(at >= low - margin) & (at <= high + margin)]
+
+    def tick_values(self, vmin: float, vmax: float) -> np.ndarray:
+        return self.locator.tick_values(vmin, vmax)
+
+    def nonsingular(self, v0: float, v1: float) -> tuple[float, float]:
+        return self.locator.nonsingular(v0, v1)
+
+    def view_limits(self, vmin: float, vmax: float) -> tuple[float, float]:
+        return self.locator.view_limits(vmin, vmax)
+
+
+def _only_ticks_in_view(fig: Figure) -> None:
+    for ax in fig.axes:
+        for axis in (ax.xaxis, ax.yaxis):
+            locator = axis.get_major_locator()
+            if not isinstance(locator, _InView):  # shared axes share their locator
+                axis.set_major_locator(_InView(locator))
+
+
 def _save(fig: Figure, path: Path) -> Path:
     """Draw ``fig`` (at :data:`DPI`) and write it as PNG (:mod:`tdcim_cosim.outputs.png`:
     half of matplotlib's savefig time, which encodes through Pillow)."""
+    _only_ticks_in_view(fig)
     fig.canvas.draw()
     return write_png(path, np.asarray(fig.canvas.buffer_rgba()), dpi=DPI, text=_SOFTWARE)
 
