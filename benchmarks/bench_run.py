@@ -80,8 +80,11 @@ finally:
 
 def timed_phases(path: str, folder: str, env: dict[str, str]) -> dict[str, float]:
     launch = time.time()
+    # run from the results' folder: ``python -c`` puts the working folder first on
+    # sys.path, which would hide the baseline behind a checkout there
     out = subprocess.run([sys.executable, "-c", TIMED, path, folder], check=True,
-                         capture_output=True, text=True, env=env).stdout
+                         capture_output=True, text=True, env=env,
+                         cwd=os.path.dirname(folder)).stdout
     end = time.time()
     clock = json.loads(out.strip().splitlines()[-1])
 
@@ -103,7 +106,7 @@ def whole(path: str, folder: str, env: dict[str, str]) -> float:
     command = os.path.join(os.path.dirname(sys.executable), "tdcim-cosim")
     start = time.perf_counter()
     subprocess.run([command, "run", path, "--force", "-q", "-o", folder], check=True,
-                   capture_output=True, env=env)
+                   capture_output=True, env=env, cwd=os.path.dirname(folder))
     return time.perf_counter() - start
 
 
