@@ -7,20 +7,23 @@ figure state is touched.
 from __future__ import annotations
 
 import functools
+import re
 import textwrap
 from collections.abc import Sequence
 from pathlib import Path
 
+import matplotlib
 import numpy as np
 from matplotlib.axes import Axes
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
-from matplotlib.ticker import NullLocator
+from matplotlib.ticker import Locator, LogFormatterSciNotation, NullLocator
 
 from tdcim_cosim.experiment.joints import effort_units, shown
 from tdcim_cosim.experiment.runner import ExperimentResult, RunResult
 from tdcim_cosim.experiment.schema import parameters_text
 from tdcim_cosim.outputs.forked import do_all
+from tdcim_cosim.outputs.png import write_png
 
 DPI = 120
 
@@ -34,7 +37,7 @@ def _grid(n_rows: int, n_cols: int, title: str, *, width: float, height: float):
     """A figure of n_rows x n_cols axes of ``height`` inches (x shared) under a wrapped
     title, laid out by fixed margins: matplotlib's constrained layout would measure every
     text first, which costs more than drawing the figure."""
-    fig = Figure(figsize=(width, 0.6 + height * n_rows))
+    fig = Figure(figsize=(width, 0.6 + height * n_rows), dpi=DPI)
     FigureCanvasAgg(fig)
     lines = _title(fig, title)
     axes = fig.subplots(n_rows, n_cols, squeeze=False, sharex=True)
@@ -94,6 +97,24 @@ def _finish(ax: Axes, result: ExperimentResult, joint: int, title: str, ylabel: 
     ax.legend(loc="best", fontsize="small")
 
 
+_SUPERSCRIPT = str.maketrans("-0123456789", "⁻⁰¹²³⁴⁵⁶⁷⁸⁹")
+_DECADE = re.compile(r"\$\\mathdefault\{(-?)(\d+)\^\{(-?\d+)\}\}\$")
+
+
+class _DecadeFormatter(LogFormatterSciNotation):
+    """matplotlib's log-axis labels with each decade written as plain text, ``10⁻³``
+    (superscript characters) in place of the mathtext ``$10^{-3}$`` that looks the same:
+    parsing mathtext took a third of the drawing time of a figure with log panels."""
+
+    def __call__(self, x: float, pos: int | None = None) -> str:
+        label = super().__call__(x, pos)
+        match = _DECADE.fullmatch(label)
+        if match is None:
+            return label
+        sign, base, exponent = match.groups()
+        return ("\u2212" if sign else "") + base + exponent.translate(_SUPERSCRIPT)
+
+
 def _joint(n: int, j: int) -> str:
     return f", joint {j + 1}" if n > 1 else ""
 
@@ -134,6 +155,7 @@ def plot_errors(result: ExperimentResult, path: Path) -> Path:
             lin.plot(t, e, linewidth=1.2, label=_run_label(run, j))
             log.semilogy(t, np.abs(e), linewidth=1.0, label=run.label)
         log.yaxis.set_minor_locator(NullLocator())  # dozens of tick objects per decade
+        log.yaxis.set_major_formatter(_DecadeFormatter())
         unit = _shown_unit(result, j)
         for ax, ylabel in ((lin, f"e [{unit}]"), (log, f"|e| [{unit}] (log)")):
             _mark_events(ax, result, j, label=ax is lin)
@@ -273,9 +295,10 @@ PLOTS = {"error": plot_errors, "torque": plot_torques, "friction": plot_friction
 """Plot name (experiment ``outputs.plots``) -> function(result, path)."""
 
 
-COSTS = {"error": 3.0, "torque": 1.0, "friction": 1.2, "tracking": 1.0, "joints": 2.5}
-"""Drawing time of a plot per joint, relative (measured); ``xy``: :data:`XY_COST`."""
-XY_COST = 2.0
+COSTS = {"error": 2.0, "torque": 1.0, "friction": 1.0, "tracking": 1.0, "joints": 2.0}
+"""Drawing time of a plot per joint, relative (measured on the 2-DOF paper run: 0.056 s
+per joint for torque); ``xy``: :data:`XY_COST`."""
+XY_COST = 1.2
 
 
 def write_plots(result: ExperimentResult, folder: Path, names: Sequence[str]) -> list[Path]:
@@ -288,7 +311,51 @@ def write_plots(result: ExperimentResult, folder: Path, names: Sequence[str]) ->
     return [p for p in do_all(tasks, costs) if p is not None]
 
 
+class _InView(Locator):
+    """The major ticks of ``locator`` that lie in the axis's view. matplotlib makes a tick
+    (five artists: a sixth of a figure's drawing time) for every location a locator gives,
+    and locators give one beyond each end of the axis, which is never drawn; the ticks
+    drawn and their labels are the same."""
+
+    def __init__(self, locator: Locator) -> None:
+        self.locator = locator
+
+    def set_axis(self, axis) -> None:
+        super().set_axis(axis)
+        self.locator.set_axis(axis)
+
+    def __call__(self) -> np.ndarray:
+        locs = np.asarray(self.locator(), dtype=float)
+        scale = self.axis.get_transform()  # the axis's scale: drawn where matplotlib draws
+        low, high = np.sort(scale.transform(np.asarray(self.axis.get_view_interval())))
+        at = scale.transform(locs)
+        margin = 1e-9 * (high - low)  # matplotlib draws within 1e-10 of the ends
+        return locs[(at >= low - margin) & (at <= high + margin)]
+
+    def tick_values(self, vmin: float, vmax: float) -> np.ndarray:
+        return self.locator.tick_values(vmin, vmax)
+
+    def nonsingular(self, v0: float, v1: float) -> tuple[float, float]:
+        return self.locator.nonsingular(v0, v1)
+
+    def view_limits(self, vmin: float, vmax: float) -> tuple[float, float]:
+        return self.locator.view_limits(vmin, vmax)
+
+
+def _only_ticks_in_view(fig: Figure) -> None:
+    for ax in fig.axes:
+        for axis in (ax.xaxis, ax.yaxis):
+            locator = axis.get_major_locator()
+            if not isinstance(locator, _InView):  # shared axes share their locator
+                axis.set_major_locator(_InView(locator))
+
+
 def _save(fig: Figure, path: Path) -> Path:
-    # zlib level 1: a third of the encoding time of the default 6, files ~20 % larger
-    fig.savefig(path, dpi=DPI, pil_kwargs={"compress_level": 1})
-    return path
+    """Draw ``fig`` (at :data:`DPI`) and write it as PNG (:mod:`tdcim_cosim.outputs.png`:
+    half of matplotlib's savefig time, which encodes through Pillow)."""
+    _only_ticks_in_view(fig)
+    fig.canvas.draw()
+    return write_png(path, np.asarray(fig.canvas.buffer_rgba()), dpi=DPI, text=_SOFTWARE)
+
+
+_SOFTWARE = {"Software": f"Matplotlib version{matplotlib.__version__}, https://matplotlib.org/"}
