@@ -251,17 +251,17 @@ import os, sys
 from tdcim_cosim.outputs.forked import Standby
 
 def probe():
-    return os.getpid(), "matplotlib" in sys.modules, sys.modules["mpl_toolkits.mplot3d"]
+    return os.getpid(), "matplotlib" in sys.modules
 
-with Standby(["tdcim_cosim.outputs.plots"], without=["mpl_toolkits.mplot3d"]) as standby:
+with Standby(["tdcim_cosim.outputs.plots"]) as standby:
     helper = standby.pid
-    assert standby.call("__main__:probe") == (helper, True, None)
+    assert standby.call("__main__:probe") == (helper, True)
 assert "matplotlib" not in sys.modules
 print("ok")
 """
 
 
-def test_the_helper_on_standby_imports_its_modules_without_the_unwanted_and_here_none():
+def test_the_helper_on_standby_imports_its_modules_and_here_none():
     r = subprocess.run([sys.executable, "-c", STANDBY], capture_output=True, text=True,
                        timeout=60)
     assert r.returncode == 0 and r.stdout == "ok\n", r.stderr

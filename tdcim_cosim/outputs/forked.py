@@ -175,10 +175,8 @@ def _end(helper: _Helper) -> None:
 class Standby:
     """A helper process forked now that imports ``modules`` at once, on a CPU of its own,
     then waits for the one call :meth:`call` sends it (its arguments pickled through a
-    socket, its result and warnings sent back the same way). The modules ``without``
-    cannot be imported in the helper (what they would cost is saved where a module
-    imports them only if it can, as matplotlib its 3-D axes); the warnings of the
-    imports are not shown.
+    socket, its result and warnings sent back the same way); the warnings of the imports
+    are not shown (the call's are).
 
     A call the helper does not answer (its arguments do not pickle, it raised, crashed
     or was killed) is made again here, so that it fails here as it would without the
@@ -189,11 +187,11 @@ class Standby:
     block); none is forked where fork is not available.
     """
 
-    def __init__(self, modules: Sequence[str], *, without: Sequence[str] = ()) -> None:
+    def __init__(self, modules: Sequence[str]) -> None:
         self._helper: _Helper | None = None
         if hasattr(os, "fork"):
             with deferred_interrupt():  # a helper forked is a helper ended
-                self._helper = _fork_standby(tuple(modules), tuple(without))
+                self._helper = _fork_standby(tuple(modules))
 
     @property
     def pid(self) -> int | None:
@@ -234,7 +232,7 @@ def _function(target: str) -> Callable:
     return getattr(importlib.import_module(module), name)
 
 
-def _fork_standby(modules: tuple[str, ...], without: tuple[str, ...]) -> _Helper | None:
+def _fork_standby(modules: tuple[str, ...]) -> _Helper | None:
     _flush()
     try:
         here, there = socket.socketpair()
@@ -247,7 +245,7 @@ def _fork_standby(modules: tuple[str, ...], without: tuple[str, ...]) -> _Helper
         pid = -1
     if pid == 0:  # the helper: never returns
         here.close()
-        _stand_by(modules, without, there)
+        _stand_by(modules, there)
     gc.unfreeze()
     there.close()
     if pid < 0:
@@ -256,11 +254,9 @@ def _fork_standby(modules: tuple[str, ...], without: tuple[str, ...]) -> _Helper
     return _Helper(pid, here.detach())
 
 
-def _stand_by(modules: tuple[str, ...], without: tuple[str, ...], sock: socket.socket
-              ) -> None:
+def _stand_by(modules: tuple[str, ...], sock: socket.socket) -> None:
     try:
         die_with(os.getppid())
-        sys.modules.update(dict.fromkeys(without))  # None: an ImportError on import
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
             for name in modules:

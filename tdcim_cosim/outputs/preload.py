@@ -22,9 +22,6 @@ if TYPE_CHECKING:
     from tdcim_cosim.experiment.runner import ExperimentResult
 
 MODULES = ("tdcim_cosim.outputs.plots",)
-WITHOUT = ("mpl_toolkits.mplot3d",)
-"""Not imported by the helper: matplotlib's 3-D axes (8 % of its import; matplotlib goes
-without them when they cannot be imported, and no figure here is 3-D)."""
 WRITE_PLOTS = "tdcim_cosim.outputs.plots:write_plots"
 
 _standby: Standby | None = None
@@ -35,7 +32,7 @@ def standby() -> Iterator[Standby]:
     """In the block, a helper that imports :data:`MODULES` now and draws at the next
     :func:`draw`; killed and reaped when the block ends."""
     global _standby
-    helper = _standby = Standby(MODULES, without=WITHOUT)
+    helper = _standby = Standby(MODULES)
     try:
         yield helper
     finally:
