@@ -320,9 +320,16 @@ def point_statuses(out: Path) -> dict[str, tuple[str, str]]:
                 for r in csv.DictReader(f)}
 
 
-@pytest.mark.parametrize("backend", [["--workers", "2"], ["--dask-local", "2"]],
-                         ids=["local", "dask"])
-def test_a_crashing_sweep_point_fails_only_itself(tmp_path, fault_fmu, backend):
+@pytest.mark.parametrize(("backend", "made"), [(["--workers", "2"], 10),
+                                             (["--workers", "1"], 11),
+                                             (["--dask-local", "2"], 11)],
+                         ids=["local", "local, batches of 2", "dask"])
+def test_a_crashing_sweep_point_fails_only_itself(tmp_path, fault_fmu, backend, made):
+    """Each point alone (2 local workers: batches of one), or in batches whose runs share
+    an isolation child (sweep.worker.run_points; 1 local worker: batches of 2, Dask: of
+    3, 2, ...): the batch with the crash goes on in a child per run from the crashing
+    point on, so that point's report is that of a run alone; only it is computed twice
+    (FaultLink instances: 10 + 1)."""
     cmd = Command(tmp_path, "sweep", sweep_experiment(tmp_path, fault_fmu, SEGFAULT), "-o",
                   tmp_path / "out", "-q", *backend)
     code, _, err = cmd.wait()
@@ -337,25 +344,7 @@ def test_a_crashing_sweep_point_fails_only_itself(tmp_path, fault_fmu, backend):
     assert ("run 'TDC' failed at {'controllers[*].params.Mbar': 0.8, "
             "'plant.parameters.fault_at': 0.05}: FMU 'plant' (FaultLink): the process crashed"
             in err)
-    assert cmd.leftovers()[0] == []
-
-
-def test_a_crash_in_a_batch_of_points_is_reported_as_for_the_point_alone(tmp_path, fault_fmu):
-    """One worker gets the ten points in batches of two, each batch's runs in one
-    isolation child (sweep.worker.run_points): the batch with the crash goes on in a
-    child per run from the crashing point on, so that point's report is that of a run
-    alone; only it is computed twice (FaultLink instances: 10 + 1)."""
-    cmd = Command(tmp_path, "sweep", sweep_experiment(tmp_path, fault_fmu, SEGFAULT), "-o",
-                  tmp_path / "out", "-q", "--workers", "1")
-    code, _, err = cmd.wait()
-    assert code == 0, err
-    statuses = point_statuses(tmp_path / "out")
-    status, cause = statuses.pop("0.8")
-    assert status == "failed" and cause.startswith(
-        "FMU 'plant' (FaultLink): the process crashed with signal SIGSEGV (Segmentation "
-        "fault) in fmi2DoStep at t = 0.05 s; FMU log: ")
-    assert {s for s, _ in statuses.values()} == {"ok"} and len(statuses) == 9
-    assert instances(tmp_path) == 11
+    assert instances(tmp_path) == made
     assert cmd.leftovers()[0] == []
 
 

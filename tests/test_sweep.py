@@ -18,6 +18,7 @@ from pathlib import Path
 
 import pytest
 import yaml
+from sweep_helpers import link_experiment
 
 from tdcim_cosim import cli
 from tdcim_cosim.analysis.linear_check import linear_edge
@@ -39,18 +40,7 @@ ACCEL = "controllers[*].params.acceleration"
 @pytest.fixture(scope="module")
 def base_dict() -> dict:
     """Frictionless 1-DOF link, TDC and TDCIM, 1 s, divergence bounds (no sweep)."""
-    return {
-        "name": "sweep_test",
-        "plant": {"builtin": "Link1DOF",
-                  "parameters": {"m": 1.0, "l": 1.0, "g": 0.0, "tau_c": 0.0}},
-        "controllers": [{"label": "TDC", "class": "tdc",
-                         "params": {"Mbar": 1.0, "KD": 20.0, "KP": 100.0}},
-                        {"label": "TDCIM", "class": "tdcim",
-                         "params": {"Mbar": 1.0, "KD": 20.0, "KP": 100.0}}],
-        "trajectory": {"type": "paper_ramp", "acceleration": 1.0, "t_cross": 0.5},
-        "duration": 1.0,
-        "divergence": {"max_abs_error": 0.5, "max_abs_tau": 1000.0},
-    }
+    return link_experiment("sweep_test", 1.0)
 
 
 @pytest.fixture(scope="module")

@@ -15,6 +15,7 @@ import hashlib
 import json
 
 import pytest
+from sweep_helpers import link_experiment
 
 from tdcim_cosim import __version__
 from tdcim_cosim.errors import ExperimentError, UserError
@@ -40,18 +41,7 @@ TAU_C = "plant.parameters.tau_c"
 def base(tmp_path_factory):
     path = tmp_path_factory.mktemp("prepare") / "base.yaml"
     path.write_text("")  # the points' source: messages name it
-    data = {
-        "name": "prepare_test",
-        "plant": {"builtin": "Link1DOF",
-                  "parameters": {"m": 1.0, "l": 1.0, "g": 0.0, "tau_c": 0.0}},
-        "controllers": [{"label": "TDC", "class": "tdc",
-                         "params": {"Mbar": 1.0, "KD": 20.0, "KP": 100.0}},
-                        {"label": "TDCIM", "class": "tdcim",
-                         "params": {"Mbar": 1.0, "KD": 20.0, "KP": 100.0}}],
-        "trajectory": {"type": "paper_ramp", "acceleration": 1.0, "t_cross": 0.5},
-        "duration": 0.2,
-        "divergence": {"max_abs_error": 0.5, "max_abs_tau": 1000.0},
-    }
+    data = link_experiment("prepare_test", 0.2)
     return experiment_from_dict(data, source=path)
 
 
