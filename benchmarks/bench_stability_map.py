@@ -18,6 +18,10 @@ backend in turn, the min of each shown. Also shown: the CPU time of the parent's
 :func:`~tdcim_cosim.sweep.engine.plan` alone (the points prepared, keyed and packed),
 the serial part of its share.
 
+With ``--dask`` also: the CPU a local cluster of 2 workers takes while idle (its scheduler
+and nannies in this process, each worker), as the sweep starts it
+(:data:`~tdcim_cosim.sweep.backends.LOCAL_CLUSTER`) and with Dask's defaults, the baseline.
+
 Usage: ``python benchmarks/bench_stability_map.py [--points N] [--dask] [--repeat R]
 [--only TEXT]``
 """
@@ -25,6 +29,7 @@ Usage: ``python benchmarks/bench_stability_map.py [--points N] [--dask] [--repea
 from __future__ import annotations
 
 import argparse
+import logging
 import os
 import resource
 import shutil
@@ -34,7 +39,7 @@ from bench_closed_loop import c_loop_limit, make_case
 
 from tdcim_cosim.paths import EXPERIMENTS
 from tdcim_cosim.sweep import load_sweep
-from tdcim_cosim.sweep.backends import Backend, DaskBackend, LocalBackend
+from tdcim_cosim.sweep.backends import LOCAL_CLUSTER, Backend, DaskBackend, LocalBackend
 from tdcim_cosim.sweep.engine import evaluate, plan
 from tdcim_cosim.sweep.points import expand, prepare
 
@@ -128,6 +133,35 @@ def sweep(make_backend, base, points, *, started: bool = False
     return wall, cpu, workers, steps, close
 
 
+def idle_cpu(settings: dict, seconds: float = 3.0) -> tuple[float, list[float]]:
+    """(this process, each worker) CPU in % of a CPU of an idle local cluster of 2
+    workers started with the Dask ``settings``."""
+    import dask
+    from distributed import Client, LocalCluster
+
+    with dask.config.set(settings):
+        cluster = LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                               dashboard_address=None, silence_logs=logging.WARNING)
+    with cluster, Client(cluster) as client:
+        client.wait_for_workers(2)
+        time.sleep(1.0)  # (the workers' start-up settles)
+        own, workers = _cpu(), client.run(_tree_cpu)
+        time.sleep(seconds)
+        own, after = _cpu() - own, client.run(_tree_cpu)
+    return own / seconds * 100, [(after[w] - workers[w]) / seconds * 100 for w in workers]
+
+
+def _print_idle() -> None:
+    rows = {"as the sweep starts it": LOCAL_CLUSTER, "Dask's defaults": {}}
+    idle = {name: idle_cpu(settings) for name, settings in rows.items()}
+    for name, (own, workers) in idle.items():
+        print(f"idle local Dask cluster, {name}: {own + sum(workers):.1f} % of a CPU "
+              f"(scheduler and nannies {own:.1f} %, workers "
+              f"{', '.join(f'{w:.1f}' for w in workers)} %)")
+    ours, theirs = (sum(idle[name][1]) + idle[name][0] for name in rows)
+    print(f"idle cluster CPU, ours / Dask's defaults: {ours / theirs:.2f}")
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--points", type=int, default=None, help="first N points only")
@@ -187,6 +221,8 @@ def main() -> None:
             ratios.append(f"{what} {walls[one] / walls[two]:.2f}x")
     print(f"2 workers / 1 worker (wall): {', '.join(ratios)} (target >= 1.8x); "
           "CPU/ideal target <= 1.5")
+    if args.dask:
+        _print_idle()
     print(f"machine: load average {os.getloadavg()[0]:.2f}, {os.cpu_count()} CPUs")
 
 

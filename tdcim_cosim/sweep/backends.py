@@ -16,6 +16,11 @@ then reported with the cause. The scheduler counts a death against every task as
 that worker, also those only queued there; with ``worker-saturation`` 1.0 (one task per
 thread, as the local cluster is started) only the point it was running pays for it. A
 lost scheduler ends the points not yet computed with an error saying so.
+
+The local cluster is started with Dask's background work slowed down (:data:`LOCAL_CLUSTER`):
+idle, its default ticks, monitors and statistical profiler take about a sixth of a CPU
+(the scheduler and the nannies 7 %, each worker 5 %), which on a small machine the
+points' runs would otherwise give up.
 """
 
 from __future__ import annotations
@@ -42,6 +47,15 @@ from tdcim_cosim.sweep.files import FileBundle, install, missing_modules, pack_m
 from tdcim_cosim.tempdirs import make_temp_dir
 
 SATURATION = "distributed.scheduler.worker-saturation"
+LOCAL_CLUSTER = {
+    SATURATION: 1.0,  # see the module docstring
+    "distributed.admin.tick.interval": "1s",  # (20 ms) the event loops' liveness check
+    "distributed.admin.system-monitor.interval": "2s",  # (500 ms) dashboard statistics
+    "distributed.worker.profile.enabled": False,  # (every 10 ms) for the dashboard
+    "distributed.worker.memory.monitor-interval": "500ms",  # (100 ms) the nannies' check
+}
+"""Dask settings of the local cluster (its defaults in brackets): idle, it then takes 3 % of
+a CPU instead of 17 % (two workers); there is no dashboard to feed."""
 log = logging.getLogger(__name__)
 
 
@@ -343,7 +357,7 @@ class DaskBackend(Backend):
             if self.address is None:
                 import dask
 
-                with dask.config.set({SATURATION: 1.0}):  # see the module docstring
+                with dask.config.set(LOCAL_CLUSTER):
                     self._cluster = LocalCluster(
                         n_workers=self.n_workers or os.cpu_count() or 1, threads_per_worker=1,
                         processes=True, dashboard_address=None, silence_logs=logging.WARNING)

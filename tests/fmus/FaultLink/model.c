@@ -1,10 +1,13 @@
 /* model.c -- FaultLink (test only): see config.h. */
-#define _POSIX_C_SOURCE 200809L
+#define _DEFAULT_SOURCE /* flock */
+#include <fcntl.h>
 #include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/file.h>
 #include <time.h>
+#include <unistd.h>
 
 #include "instance.h"
 
@@ -24,25 +27,28 @@ const VariableInfo model_variables[N_VARIABLES] = {
 static int instances_in_process = 0;
 static void *kept = NULL; /* the blocks of FAULT_MEMORY, a linked list */
 
-/* The number of this instance: from the counter file if FAULTLINK_COUNTER names one. */
+/* The number of this instance: from the counter file if FAULTLINK_COUNTER names one. The
+ * file is locked while it is read and written: the workers of a sweep count at once. */
 static int next_instance_number(void)
 {
     const char *path = getenv("FAULTLINK_COUNTER");
-    FILE *f;
-    int n = 0;
+    char text[32] = {0};
+    int fd, n = 0;
+    ssize_t got;
 
     if (!path) return ++instances_in_process;
-    f = fopen(path, "r");
-    if (f) {
-        if (fscanf(f, "%d", &n) != 1) n = 0;
-        fclose(f);
-    }
-    f = fopen(path, "w");
-    if (f) {
-        fprintf(f, "%d\n", n + 1);
-        fclose(f);
-    }
-    return n + 1;
+    fd = open(path, O_RDWR | O_CREAT, 0644);
+    if (fd < 0) return 0;
+    flock(fd, LOCK_EX);
+    got = read(fd, text, sizeof text - 1);
+    if (got <= 0 || sscanf(text, "%d", &n) != 1) n = 0;
+    n += 1;
+    snprintf(text, sizeof text, "%d\n", n);
+    if (ftruncate(fd, 0) == 0 && lseek(fd, 0, SEEK_SET) == 0
+        && write(fd, text, strlen(text)) < 0) n = 0;
+    flock(fd, LOCK_UN);
+    close(fd);
+    return n;
 }
 
 void model_set_start_values(ModelData *d)
