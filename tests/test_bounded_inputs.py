@@ -161,6 +161,36 @@ def test_record_every_bounds_the_recording(paper_dict):
         assert t[-1] == pytest.approx(1.0) and run.status == "ok"
 
 
+def _held_bytes(arrays) -> int:
+    """Bytes of the distinct buffers under ``arrays`` (views count once, with their base)."""
+    roots = {}
+    for a in arrays:
+        while a.base is not None:
+            a = a.base
+        roots[id(a)] = a
+    return sum(memoryview(a).nbytes for a in roots.values())
+
+
+@pytest.mark.parametrize("execution", ["native", "python"])
+@pytest.mark.parametrize("isolated", [True, False], ids=["isolated", "in process"])
+def test_a_recording_holds_8_bytes_per_recorded_value_and_point(paper_dict, isolated,
+                                                                  execution):
+    """Issue 15: the memory of a run's recording is what it records (7 signals and the
+    time: 64 B per point; it was 176 B). Isolated runs (the default) hand over exactly
+    that; in process, the recorder's table, which copies the buffers the recorded ports
+    lie in whole (one copy per buffer and step), also holds the reference's qdd_d and the
+    plant's qdd (80 B per point)."""
+    unrecorded = 0 if isolated else 2
+    paper_dict.update(duration=0.5, execution=execution, outputs={"plots": []},
+                      process={"isolated": isolated})
+    for run in run_experiment(experiment_from_dict(paper_dict)).runs:
+        rec = run.recording
+        values = sum(v.shape[1] for v in rec.signals.values())
+        assert len(rec) == 501 and values == 7, (len(rec), list(rec.signals))
+        held = _held_bytes([rec.time, *rec.signals.values()])
+        assert held == 8 * (values + unrecorded + 1) * 501
+
+
 def test_the_run_command_states_the_memory_need(tmp_path, paper_dict):
     paper_dict.update(duration=0.05, outputs={"plots": [], "report": False})
     proc = cli("run", write(tmp_path, paper_dict), "-o", tmp_path / "out")
