@@ -80,6 +80,23 @@ def test_the_kept_system_is_freed_with_its_fmu():
     assert reuse._KEPT.template is None  # nor is the run's template kept (its recording)
 
 
+def test_a_template_given_up_lets_go_of_what_it_held():
+    """Runs of two structures in turn on one FMU (record_every 1, 2): each run gives up
+    the template of the run before; none stays alive with its recorder and plan until
+    the FMU closes (they did: one per run, in a sweep worker for its whole life)."""
+    import gc
+
+    one = _with(_map_points()[0], "auto")
+    two = one.model_copy(update={"outputs": one.outputs.model_copy(
+        update={"record_every": 2})})
+    with plant_model(one) as model:
+        for i in range(6):
+            assert run_controller((one, two)[i % 2], 0, model=model).status == "ok"
+        gc.collect()
+        alive = [t for t in gc.get_objects() if isinstance(t, reuse.RunTemplate)]
+        assert alive == [reuse._KEPT.template], len(alive)
+
+
 def test_a_run_whose_fmu_failed_is_not_kept(paper_dict):
     paper_dict["plant"]["parameters"]["m"] = -1.0  # refused by the FMU at set-up
     e = _with(Experiment.from_dict(paper_dict, source="bad.yaml"), "auto")

@@ -65,6 +65,8 @@ class RunTemplate:
             _KEPT.template = None
         if self.system is not None:
             self.system.close()
+            for slave in self.system.slaves.values():  # (see keep)
+                slave.model.forget_on_close(self.close)
         self.recorder = self.guard = self.execution = None
 
 
@@ -128,8 +130,8 @@ def take(key: tuple | None) -> RunTemplate | None:
     if kept is not None and key is not None and kept.key == key and kept.system is not None \
             and not kept.system.closed:
         return kept
-    if kept is not None and kept.system is not None:
-        kept.system.close()
+    if kept is not None:
+        kept.close()  # (its FMUs still hold it, until they close: what it holds goes now)
     return None
 
 
@@ -144,7 +146,7 @@ def start(experiment: Experiment, template: RunTemplate) -> System:
     """
     kept, template.system = template.system, None
     stop = experiment.start_time + experiment.duration
-    if kept is not None and not kept.closed and _fits(kept, experiment):
+    if kept is not None and not kept.closed:  # (the key holds algorithm and loop_break)
         try:
             kept.restart(template.description, start_time=experiment.start_time,
                          stop_time=stop)
@@ -159,12 +161,6 @@ def start(experiment: Experiment, template: RunTemplate) -> System:
         start_time=experiment.start_time, stop_time=stop, algorithm=experiment.algorithm,
         loop_break=experiment.loop_break)
     return template.system
-
-
-def _fits(system: System, experiment: Experiment) -> bool:
-    """Built with the experiment's options (restart checks the rest)."""
-    return (system.algorithm == experiment.algorithm
-            and system.loop_break == experiment.loop_break)
 
 
 def keep(template: RunTemplate, *, ended_well: bool) -> None:
@@ -186,5 +182,5 @@ def keep(template: RunTemplate, *, ended_well: bool) -> None:
 def release() -> None:
     """Close the system kept by this thread, if any."""
     kept, _KEPT.template = _KEPT.template, None
-    if kept is not None and kept.system is not None:
-        kept.system.close()
+    if kept is not None:
+        kept.close()

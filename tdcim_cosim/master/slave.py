@@ -219,6 +219,11 @@ class FMUModel:
         if callback not in self._on_close:
             self._on_close.append(callback)
 
+    def forget_on_close(self, callback: Callable[[], None]) -> None:
+        """Undo :meth:`on_close` (nothing left to free)."""
+        if callback in self._on_close:
+            self._on_close.remove(callback)
+
     def close(self) -> None:
         """Unload the FMU's library and delete the unpacked folder (after all slaves are
         freed, and the :meth:`on_close` callbacks called)."""
