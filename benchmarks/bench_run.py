@@ -34,6 +34,7 @@ Usage: ``python benchmarks/bench_run.py [--repeat R] [--baseline REV] [--idle]``
 from __future__ import annotations
 
 import argparse
+import io
 import json
 import os
 import statistics
@@ -116,11 +117,8 @@ def export(revision: str, folder: str) -> str:
     archive = subprocess.run(["git", "-C", str(ROOT), "archive", revision],
                              check=True, capture_output=True).stdout
     target = os.path.join(folder, "baseline")
-    with tempfile.TemporaryFile() as f:
-        f.write(archive)
-        f.seek(0)
-        with tarfile.open(fileobj=f) as tar:
-            tar.extractall(target, filter="data")
+    with tarfile.open(fileobj=io.BytesIO(archive)) as tar:
+        tar.extractall(target, filter="data")
     return target
 
 

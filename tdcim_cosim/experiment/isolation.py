@@ -143,7 +143,7 @@ def run_isolated(target: Callable, job, *, key: tuple, shared=None, limits: Limi
     ending = _Ending()
     sent = None if shared is child.shared else shared
     try:
-        _send(child.jobs, (sent is not None, sent, [job]))
+        send_message(child.jobs, (sent is not None, sent, [job]))
         child.shared = shared
     except OSError:  # it died idle: its run fails as a crash would
         pass
@@ -186,7 +186,7 @@ def run_batch(target: Callable, jobs: list, *, key: tuple, limits: Limits) -> li
     child.board.reset()
     done: list[tuple] = []
     try:
-        _send(child.jobs, (True, None, jobs))
+        send_message(child.jobs, (True, None, jobs))
         child.shared = None
     except OSError:  # it died idle
         close(kill=False)
@@ -306,16 +306,18 @@ def _end(child: _Child, kill: bool, status: _Ending | None, remove: bool) -> Non
 atexit.register(_close_all)
 
 
-def _send(fd: int, message, *, pickled: bool = False) -> None:
-    """``message`` (pickled here unless ``pickled``) on a pipe, its length first."""
+def send_message(fd: int, message, *, pickled: bool = False) -> None:
+    """``message`` (pickled here unless ``pickled``) on a pipe or socket, its length
+    first (see :func:`receive_message`)."""
     data = message if pickled else pickle.dumps(message)
     data = len(data).to_bytes(8, "little") + data
     while data:
         data = data[os.write(fd, data):]
 
 
-def _receive(fd: int):
-    """The next message, None at end of file."""
+def receive_message(fd: int):
+    """The next message :func:`send_message` sent on ``fd``, unpickled; None at end of
+    file."""
     head = _read_exactly(fd, 8)
     if head is None:
         return None
@@ -352,7 +354,7 @@ def _serve(target: Callable, jobs: int, done: int, board: CallBoard, folder: Pat
         shared = None
         while True:
             try:
-                message = _receive(jobs)
+                message = receive_message(jobs)
             except KeyboardInterrupt:  # between runs: nothing to stop
                 continue
             if message is None:
@@ -360,7 +362,7 @@ def _serve(target: Callable, jobs: int, done: int, board: CallBoard, folder: Pat
             new, value, batch = message
             shared = value if new else shared
             for job in batch:  # an outcome sent as each ends
-                _send(done, _run_job(target, shared, job, folder, board), pickled=True)
+                send_message(done, _run_job(target, shared, job, folder, board), pickled=True)
         code = 0
     finally:
         with contextlib.suppress(BaseException):
@@ -535,7 +537,7 @@ def _stop(pid: int, pipe: int) -> tuple | None:
 def _outcome(pipe: int) -> tuple | None:
     """The outcome the child sends after a run; None if it ended instead."""
     try:
-        return _receive(pipe)
+        return receive_message(pipe)
     except (OSError, pickle.UnpicklingError, EOFError, ValueError):
         return None
 

@@ -24,7 +24,7 @@ from __future__ import annotations
 
 import contextlib
 import os
-from collections.abc import Callable, Iterator, Mapping, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from contextlib import ExitStack, contextmanager
 from dataclasses import dataclass, field, replace
 from pathlib import Path
@@ -236,16 +236,12 @@ def plant_model(experiment: Experiment) -> Iterator[FMUModel]:
 
 
 @contextmanager
-def component_models(experiment: Experiment, paths: Mapping[str, Path] | None = None
-                     ) -> Iterator[dict[str, FMUModel]]:
-    """The FMUs of the experiment's components (built-ins built first), by name.
-
-    ``paths`` (component name -> FMU file) opens those files instead of the sections'
-    (a sweep worker's copies of the client's files)."""
+def component_models(experiment: Experiment) -> Iterator[dict[str, FMUModel]]:
+    """The FMUs of the experiment's components (built-ins built first), by name."""
     with ExitStack() as stack:
         models = {}
         for c in experiment.components:
-            models[c.name] = stack.enter_context(open_fmu(c, (paths or {}).get(c.name)))
+            models[c.name] = stack.enter_context(open_fmu(c))
             check_component_variables(c, models[c.name].variables, source=experiment.source)
         yield models
 

@@ -504,11 +504,8 @@ class NativeLoop:
         """Whether this plan can run ``execution`` again after :meth:`prepare`: the same
         execution, system, blocks, ports and observers (a system restarted on the same
         description keeps them), no iterated loop (its FMU states are per run)."""
-        if execution is not self.execution or self._iteration is not None:
-            return False
-        parts = self._parts(execution)
-        return len(parts) == len(self._basis) and all(
-            a is b or a == b for a, b in zip(parts, self._basis, strict=True))
+        return (execution is self.execution and self._iteration is None
+                and self._parts(execution) == self._basis)
 
     def prepare(self, n_steps: int) -> None:
         """Set what differs from run to run of the same structure: ``n_steps``, t0, L,

@@ -20,9 +20,9 @@ import gc
 import importlib
 import os
 import pickle
+import pkgutil
 import select
 import socket
-import struct
 import sys
 import time
 import warnings
@@ -30,7 +30,14 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import TypeVar
 
-from tdcim_cosim.experiment.isolation import die_with, kill_process, reap_process
+from tdcim_cosim.experiment.isolation import (
+    die_with,
+    kill_process,
+    reap_process,
+    receive_message,
+    reissue,
+    send_message,
+)
 from tdcim_cosim.interrupts import deferred_interrupt
 
 R = TypeVar("R")
@@ -43,7 +50,7 @@ here instead (a helper that hangs)."""
 @dataclass
 class _Helper:
     pid: int
-    pipe: int  # read end: the pickled {task index: (result, warnings)} of what it did
+    pipe: int  # its answers: the pickled {task index: (result, warnings)} of what it did
 
 
 def do_all(tasks: Sequence[Callable[[], R]], costs: Sequence[float]) -> list[R]:
@@ -66,8 +73,7 @@ def do_all(tasks: Sequence[Callable[[], R]], costs: Sequence[float]) -> list[R]:
         for helper in helpers:
             for i, (value, caught) in _collect(helper, patience).items():
                 results[i] = value
-                for message, category in caught:  # the helper's warnings, issued here
-                    warnings.warn(message, category, stacklevel=2)
+                reissue(caught)  # the helper's warnings, issued here
     finally:
         for helper in helpers:
             _end(helper)
@@ -209,10 +215,9 @@ class Standby:
                 _end(helper)
             if answer is not None:
                 value, caught = answer
-                for message, category in caught:  # the helper's warnings, issued here
-                    warnings.warn(message, category, stacklevel=2)
+                reissue(caught)  # the helper's warnings, issued here
                 return value
-        return _function(target)(*args)
+        return pkgutil.resolve_name(target)(*args)
 
     def close(self) -> None:
         """Kill and reap the helper if it has not been used."""
@@ -225,11 +230,6 @@ class Standby:
 
     def __exit__(self, *exc: object) -> None:
         self.close()
-
-
-def _function(target: str) -> Callable:
-    module, _, name = target.partition(":")
-    return getattr(importlib.import_module(module), name)
 
 
 def _fork_standby(modules: tuple[str, ...]) -> _Helper | None:
@@ -263,10 +263,11 @@ def _stand_by(modules: tuple[str, ...], sock: socket.socket) -> None:
                 with contextlib.suppress(Exception):  # imported (and raised) again by the call
                     importlib.import_module(name)
         gc.freeze()  # the collector leaves what was imported alone from now on
-        target, args = pickle.loads(_receive(sock.fileno()))
+        target, args = receive_message(sock.fileno())
         with warnings.catch_warnings(record=True) as caught:
-            value = _function(target)(*args)
-        _send(sock.fileno(), _pickled({0: (value, [(w.message, w.category) for w in caught])}))
+            value = pkgutil.resolve_name(target)(*args)
+        send_message(sock.fileno(), _pickled({0: (value, [(w.message, w.category)
+                                                          for w in caught])}), pickled=True)
     finally:
         os._exit(0)  # no atexit handler, no flush of the parent's buffers
 
@@ -278,34 +279,8 @@ def _ask(helper: _Helper, target: str, args: tuple) -> tuple | None:
     except Exception:  # noqa: BLE001 -- what does not pickle is done here
         return None
     try:
-        _send(helper.pipe, request)
-        return pickle.loads(_receive(helper.pipe))[0]
+        send_message(helper.pipe, request, pickled=True)
+        answer = receive_message(helper.pipe)
+        return None if answer is None else answer[0]
     except (OSError, pickle.UnpicklingError, EOFError, ValueError, KeyError):
         return None
-
-
-_LENGTH = struct.Struct("<Q")
-
-
-def _send(fd: int, data: bytes) -> None:
-    """``data`` with its length in front."""
-    data = memoryview(_LENGTH.pack(len(data)) + data)
-    while data:
-        data = data[os.write(fd, data):]
-
-
-def _receive(fd: int) -> bytes:
-    """What :func:`_send` sent; EOFError if the other side closed first."""
-    (n,) = _LENGTH.unpack(_read(fd, _LENGTH.size))
-    return _read(fd, n)
-
-
-def _read(fd: int, n: int) -> bytes:
-    parts, left = [], n
-    while left:
-        part = os.read(fd, min(left, 1 << 20))
-        if not part:
-            raise EOFError
-        parts.append(part)
-        left -= len(part)
-    return b"".join(parts)

@@ -26,7 +26,6 @@ points' runs would otherwise give up.
 from __future__ import annotations
 
 import contextlib
-import importlib
 import logging
 import multiprocessing
 import os
@@ -334,7 +333,9 @@ class DaskBackend(Backend):
 
     def _start(self, module: str) -> None:
         try:
-            self._connect().run(_preload, module)
+            # imported on the workers before their first point (a module that cannot be
+            # imported is said by the points themselves)
+            self._connect().run(missing_modules, [module])
         except BaseException as err:  # noqa: BLE001 -- raised again by the caller's thread
             self._start_error = err
 
@@ -480,12 +481,6 @@ class DaskBackend(Backend):
     def __repr__(self) -> str:
         where = self.address or f"local cluster, {self.workers} workers"
         return f"DaskBackend({where})"
-
-
-def _preload(module: str) -> None:
-    """Import ``module`` (on a Dask worker, before its first point)."""
-    with contextlib.suppress(ImportError):  # said by the points themselves
-        importlib.import_module(module)
 
 
 def _killed(err: BaseException) -> str:

@@ -21,6 +21,7 @@ from tdcim_cosim.experiment.runner import (
     fmu_options,
     fmu_source,
     load_before_fork,
+    open_fmu,
     run_controller,
 )
 from tdcim_cosim.experiment.schema import Component, Plant
@@ -133,7 +134,7 @@ def _model(section: Plant | Component, path: Path | None = None) -> FMUModel:
     options = fmu_options(section)
     key = (path, tuple(sorted(options.items())))
     if key not in _MODELS:
-        _MODELS[key] = FMUModel(path, **options)
+        _MODELS[key] = open_fmu(section, path)
     return _MODELS[key]
 
 
