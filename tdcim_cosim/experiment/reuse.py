@@ -148,8 +148,7 @@ def start(experiment: Experiment, template: RunTemplate) -> System:
     stop = experiment.start_time + experiment.duration
     if kept is not None and not kept.closed:  # (the key holds algorithm and loop_break)
         try:
-            kept.restart(template.description, start_time=experiment.start_time,
-                         stop_time=stop)
+            kept.restart(start_time=experiment.start_time, stop_time=stop)
             template.system = kept
             return kept
         except Exception:  # noqa: BLE001 -- a new build gives the FMU's error, if any

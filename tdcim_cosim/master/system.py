@@ -349,18 +349,6 @@ class SystemDescription:
                 f"connection {c}: sizes differ ({c.source} has {source_size} values, "
                 f"{c.target} {target_size})")
 
-    def structure(self) -> tuple:
-        """What a :class:`System` built from this description and one built from another
-        must share for :meth:`System.restart`: the slaves (names, FMU models, ports,
-        units, scaling, feedthrough), the blocks' names, types and port sizes and units,
-        and the connections — not the parameter values nor the block objects."""
-        slaves = tuple((d.name, d.model, repr(d.ports), repr(d.units), repr(d.port_units),
-                        repr(d.scaling), d.feedthrough) for d in self.slaves.values())
-        blocks = tuple((b.name, type(b), tuple((p, v.size) for p, v in b.inputs.items()),
-                        tuple((p, v.size) for p, v in b.outputs.items()),
-                        repr(self.block_units[name])) for name, b in self.blocks.items())
-        return slaves, blocks, tuple(self.connections)
-
     def feedthrough_slaves(self) -> list[str]:
         """The slaves evaluated with the blocks (direct feedthrough, module docstring)."""
         return [name for name, slave in self.slaves.items() if slave.is_feedthrough]
@@ -651,7 +639,6 @@ class System:
         self.iterate = iterate
         self.iterations = [0, 0]  # iterated steps: (steps, iterations in all)
         self._closed = False
-        self._structure: tuple | None = None  # of the description, for restart
         self.slaves: dict[str, Slave] = {}
         self._order = list(slave_order if slave_order is not None else description.slaves)
         self._evaluation_order = list(evaluation_order if evaluation_order is not None
@@ -705,52 +692,30 @@ class System:
         (a model-exchange slave's integrator is not reset)."""
         return all(s.model.interface == "co-simulation" for s in self.slaves.values())
 
-    def restart(self, description: SystemDescription, *, start_time: float = 0.0,
-                stop_time: float | None = None) -> None:
-        """Start again at ``start_time`` [s] on the same FMU instances, as if ``description``
-        had been built: each slave reset (fmi2Reset / fmi3Reset) and set up with
-        ``description``'s parameters, the blocks replaced by ``description``'s (bound to
-        the same buffers), every port buffer as a new system has it.
-
-        ``description`` must have this system's :meth:`SystemDescription.structure`; it
-        then takes its place (its units are this system's, already resolved). The
-        system's own description (its blocks kept, other parameters set on it) is
-        restarted without checking or connecting again.
+    def restart(self, *, start_time: float = 0.0, stop_time: float | None = None) -> None:
+        """Start again at ``start_time`` [s] on the same FMU instances, as if the system's
+        description had been built anew: each slave reset (fmi2Reset / fmi3Reset) and set
+        up with the parameters the description has now, every port buffer as a new system
+        has it; the blocks, connections and units are kept.
 
         Raises
         ------
         SystemDescriptionError
-            when the structure differs or a slave is not co-simulation
+            when a slave is not co-simulation
         FMUError, FMUCallError
             when a slave rejects the reset, a parameter, or fails to initialise
         """
-        same = description is self.description  # its blocks' inputs already connected
-        if not same:
-            if self._structure is None:
-                self._structure = self.description.structure()
-            if description.structure() != self._structure:
-                raise SystemDescriptionError("restart: the description has another "
-                                             "structure than the system's")
         if not self.can_restart:
             raise SystemDescriptionError("restart: a model-exchange slave")
-        description._units = self.description._units
-        self.description = description
-        blocks = [description.blocks[name] for name in self._evaluation_order
-                  if name in description.blocks]
-        same = same and all(a is b for a, b in zip(blocks, self.blocks, strict=True))
-        self.blocks = blocks
         self.iterations[:] = [0, 0]
         for port in self._inputs.values():
             port.values[...] = 0.0
             port._raw[...] = 0
-        for desc in description.slaves.values():
+        for desc in self.description.slaves.values():
             slave = self.slaves[desc.name]
             slave.reset()
             slave.setup(start_time=start_time, stop_time=stop_time, parameters=desc.parameters)
         self._read_all()
-        if not same:
-            self._connect_blocks()
-            self._evaluations = self._evaluation_calls()
 
     def _feedthrough_evaluation(self, name: str) -> Callable[[float], None]:
         """``evaluate(t)`` of feedthrough slave ``name`` (:class:`FeedthroughEvaluation`)."""
