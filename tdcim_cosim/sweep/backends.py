@@ -336,19 +336,17 @@ class DaskBackend(Backend):
             # imported on the workers before their first point (a module that cannot be
             # imported is said by the points themselves)
             self._connect().run(missing_modules, [module])
-        except BaseException as err:  # noqa: BLE001 -- raised again by the caller's thread
+        except BaseException as err:  # noqa: BLE001 -- logged by the caller's thread
             self._start_error = err
 
     def _started(self) -> None:
-        """Wait for :meth:`start` (if called); raise what it raised (a scheduler out of
-        reach)."""
+        """Wait for :meth:`start` (if called): the local cluster started, or what stopped
+        it logged (connecting again raises it)."""
         if self._starting is not None:
             self._starting.join()
             self._starting = None
         err, self._start_error = self._start_error, None
-        if isinstance(err, UserError):
-            raise err
-        if err is not None:  # the workers will say it again when they get the points
+        if err is not None:
             log.debug("starting the Dask workers: %s", describe(err))
 
     def _connect(self):
@@ -465,8 +463,7 @@ class DaskBackend(Backend):
             _check_modules(client.run(missing_modules, modules))
 
     def close(self) -> None:
-        with contextlib.suppress(Exception):  # (a start that failed: nothing to close)
-            self._started()
+        self._started()
         if self._client is not None:
             for name in self._plugins if self._client.status == "running" else ():
                 with contextlib.suppress(OSError, ValueError):  # dropped by the scheduler
