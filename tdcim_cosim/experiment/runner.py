@@ -380,8 +380,8 @@ def _run(experiment: Experiment, spec, model: FMUModel, components, progress,
                                                trajectory, controller, key)
     description = template.description
     derived = template.derived
-    set_run_values(description, experiment, model, trajectory, controller,
-                   components=components, spec=spec, memo=derived)
+    start = set_run_values(description, experiment, model, trajectory, controller,
+                           components=components, spec=spec, memo=derived)
     try:
         system = start_system(experiment, template)
     except SimulationError as err:  # the FMU refused a parameter or failed to initialise
@@ -394,9 +394,8 @@ def _run(experiment: Experiment, spec, model: FMUModel, components, progress,
     outcome = None
     try:
         notes = []
-        if experiment.plant.initial_state == "from_reference":  # checked (initial_state)
-            q_d, qd_d, _ = trajectory.sample(experiment.start_time)
-            notes = check_initial_state(experiment, system, model, q_d, qd_d)
+        if start is not None:  # the plant started from the reference: checked
+            notes = check_initial_state(experiment, system, model, *start)
         execution = _execution(template, experiment, system, storage, progress)
         outcome = execution.run(experiment.n_steps)
     finally:
@@ -424,9 +423,11 @@ def _key(experiment: Experiment, spec, model: FMUModel, components, trajectory,
 def _template(experiment: Experiment, spec, model: FMUModel, components, trajectory,
               controller, key: tuple | None) -> RunTemplate:
     """A new template: the run's description and what is derived from it once."""
+    derived: dict = {}
     description = describe_system(experiment, model, trajectory, controller,
-                                  components=components, spec=spec)
-    return RunTemplate(key, description, {"signals": _signals(experiment, description)})
+                                  components=components, spec=spec, memo=derived)
+    derived["signals"] = _signals(experiment, description)
+    return RunTemplate(key, description, derived)
 
 
 def _execution(template: RunTemplate, experiment: Experiment, system: System,
@@ -469,10 +470,11 @@ def _extra_units(experiment: Experiment, model: FMUModel,
 
 def describe_system(experiment: Experiment, model: FMUModel, trajectory: Trajectory,
                     controller, *, components: dict[str, FMUModel] | None = None,
-                    spec=None) -> SystemDescription:
+                    spec=None, memo: dict | None = None) -> SystemDescription:
     """The system description of one run: reference, controller, plant, the components
     and the connections (see the module docstring). ``controller`` is a Python controller
-    or, for an entry ``spec`` with ``fmu``, the controller FMU (slave ``ctrl``)."""
+    or, for an entry ``spec`` with ``fmu``, the controller FMU (slave ``ctrl``);
+    ``memo`` as :func:`set_run_values`'s."""
     plant = experiment.plant
     port_map, types = plant.port_map, plant.joint_kinds
     ports = port_map.mapping()
@@ -498,18 +500,19 @@ def describe_system(experiment: Experiment, model: FMUModel, trajectory: Traject
         if Connection.parse(text).target not in targets:
             description.connect(text)
     set_run_values(description, experiment, model, trajectory, controller,
-                   components=components, spec=spec)
+                   components=components, spec=spec, memo=memo)
     return description
 
 
 def set_run_values(description: SystemDescription, experiment: Experiment, model: FMUModel,
                    trajectory: Trajectory, controller, *,
                    components: dict[str, FMUModel] | None = None, spec=None,
-                   memo: dict | None = None) -> None:
+                   memo: dict | None = None) -> tuple[Sequence[float], Sequence[float]] | None:
     """Set on a description of :func:`describe_system` what differs between runs of one
     structure: the slaves' parameters (the plant's start state from the reference where
     asked), the reference's trajectory and the controller (a Python controller on block
-    ``ctrl``; a controller FMU's parameters).
+    ``ctrl``; a controller FMU's parameters). Returns the reference's (q_d, qd_d) at the
+    start time that the plant starts from, None where it does not.
 
     ``memo`` (of the runs of one template: the same FMUs and sections but their
     parameters) keeps the slaves' parameters of the values they were computed from (as
@@ -521,7 +524,8 @@ def set_run_values(description: SystemDescription, experiment: Experiment, model
         q_d, qd_d, _ = trajectory.sample(experiment.start_time)
     slaves["plant"].parameters = _memo(
         memo, ("plant", repr(plant.parameters), _bits(q_d), _bits(qd_d)),
-        lambda: _plant_parameters(experiment, model, trajectory))
+        lambda: _parameters(model, plant.parameters) if q_d is None
+        else plant_parameters_at(experiment, model, q_d, qd_d))
     for c in experiment.components:
         slaves[c.name].parameters = _memo(
             memo, (c.name, repr(c.parameters)),
@@ -531,6 +535,7 @@ def set_run_values(description: SystemDescription, experiment: Experiment, model
         slaves["ctrl"].parameters = _controller_parameters(experiment, controller, spec)
     else:
         blocks["ctrl"].controller = controller
+    return None if q_d is None else (q_d, qd_d)
 
 
 def _plant_port_units(types: Sequence[str], ports: dict[str, list[str]]
