@@ -475,6 +475,7 @@ class NativeLoop:
         self._iteration_reads: list[OutputPort] = []
         self._references: list[tuple[TrajectoryBlock, _Reference]] = []
         self._controllers: list[tuple[ControllerBlock, ControlLaw, _Controller]] = []
+        self._bound_lists: tuple | None = None  # the guard's lists the bounds are made of
         blocks = [self._block(e) for e in system.evaluations()]
         p.blocks, p.n_blocks = self._keep_array(_Block, blocks), len(blocks)
         p.through_writes = self._ports(self._through_writes)
@@ -684,7 +685,7 @@ class NativeLoop:
             p.time = _address(r._time, "the recorder's time")
             p.table = _address(r._table, "the recorder's table")
         lists = (self.guard._single, self.guard._pairs) if self.guard is not None else ()
-        if getattr(self, "_bound_lists", None) != lists:  # made again by set_bounds
+        if self._bound_lists != lists:  # made again by set_bounds
             self._bound_lists = lists
             self._bounds = [] if not lists else (
                 [(b, _Bound(i, -1, limit)) for i, limit, b in lists[0]]

@@ -355,7 +355,7 @@ def _save(fig: Figure, path: Path) -> Path:
     half of matplotlib's savefig time, which encodes through Pillow)."""
     _only_ticks_in_view(fig)
     fig.canvas.draw()
-    return write_png(path, np.asarray(fig.canvas.buffer_rgba()), dpi=DPI, text=_SOFTWARE)
+    return write_png(path, np.asarray(fig.canvas.buffer_rgba()), dpi=fig.dpi, text=_SOFTWARE)
 
 
 _SOFTWARE = {"Software": f"Matplotlib version{matplotlib.__version__}, https://matplotlib.org/"}
