@@ -7,7 +7,8 @@ same FMU, with the point's controller, estimator, friction and divergence bounds
 run of the sweep, summed (diverged runs stop where the guard stops them; a diverging
 plant makes doStep dearer), divided by the workers for the wall time.
 Each sweep is timed whole, as ``tdcim-cosim sweep`` runs it without a store: the parent
-preparing the points, the workers starting (a fresh pool per sweep), running and
+preparing the points, the workers starting (a fresh pool per sweep, forked from a fresh
+forkserver that imports for them, as in a command of its own), running and
 returning them. CPU time is the parent's plus that of the worker processes (read from
 ``/proc`` before the pool closes, their start-up included). With ``--dask`` the local
 cluster is timed twice: started with the sweep, and already running ("dask started",
@@ -90,13 +91,21 @@ def _server_cpu() -> float:
     return _process_cpu(pid, children=False) if pid else 0.0  # the workers are its children
 
 
+def _stop_forkserver() -> None:
+    """Stop this process's forkserver (if running): the next pool or local cluster starts
+    one, which imports for its workers again."""
+    from multiprocessing import forkserver
+
+    forkserver._forkserver._stop()
+
+
 def _workers_cpu(backend: Backend) -> float:
     """CPU seconds of the backend's worker processes so far (their start included; for
     local workers, the forkserver's too: its imports serve them all)."""
     if isinstance(backend, LocalBackend):
         return sum(_process_cpu(pid) for pid in backend._pool._processes) + _server_cpu()
     times = backend._client.run(_tree_cpu)  # this script's function, sent by value
-    return sum(times.values())
+    return sum(times.values()) + _server_cpu()  # a local cluster's are forked from it
 
 
 def _tree_cpu() -> float:
@@ -113,16 +122,17 @@ def sweep(make_backend, base, points, *, started: bool = False
     The wall time ends when the results are in (as the throughput ``tdcim-cosim sweep``
     reports); closing the backend (stopping a local cluster: a fraction of a second) is
     timed apart."""
+    if not started:  # its server starts with it too, as in a command of its own
+        _stop_forkserver()
     backend: Backend = make_backend()
-    before = 0.0
     if started:
         backend._connect().wait_for_workers(backend.n_workers)
-        before = _workers_cpu(backend)
-    cpu, server, wall = _cpu(), _server_cpu(), time.perf_counter()
+    before = _workers_cpu(backend) if started else _server_cpu()
+    cpu, wall = _cpu(), time.perf_counter()
     try:
         results = evaluate(base, points, backend=backend, progress=False)
         wall = time.perf_counter() - wall
-        cpu, workers = _cpu() - cpu, _workers_cpu(backend) - server - before
+        cpu, workers = _cpu() - cpu, _workers_cpu(backend) - before
     finally:
         close = time.perf_counter()
         backend.close()

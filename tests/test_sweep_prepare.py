@@ -208,3 +208,24 @@ def test_a_local_dask_cluster_starts_while_the_points_are_prepared(base):
         assert list(imported.values()) == [True]
         results = evaluate(base, [{MBAR: 0.5}], backend=dask, progress=False)
     assert results[0].status == "ok", results[0].error
+
+
+def test_a_local_dask_clusters_workers_are_forked_with_their_imports_done():
+    """The workers of a local cluster come from the forkserver that DaskBackend starts
+    as it is made, which imported Dask and the worker module for all of them: each
+    worker's parent is that server, and the module is there before any call."""
+    from multiprocessing import forkserver
+
+    from tdcim_cosim.sweep.backends import WORKER_MODULE, DaskBackend
+    from tdcim_cosim.sweep.worker import run_points
+
+    assert run_points.__module__ == WORKER_MODULE
+    with DaskBackend(n_workers=2) as dask:
+        server = forkserver._forkserver._forkserver_pid
+        client = dask._connect()
+        client.wait_for_workers(2)
+        parents = client.run(eval, "__import__('os').getppid()")
+        imported = client.run(eval, f"{WORKER_MODULE!r} in __import__('sys').modules")
+    assert server is not None, "no forkserver was started for the local cluster"
+    assert sorted(parents.values()) == [server, server]
+    assert list(imported.values()) == [True, True]

@@ -20,12 +20,19 @@ lost scheduler ends the points not yet computed with an error saying so.
 The local cluster is started with Dask's background work slowed down (:data:`LOCAL_CLUSTER`):
 idle, its default ticks, monitors and statistical profiler take about a sixth of a CPU
 (the scheduler and the nannies 7 %, each worker 5 %), which on a small machine the
-points' runs would otherwise give up.
+points' runs would otherwise give up. Its workers are forked from a ``forkserver``
+(where there is one) started as the backend is made: the server imports Dask and the
+sweep's worker once, while this process imports Dask, and the workers start with them
+imported (spawned, each would import them itself, for a second or more). As with Dask's
+own ``forkserver`` method, the variables of ``distributed.nanny.pre-spawn-environ``
+(``OMP_NUM_THREADS=1`` and so on) reach the workers after numpy is imported: set them in
+the shell to have numpy's thread pools follow them.
 """
 
 from __future__ import annotations
 
 import contextlib
+import importlib.util
 import logging
 import multiprocessing
 import os
@@ -55,6 +62,9 @@ LOCAL_CLUSTER = {
 }
 """Dask settings of the local cluster (its defaults in brackets): idle, it then takes 3 % of
 a CPU instead of 17 % (two workers); there is no dashboard to feed."""
+WORKER_MODULE = "tdcim_cosim.sweep.worker"
+"""The module of the function the workers of a sweep run
+(:func:`~tdcim_cosim.sweep.worker.run_points`)."""
 log = logging.getLogger(__name__)
 
 
@@ -121,8 +131,10 @@ def describe(err: BaseException) -> str:
 
 
 class LocalBackend(Backend):
-    """A pool of ``workers`` local processes (``forkserver`` start where available, else
-    ``spawn``: a clean interpreter per worker, each with its own FMU instance).
+    """A pool of ``workers`` local processes, each with its own FMU instances: forked from
+    a ``forkserver`` started as the backend is made, which imports the sweep's worker for
+    all of them while this process goes on (where there is none, spawned: a clean
+    interpreter per worker, which imports it itself).
 
     A worker that dies (a point that kills its process) is replaced: the pool is made
     anew and the calls that had not ended are submitted again — those that were not
@@ -144,34 +156,27 @@ class LocalBackend(Backend):
         self._pool: ProcessPoolExecutor | None = None
         self._files: Path | None = None  # the workers' file cache, a temporary folder
         self._starting: threading.Thread | None = None
+        self._context = forkserver([WORKER_MODULE]) or multiprocessing.get_context("spawn")
 
     @property
     def workers(self) -> int:
         return self._workers
 
-    def _executor(self, preload: str) -> ProcessPoolExecutor:
-        """The pool; under forkserver the server imports ``preload`` (the module of the
-        function mapped) once, and every worker forked from it starts with it imported
-        (no second of imports per worker)."""
+    def _executor(self) -> ProcessPoolExecutor:
         if self._pool is None:
-            if "forkserver" in multiprocessing.get_all_start_methods():
-                context = multiprocessing.get_context("forkserver")
-                context.set_forkserver_preload([preload])  # before the server starts
-            else:
-                context = multiprocessing.get_context("spawn")
             self._files = Path(tempfile.mkdtemp(prefix="tdcim-sweep-files-"))
-            self._pool = ProcessPoolExecutor(max_workers=self._workers, mp_context=context,
+            self._pool = ProcessPoolExecutor(max_workers=self._workers, mp_context=self._context,
                                              initializer=use_cache, initargs=(self._files,))
         return self._pool
 
     def start(self, fn: Callable[[Any], Any]) -> None:
         # in a thread: the first worker waits for the forkserver's imports (a second)
-        self._starting = threading.Thread(target=self._start, args=(fn.__module__,),
-                                          daemon=True, name="start the workers")
+        self._starting = threading.Thread(target=self._start, daemon=True,
+                                          name="start the workers")
         self._starting.start()
 
-    def _start(self, preload: str) -> None:
-        pool = self._executor(preload)
+    def _start(self) -> None:
+        pool = self._executor()
         for _ in range(self._workers):  # a call each: the pool starts its processes
             pool.submit(os.getpid)
 
@@ -214,7 +219,7 @@ class LocalBackend(Backend):
         """Submit ``batch``; yield its calls as they end; return those lost to a dead
         worker (the pool is then closed)."""
         self._started()
-        pool = self._executor(fn.__module__)
+        pool = self._executor()
         if bundle is not None:
             install(bundle.files, self._files)
         futures = {pool.submit(_tracked, fn, items[i], started / str(i)): i for i in batch}
@@ -261,6 +266,23 @@ class LocalBackend(Backend):
         return f"LocalBackend(workers={self._workers})"
 
 
+def forkserver(preload: list[str]) -> multiprocessing.context.BaseContext | None:
+    """The ``forkserver`` context, its server started now (None where there is none).
+
+    The server imports the modules ``preload`` as it starts, in the background, and every
+    worker forked from it starts with them imported (not a second or more of imports per
+    worker). It is one per process: a server already running keeps what it imported.
+    """
+    if "forkserver" not in multiprocessing.get_all_start_methods():
+        return None
+    from multiprocessing import forkserver as server
+
+    context = multiprocessing.get_context("forkserver")
+    context.set_forkserver_preload(preload)
+    server.ensure_running()
+    return context
+
+
 def _tracked(fn: Callable[[Any], Any], item: Any, flag: Path) -> Any:
     """``fn(item)``, with ``flag`` created while it runs (to tell the calls in progress
     when a worker dies)."""
@@ -268,6 +290,10 @@ def _tracked(fn: Callable[[Any], Any], item: Any, flag: Path) -> Any:
     result = fn(item)
     flag.unlink(missing_ok=True)
     return result
+
+
+def _distributed_installed() -> bool:
+    return importlib.util.find_spec("distributed") is not None
 
 
 def _require_distributed() -> None:
@@ -310,6 +336,10 @@ class DaskBackend(Backend):
             raise ValueError("give either a scheduler address or n_workers, not both")
         if n_workers is not None and n_workers < 1:
             raise ValueError(f"n_workers: expected >= 1, got {n_workers}")
+        self._context = None  # the forkserver of a local cluster's workers
+        if address is None and _distributed_installed():
+            # started first: it imports for the workers while this process imports Dask
+            self._context = forkserver(["distributed", WORKER_MODULE])
         _require_distributed()
         self.address = address
         self.n_workers = n_workers
@@ -356,7 +386,7 @@ class DaskBackend(Backend):
             if self.address is None:
                 import dask
 
-                with dask.config.set(LOCAL_CLUSTER):
+                with dask.config.set(self._local_cluster()):
                     self._cluster = LocalCluster(
                         n_workers=self.n_workers or os.cpu_count() or 1, threads_per_worker=1,
                         processes=True, dashboard_address=None, silence_logs=logging.WARNING)
@@ -369,6 +399,19 @@ class DaskBackend(Backend):
                                     f"scheduler within {CONNECT_TIMEOUT} s "
                                     f"({type(err).__name__}: {err})") from None
         return self._client
+
+    def _local_cluster(self) -> dict[str, Any]:
+        """The Dask settings of the local cluster: :data:`LOCAL_CLUSTER`, and its workers
+        forked from the forkserver started by ``__init__``."""
+        if self._context is None:
+            return LOCAL_CLUSTER
+        import distributed.utils
+
+        # Dask would set the server's imports (its own and pandas's) in this process;
+        # they are set and imported by the server already (a private flag: if it goes,
+        # this process only imports more than it needs)
+        distributed.utils._forkserver_preload_set = True
+        return {**LOCAL_CLUSTER, "distributed.worker.multiprocessing-method": "forkserver"}
 
     @property
     def workers(self) -> int:
