@@ -58,7 +58,7 @@ class Command:
     """``tdcim-cosim ARGS`` as a subprocess, tagged so that every process it started can
     be found afterwards, with its own temporary directory and instance counter."""
 
-    def __init__(self, tmp_path: Path, *args: object) -> None:
+    def __init__(self, tmp_path: Path, *args: object, session: bool = False) -> None:
         self.tag = uuid.uuid4().hex
         self.tmp = tmp_path / "tmp"
         self.tmp.mkdir(exist_ok=True)
@@ -67,22 +67,27 @@ class Command:
                "PYTHONPATH": os.pathsep.join([str(tmp_path), os.environ.get("PYTHONPATH", "")])}
         self.proc = subprocess.Popen([sys.executable, "-m", "tdcim_cosim.cli", *map(str, args)],
                                      cwd=tmp_path, env=env, stdout=subprocess.PIPE,
-                                     stderr=subprocess.PIPE, text=True)
+                                     stderr=subprocess.PIPE, text=True,
+                                     start_new_session=session)  # a group of its own
 
     def wait(self, timeout: float = 120) -> tuple[int, str, str]:
         out, err = self.proc.communicate(timeout=timeout)
         return self.proc.returncode, out, err
 
-    def signal_when(self, ready: Callable[[], bool], sig: int, timeout: float = 30
-                    ) -> tuple[int, str, float]:
-        """Send ``sig`` once ``ready()`` (polled); (exit code, stderr, seconds until the
-        command ended)."""
+    def signal_when(self, ready: Callable[[], bool], sig: int, timeout: float = 30, *,
+                    group: bool = False) -> tuple[int, str, float]:
+        """Send ``sig`` once ``ready()`` (polled), to the command's process group with
+        ``group`` (as Ctrl-C in a terminal is; the command started with ``session``);
+        (exit code, stderr, seconds until the command ended)."""
         deadline = time.monotonic() + 120
         while not ready() and self.proc.poll() is None and time.monotonic() < deadline:
             time.sleep(0.05)
         time.sleep(0.5)
         assert self.proc.poll() is None, "the command ended before the signal"
-        self.proc.send_signal(sig)
+        if group:
+            os.killpg(self.proc.pid, sig)
+        else:
+            self.proc.send_signal(sig)
         start = time.monotonic()
         _, err = self.proc.communicate(timeout=timeout)
         return self.proc.returncode, err, time.monotonic() - start
@@ -427,6 +432,45 @@ def test_a_signal_ends_a_sweep_with_stuck_points_and_keeps_the_finished_ones(
     assert {s for s, _ in statuses.values()} == {"ok"}
     assert len(list((tmp_path / "out" / "points").glob("*.json"))) == 9  # a rerun reuses
     assert cmd.leftovers()[0] == []  # no worker, forkserver or child left
+
+
+SLOW = """
+import time
+from tdcim_cosim.controllers.tdc import TDC
+
+class SlowTDC(TDC):
+    def step(self, sample):
+        time.sleep(0.002)
+        return super().step(sample)
+"""
+
+
+def test_ctrl_c_in_a_terminal_ends_a_dask_local_sweep_in_one_line(tmp_path, fault_fmu):
+    """Ctrl-C in a terminal reaches the whole process group, the local cluster's workers
+    too: they leave it to the command (sweep.dask_worker), which says its one line (no
+    worker's traceback, no Dask warning) and keeps the points done; the runs going on end
+    as interrupted, and no process is left. Ten points of 0.3 s runs of a slowed TDC,
+    in Dask's batches of 3, 2, 2, 2, 1."""
+    (tmp_path / "slow.py").write_text(SLOW)
+    path = sweep_experiment(tmp_path, fault_fmu, HANG, **{
+        "plant.parameters.fault_at": [-1] * 10})  # (no fault)
+    data = yaml.safe_load(path.read_text())
+    data.update(duration=0.3, controllers=[{"label": "SLOW", "class": "slow:SlowTDC",
+                                            "params": {"Mbar": 1.0}}])
+    path.write_text(yaml.safe_dump(data))
+    out = tmp_path / "out"
+    cmd = Command(tmp_path, "sweep", path, "-o", out, "-q", "--dask-local", "2",
+                  session=True)
+    code, err, seconds = cmd.signal_when(
+        lambda: len(list((out / "points").glob("*.json"))) >= 2, signal.SIGINT, group=True)
+    stored = len(list((out / "points").glob("*.json")))
+    assert code == 130, (code, err)
+    assert err.splitlines() == [f"tdcim-cosim sweep: interrupted; {stored} of 10 points "
+                                f"done, written to {out} (rerun to compute the others)"], err
+    statuses = [s for s, _ in point_statuses(out).values()]
+    assert 2 <= stored < 10 and statuses.count("ok") == stored, statuses
+    assert cmd.leftovers()[0] == []  # no worker, forkserver or child left
+    assert seconds < 3.0, seconds
 
 
 def test_isolation_keeps_the_paper_figures(tmp_path):

@@ -26,7 +26,8 @@ sweep's worker once, while this process imports Dask, and the workers start with
 imported (spawned, each would import them itself, for a second or more). As with Dask's
 own ``forkserver`` method, the variables of ``distributed.nanny.pre-spawn-environ``
 (``OMP_NUM_THREADS=1`` and so on) reach the workers after numpy is imported: set them in
-the shell to have numpy's thread pools follow them.
+the shell to have numpy's thread pools follow them. Its workers leave Ctrl-C to this
+process (:mod:`tdcim_cosim.sweep.dask_worker`), which stops the sweep and closes them.
 """
 
 from __future__ import annotations
@@ -401,17 +402,23 @@ class DaskBackend(Backend):
         return self._client
 
     def _local_cluster(self) -> dict[str, Any]:
-        """The Dask settings of the local cluster: :data:`LOCAL_CLUSTER`, and its workers
-        forked from the forkserver started by ``__init__``."""
-        if self._context is None:
-            return LOCAL_CLUSTER
+        """The Dask settings of the local cluster: :data:`LOCAL_CLUSTER`, its workers set
+        up by :mod:`~tdcim_cosim.sweep.dask_worker` and forked from the forkserver started
+        by ``__init__``."""
+        import dask
         import distributed.utils
+
+        preload = [*dask.config.get("distributed.worker.preload", []), __package__ +
+                   ".dask_worker"]  # see that module
+        settings = {**LOCAL_CLUSTER, "distributed.worker.preload": preload}
+        if self._context is None:
+            return settings
 
         # Dask would set the server's imports (its own and pandas's) in this process;
         # they are set and imported by the server already (a private flag: if it goes,
         # this process only imports more than it needs)
         distributed.utils._forkserver_preload_set = True
-        return {**LOCAL_CLUSTER, "distributed.worker.multiprocessing-method": "forkserver"}
+        return {**settings, "distributed.worker.multiprocessing-method": "forkserver"}
 
     @property
     def workers(self) -> int:
