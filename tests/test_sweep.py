@@ -16,6 +16,7 @@ import sys
 import time
 from pathlib import Path
 
+import numpy as np
 import pytest
 import yaml
 from sweep_helpers import link_experiment
@@ -218,6 +219,44 @@ def test_outputs_curves_heatmap_and_stability_map(base, local, coarse_local, tmp
     names = {p.name for p in write_outputs(tmp_path, base, spec2, results).plots}
     assert "heatmap_max_abs_error_deg_controllers.params.Mbar_trajectory.acceleration_TDC.png" \
         in names
+
+
+def test_a_sweeps_figures_are_drawn_side_by_side_as_each_alone(base, coarse_local, tmp_path,
+                                                               monkeypatch):
+    """With two CPUs the curves are drawn here and the stability map by a forked helper
+    (outputs.forked.do_all); each PNG has the pixels of the figure drawn alone."""
+    from PIL import Image
+
+    from tdcim_cosim.outputs import forked
+    from tdcim_cosim.sweep import outputs, plots
+
+    monkeypatch.setattr(forked, "_cpus", lambda: 2)
+    for folder in ("together", "alone"):
+        (tmp_path / folder).mkdir()
+
+    def recorded(name, draw):
+        def call(*args, **kwargs):
+            path = draw(*args, **kwargs)
+            (tmp_path / f"{name}.pid").write_text(str(os.getpid()))
+            return path
+        return call
+
+    monkeypatch.setattr(outputs, "plot_curves", recorded("curves", plots.plot_curves))
+    monkeypatch.setattr(outputs, "plot_stability_map",
+                        recorded("map", plots.plot_stability_map))
+    spec = parse_sweep({"grid": {MBAR: [0.6, 1.3, 1.4, 1.9, 2.1]},
+                        "plots": [{"x": MBAR}], "stability_map": {"parameter": MBAR}})
+    together = write_outputs(tmp_path / "together", base, spec, coarse_local,
+                             predict=linear_edge)
+    drawn_by = {name: int((tmp_path / f"{name}.pid").read_text()) for name in ("curves", "map")}
+    assert drawn_by["curves"] == os.getpid() != drawn_by["map"]
+    monkeypatch.setattr(forked, "_cpus", lambda: 1)
+    alone = write_outputs(tmp_path / "alone", base, spec, coarse_local, predict=linear_edge)
+    assert [p.name for p in together.plots] == [p.name for p in alone.plots] == [
+        "curves_max_abs_error_deg_vs_controllers.params.Mbar.png", "stability_map.png"]
+    for a, b in zip(together.plots, alone.plots, strict=True):
+        assert np.array_equal(np.asarray(Image.open(a)), np.asarray(Image.open(b))), a.name
+    assert int((tmp_path / "map.pid").read_text()) == os.getpid()
 
 
 # -- overrides and spec validation ------------------------------------------------------

@@ -351,9 +351,14 @@ def _only_ticks_in_view(fig: Figure) -> None:
 
 
 def _save(fig: Figure, path: Path) -> Path:
-    """Draw ``fig`` (at :data:`DPI`) and write it as PNG (:mod:`tdcim_cosim.outputs.png`:
-    half of matplotlib's savefig time, which encodes through Pillow)."""
     _only_ticks_in_view(fig)
+    return save_png(fig, path)
+
+
+def save_png(fig: Figure, path: Path) -> Path:
+    """Draw ``fig`` (an Agg canvas, at its own dpi) once and write it as PNG
+    (:mod:`tdcim_cosim.outputs.png`): half of matplotlib's savefig time, which encodes
+    through Pillow and, for a figure with a layout engine, draws it twice."""
     fig.canvas.draw()
     return write_png(path, np.asarray(fig.canvas.buffer_rgba()), dpi=fig.dpi, text=_SOFTWARE)
 

@@ -8,6 +8,7 @@ exactly two numeric keys vary, a heat map per label; ``stability_map.png`` (and
 
 from __future__ import annotations
 
+import functools
 import re
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -15,11 +16,16 @@ from pathlib import Path
 from typing import Any
 
 from tdcim_cosim.experiment.schema import Experiment
+from tdcim_cosim.outputs.forked import do_all
 from tdcim_cosim.sweep.engine import PointResult
 from tdcim_cosim.sweep.plots import plot_curves, plot_heatmap, plot_stability_map
 from tdcim_cosim.sweep.spec import PlotSpec, SweepSpec
 from tdcim_cosim.sweep.stability_map import EdgePrediction, StabilityLimit, stability_limits
 from tdcim_cosim.sweep.table import point_rows, varying_columns, write_csv
+
+CURVES_COST = 2.0
+"""Time to draw a figure of curves, relative to a heat map's or the stability map's (how
+:func:`~tdcim_cosim.outputs.forked.do_all` shares them out)."""
 
 
 @dataclass(frozen=True)
@@ -69,11 +75,16 @@ def write_outputs(outdir: Path, base: Experiment, spec: SweepSpec,
 
     rows = point_rows(results)
     csv = write_csv(rows, outdir / "points.csv")
-    plots = [_plot(p, rows, results, outdir, base, spec) for p in plot_specs(spec, results)]
-    plots = [p for group in plots for p in group]
+    specs = plot_specs(spec, results)
+    figures = [functools.partial(_plot, p, rows, results, outdir, base, spec) for p in specs]
+    costs = [CURVES_COST if p.y is None else len(_labels(rows)) for p in specs]
     limits: list[StabilityLimit] = []
     if spec.stability_map is not None:
-        limits = _stability_map(outdir, base, spec, results, plots, predict)
+        limits = _stability_map(outdir, base, spec, results, predict)
+        figures.append(functools.partial(_stability_figure, limits, outdir, base, spec,
+                                         results))
+        costs.append(1.0)
+    plots = [p for group in do_all(figures, costs) for p in group]  # side by side
     report = outdir / "sweep.md"
     report.write_text(render_report(base, spec, results, plots=plots, limits=limits,
                                     backend=backend), encoding="utf-8")
@@ -106,24 +117,33 @@ def _plot(p: PlotSpec, rows: list[dict[str, Any]], results: Sequence[PointResult
         path = outdir / f"curves_{metric}_vs_{_slug(p.x)}.png"
         return [plot_curves(rows, p.x, path, metric=metric, experiment=base, group_by=others,
                             joint=p.joint)]
-    labels = list(dict.fromkeys(r["label"] for r in rows if r.get("label") is not None))
     return [plot_heatmap(rows, p.x, p.y, label,
                          outdir / f"heatmap_{metric}_{_slug(p.x)}_{_slug(p.y)}_{_slug(label)}"
                                   ".png", metric=metric, experiment=base, joint=p.joint)
-            for label in labels]
+            for label in _labels(rows)]
 
 
-def _stability_map(outdir: Path, base: Experiment, spec: SweepSpec,
-                   results: Sequence[PointResult], plots: list[Path],
-                   predict: EdgePrediction | None) -> list[StabilityLimit]:
+def _labels(rows: list[dict[str, Any]]) -> list[str]:
+    return list(dict.fromkeys(r["label"] for r in rows if r.get("label") is not None))
+
+
+def _stability_figure(limits: list[StabilityLimit], outdir: Path, base: Experiment,
+                      spec: SweepSpec, results: Sequence[PointResult]) -> list[Path]:
     sm = spec.stability_map
-    limits = stability_limits(results, sm.parameter, inertia=sm.inertia, step=base.step,
-                              predict=predict)
     xs = [float(r.overrides[sm.parameter]) / sm.inertia for r in results
           if isinstance(r.overrides.get(sm.parameter), (int, float))]
     swept = (min(xs), max(xs)) if xs else None
-    plots.append(plot_stability_map(limits, outdir / "stability_map.png", experiment=base,
-                                    series=sm.series, range_=swept))
+    return [plot_stability_map(limits, outdir / "stability_map.png", experiment=base,
+                               series=sm.series, range_=swept)]
+
+
+def _stability_map(outdir: Path, base: Experiment, spec: SweepSpec,
+                   results: Sequence[PointResult], predict: EdgePrediction | None
+                   ) -> list[StabilityLimit]:
+    """The limits of the stability map, written to stability_map.csv."""
+    sm = spec.stability_map
+    limits = stability_limits(results, sm.parameter, inertia=sm.inertia, step=base.step,
+                              predict=predict)
     rows = [{"label": lim.label, "controller": lim.controller,
              "acceleration": lim.acceleration, **lim.group,
              "bounded_ratio": lim.bounded, "first_unbounded_ratio": lim.unbounded,

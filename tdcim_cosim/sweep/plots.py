@@ -20,6 +20,7 @@ from matplotlib.colors import LogNorm, Normalize
 from matplotlib.figure import Figure
 
 from tdcim_cosim.experiment.schema import Experiment
+from tdcim_cosim.outputs.plots import save_png
 from tdcim_cosim.sweep.points import fmu_variables
 from tdcim_cosim.sweep.stability_map import CONTROLLER_PARAM, StabilityLimit
 from tdcim_cosim.sweep.table import METRIC_UNITS, metric_value
@@ -62,7 +63,7 @@ def metric_label(metric: str, joint: int | None) -> str:
 
 
 def _figure(width: float = 8.0, height: float = 5.0) -> tuple[Figure, Any]:
-    fig = Figure(figsize=(width, height), layout="constrained")
+    fig = Figure(figsize=(width, height), dpi=DPI, layout="constrained")
     FigureCanvasAgg(fig)
     return fig, fig.subplots()
 
@@ -105,8 +106,7 @@ def plot_curves(rows: Sequence[dict[str, Any]], x: str, path: Path, *, metric: s
     ax.grid(True, alpha=0.3)
     if curves:
         ax.legend(fontsize="x-small", loc="upper left", bbox_to_anchor=(1.01, 1.0))
-    fig.savefig(path, dpi=DPI)
-    return path
+    return save_png(fig, path)
 
 
 def short_key(path: str) -> str:
@@ -156,8 +156,7 @@ def plot_heatmap(rows: Sequence[dict[str, Any]], x: str, y: str, label: str, pat
     ax.set_xlabel(axis_label(x, experiment))
     ax.set_ylabel(axis_label(y, experiment))
     ax.set_title(f"{experiment.name}: {label}, {metric}")
-    fig.savefig(path, dpi=DPI)
-    return path
+    return save_png(fig, path)
 
 
 def _ticks(set_ticks, values: list[float], most: int = 12) -> None:
@@ -231,5 +230,4 @@ def plot_stability_map(limits: Sequence[StabilityLimit], path: Path, *,
     ax.set_title(f"{experiment.name}: stability limits")
     ax.grid(True, axis="x", alpha=0.3)
     fig.legend(fontsize="small", loc="outside lower center", ncols=3)
-    fig.savefig(path, dpi=DPI)
-    return path
+    return save_png(fig, path)
