@@ -259,6 +259,26 @@ def test_a_sweeps_figures_are_drawn_side_by_side_as_each_alone(base, coarse_loca
     assert int((tmp_path / "map.pid").read_text()) == os.getpid()
 
 
+def test_the_sweep_command_has_its_linear_edges_from_a_helper(base_dict, tmp_path):
+    """python-control (seconds to import) is imported by a helper on standby while the
+    points run, not by the command (where a thread would hold its GIL): the command's
+    process never imports it, and the map's linear edges are those computed here."""
+    path = _write_sweep(tmp_path / "map.yaml", base_dict, {
+        "grid": {MBAR: [1.3, 1.4]}, "stability_map": {"parameter": MBAR}})
+    script = ("import sys; from tdcim_cosim import cli; code = cli.main(['sweep', "
+              f"{str(path)!r}, '-o', {str(tmp_path / 'out')!r}, '-q', '--workers', '1']); "
+              "print(code, 'control' in sys.modules)")
+    out = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True,
+                         timeout=300, check=True)
+    assert out.stdout.split() == ["0", "False"], out
+    with open(tmp_path / "out" / "stability_map.csv", newline="") as f:
+        linear = {r["label"]: float(r["linear_ratio"]) for r in csv.DictReader(f)}
+    assert linear == {"TDC": pytest.approx(linear_edge("tdc", {}, 0.001, 1.0), abs=1e-12),
+                      "TDCIM": pytest.approx(linear_edge("tdcim", {}, 0.001, 1.0),
+                                             abs=1e-12)}
+    assert round(linear["TDCIM"], 3) == 1.329
+
+
 # -- overrides and spec validation ------------------------------------------------------
 
 

@@ -5,12 +5,12 @@ from __future__ import annotations
 import argparse
 import contextlib
 import importlib
+import json
 import logging
 import os
 import sys
-import threading
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -19,8 +19,10 @@ from tdcim_cosim.commands.run import add_process_arguments, with_process_options
 from tdcim_cosim.errors import UserError
 
 if TYPE_CHECKING:
+    from tdcim_cosim.experiment.schema import Experiment
     from tdcim_cosim.sweep.backends import Backend
     from tdcim_cosim.sweep.engine import PointResult
+    from tdcim_cosim.sweep.spec import SweepSpec
 
 log = logging.getLogger(__name__)
 
@@ -84,7 +86,6 @@ def run(args: argparse.Namespace) -> int:
     from tdcim_cosim.sweep.engine import EvaluationInterrupted, evaluate
     from tdcim_cosim.sweep.outputs import write_outputs
     from tdcim_cosim.sweep.points import expand, load_sweep, sweep_id
-    from tdcim_cosim.sweep.stability_map import predicted_edges
     from tdcim_cosim.sweep.store import claim_outdir
     from tdcim_cosim.sweep.table import point_rows, write_csv
 
@@ -92,35 +93,33 @@ def run(args: argparse.Namespace) -> int:
     experiment, spec = load_sweep(args.experiment)
     experiment = with_process_options(experiment, args)
     points = expand(spec)
-    predict = None
-    if spec.stability_map is not None:
-        sm = spec.stability_map
-        predict = _linear_edge_meanwhile(lambda: predicted_edges(
-            experiment, sm.parameter, points, inertia=sm.inertia))
-    outdir = args.outdir or Path("results") / f"{experiment.name}-sweep"
-    identity = {"id": sweep_id(experiment, spec), "experiment": experiment.name,
-                "source": str(args.experiment), "points": len(points), "version": __version__}
-    with OutdirLock(outdir, "sweep"):
-        resumed = claim_outdir(outdir, identity, force=args.force, keep=(args.experiment,))
-        if resumed and not args.quiet:
-            log.info("sweep: resuming %s", outdir)
-        start = time.perf_counter()
-        interrupted = False
-        with backend:
-            check_memory(experiment, runs_at_once=max(backend.workers, 1))
-            try:
-                results = evaluate(experiment, points, backend=backend, store=outdir,
-                                   progress=not args.quiet)
-            except EvaluationInterrupted as stop:  # write what was computed, then stop
-                results, interrupted = stop.results, True
-            seconds = time.perf_counter() - start
-            where = f"{backend.description}; {throughput(results, seconds)}"
-        with deferred_interrupt():
-            if interrupted:  # the table only: the figures come with the complete sweep
-                write_csv(point_rows(results), outdir / "points.csv")
-            else:
-                outputs = write_outputs(outdir, experiment, spec, results, backend=where,
-                                        predict=predict)
+    with _linear_edges_meanwhile(experiment, spec, points) as predict:
+        outdir = args.outdir or Path("results") / f"{experiment.name}-sweep"
+        identity = {"id": sweep_id(experiment, spec), "experiment": experiment.name,
+                    "source": str(args.experiment), "points": len(points),
+                    "version": __version__}
+        with OutdirLock(outdir, "sweep"):
+            resumed = claim_outdir(outdir, identity, force=args.force,
+                                   keep=(args.experiment,))
+            if resumed and not args.quiet:
+                log.info("sweep: resuming %s", outdir)
+            start = time.perf_counter()
+            interrupted = False
+            with backend:
+                check_memory(experiment, runs_at_once=max(backend.workers, 1))
+                try:
+                    results = evaluate(experiment, points, backend=backend, store=outdir,
+                                       progress=not args.quiet)
+                except EvaluationInterrupted as stop:  # write what was computed, then stop
+                    results, interrupted = stop.results, True
+                seconds = time.perf_counter() - start
+                where = f"{backend.description}; {throughput(results, seconds)}"
+            with deferred_interrupt():
+                if interrupted:  # the table only: the figures come with the complete sweep
+                    write_csv(point_rows(results), outdir / "points.csv")
+                else:
+                    outputs = write_outputs(outdir, experiment, spec, results,
+                                            backend=where, predict=predict)
     _print_contained(results)
     if interrupted:
         done = sum(not r.interrupted for r in results)
@@ -138,27 +137,59 @@ def run(args: argparse.Namespace) -> int:
     return 1 if any(r.status == "error" for r in results) else 0
 
 
-def _linear_edge_meanwhile(expected: Callable[[], list[tuple]]
-                           ) -> Callable[..., float | None]:
-    """:func:`~tdcim_cosim.analysis.linear_check.linear_edge`, its module (python-control:
-    a second or more to import) imported, and the ``expected()`` edges computed (it
-    caches them), in a background thread while the points run."""
-    module = "tdcim_cosim.analysis.linear_check"
+LINEAR_CHECK = "tdcim_cosim.analysis.linear_check"
 
-    def prepare() -> None:
-        linear_edge = importlib.import_module(module).linear_edge
-        for args in expected():
-            with contextlib.suppress(Exception):  # computed again, and said, at the end
-                linear_edge(*args)
 
-    thread = threading.Thread(target=prepare, daemon=True, name="linear stability edges")
-    thread.start()
+@contextlib.contextmanager
+def _linear_edges_meanwhile(experiment: Experiment, spec: SweepSpec,
+                            points: list[dict[str, Any]]) -> Iterator[Callable | None]:
+    """In the block, the stability map's ``predict`` (None without a map):
+    :func:`~tdcim_cosim.analysis.linear_check.linear_edge`, the edges the map will ask
+    for (:func:`~tdcim_cosim.sweep.stability_map.predicted_edges`) computed by a helper
+    process on standby (:class:`~tdcim_cosim.outputs.forked.Standby`) while the points
+    run: it imports python-control (seconds) on a CPU of its own; in a thread here the
+    import would hold the GIL that this process needs to hand out the points and store
+    them. An edge it does not give is computed here."""
+    from tdcim_cosim.outputs.forked import Standby
+    from tdcim_cosim.sweep.stability_map import predicted_edges
 
-    def predict(*args: Any) -> float | None:
-        thread.join()
-        return importlib.import_module(module).linear_edge(*args)
+    sm = spec.stability_map
+    if sm is None:
+        yield None
+        return
+    expected = predicted_edges(experiment, sm.parameter, points, inertia=sm.inertia)
+    known: dict[tuple, float | None] | None = None
+    with Standby((LINEAR_CHECK,)) as helper:
 
-    return predict
+        def predict(*args: Any) -> float | None:
+            nonlocal known
+            if known is None:
+                known = dict(helper.call(f"{__name__}:linear_edges", expected))
+            key = _edge_key(*args)
+            if key in known:
+                return known[key]
+            return importlib.import_module(LINEAR_CHECK).linear_edge(*args)
+
+        yield predict
+
+
+def linear_edges(expected: list[tuple]) -> list[tuple[tuple, float | None]]:
+    """(key, edge) for each of the ``expected`` arguments of
+    :func:`~tdcim_cosim.analysis.linear_check.linear_edge` it computes (one it cannot is
+    computed again, and said, at the end)."""
+    linear_edge = importlib.import_module(LINEAR_CHECK).linear_edge
+    out = []
+    for args in expected:
+        with contextlib.suppress(Exception):
+            out.append((_edge_key(*args), linear_edge(*args)))
+    return out
+
+
+def _edge_key(kind: str, params: dict[str, Any], step: float, M: float) -> tuple:
+    """What a linear edge depends on: all but the controller's own Mbar (the edge is
+    searched over it)."""
+    others = {k: v for k, v in params.items() if k != "Mbar"}
+    return kind, json.dumps(others, sort_keys=True, default=str), step, M
 
 
 def _print_contained(results: list[PointResult]) -> None:
