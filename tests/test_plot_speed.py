@@ -203,6 +203,24 @@ def test_a_helper_on_standby_makes_the_call_and_ends():
         assert standby.call(f"{HERE}:_pid_and_double", 1) == (os.getpid(), 2)  # once only
 
 
+def _pid_after(seconds: float) -> tuple[int, float]:
+    time.sleep(seconds)
+    return os.getpid(), time.monotonic()
+
+
+def test_a_call_sent_ahead_is_made_while_this_process_goes_on():
+    """Standby.send: the helper makes the call at once; result() takes what it made
+    meanwhile (the sweep's linear edges, computed while the points run)."""
+    with forked.Standby(()) as standby:
+        helper = standby.pid
+        standby.send(f"{HERE}:_pid_after", 1.0)
+        time.sleep(1.5)  # this process goes on
+        taken = time.monotonic()
+        pid, made = standby.result()
+    assert pid == helper and made < taken  # made before it was asked for
+    assert _gone(helper)
+
+
 def test_an_unused_helper_on_standby_is_killed_and_reaped():
     with forked.Standby(()) as standby:
         helper = standby.pid

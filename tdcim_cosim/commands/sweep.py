@@ -160,11 +160,12 @@ def _linear_edges_meanwhile(experiment: Experiment, spec: SweepSpec,
     expected = predicted_edges(experiment, sm.parameter, points, inertia=sm.inertia)
     known: dict[tuple, float | None] | None = None
     with Standby((LINEAR_CHECK,)) as helper:
+        helper.send(f"{__name__}:linear_edges", expected)  # computed as soon as imported
 
         def predict(*args: Any) -> float | None:
             nonlocal known
             if known is None:
-                known = dict(helper.call(f"{__name__}:linear_edges", expected))
+                known = dict(helper.result())
             key = _edge_key(*args)
             if key in known:
                 return known[key]

@@ -180,9 +180,9 @@ def _end(helper: _Helper) -> None:
 
 class Standby:
     """A helper process forked now that imports ``modules`` at once, on a CPU of its own,
-    then waits for the one call :meth:`call` sends it (its arguments pickled through a
-    socket, its result and warnings sent back the same way); the warnings of the imports
-    are not shown (the call's are).
+    then waits for the one call :meth:`call` (or :meth:`send`, ahead of :meth:`result`)
+    sends it (its arguments pickled through a socket, its result and warnings sent back
+    the same way); the warnings of the imports are not shown (the call's are).
 
     A call the helper does not answer (its arguments do not pickle, it raised, crashed
     or was killed) is made again here, so that it fails here as it would without the
@@ -195,6 +195,7 @@ class Standby:
 
     def __init__(self, modules: Sequence[str]) -> None:
         self._helper: _Helper | None = None
+        self._call: tuple[str, tuple] | None = None  # sent, its result not yet taken
         if hasattr(os, "fork"):
             with deferred_interrupt():  # a helper forked is a helper ended
                 self._helper = _fork_standby(tuple(modules))
@@ -207,10 +208,24 @@ class Standby:
     def call(self, target: str, *args: object) -> object:
         """``function(*args)``, ``target`` naming the function (``"module:name"``): made
         by the helper (which ends then), else here."""
+        self.send(target, *args)
+        return self.result()
+
+    def send(self, target: str, *args: object) -> None:
+        """Send the call now (the helper makes it once its imports are done, while this
+        process goes on); :meth:`result` gets its value."""
+        self._call = (target, args)
+        if self._helper is not None and not _send_call(self._helper, target, args):
+            self.close()  # (made here by result)
+
+    def result(self) -> object:
+        """The value of the call :meth:`send` sent: made by the helper (which ends then),
+        else here."""
+        (target, args), self._call = self._call, None
         helper, self._helper = self._helper, None
         if helper is not None:
             try:
-                answer = _ask(helper, target, args)
+                answer = _answer(helper)
             finally:
                 _end(helper)
             if answer is not None:
@@ -272,14 +287,22 @@ def _stand_by(modules: tuple[str, ...], sock: socket.socket) -> None:
         os._exit(0)  # no atexit handler, no flush of the parent's buffers
 
 
-def _ask(helper: _Helper, target: str, args: tuple) -> tuple | None:
-    """(value, warnings) of the call made by ``helper``; None if it did not answer."""
+def _send_call(helper: _Helper, target: str, args: tuple) -> bool:
+    """Send ``helper`` its call; False if it could not be sent."""
     try:
         request = pickle.dumps((target, args), protocol=pickle.HIGHEST_PROTOCOL)
     except Exception:  # noqa: BLE001 -- what does not pickle is done here
-        return None
+        return False
     try:
         send_message(helper.pipe, request, pickled=True)
+    except OSError:
+        return False
+    return True
+
+
+def _answer(helper: _Helper) -> tuple | None:
+    """(value, warnings) of the call made by ``helper``; None if it did not answer."""
+    try:
         answer = receive_message(helper.pipe)
         return None if answer is None else answer[0]
     except (OSError, pickle.UnpicklingError, EOFError, ValueError, KeyError):
