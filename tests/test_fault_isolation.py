@@ -355,10 +355,11 @@ def test_a_crashing_sweep_point_fails_only_itself(tmp_path, fault_fmu, backend, 
 
 def test_a_limit_counts_per_run_in_a_batch_and_stops_only_its_point(tmp_path, fault_fmu,
                                                                     monkeypatch):
-    """Five points of three runs in one batch with a timeout of twice what a run takes:
+    """Five points of four runs in one batch with a timeout of twice what a run takes:
     the batch and each point take longer than that, their runs do not, so none is
-    stopped and none is run twice; then the fourth of four points hangs in a doStep: it
-    alone fails, for its call_timeout."""
+    stopped and none is run twice (a margin of 2 both ways, for a machine whose speed
+    moves); then the fourth of four points hangs in a doStep: it alone fails, for its
+    call_timeout."""
     from tdcim_cosim.sweep import files
     from tdcim_cosim.sweep.engine import plan
     from tdcim_cosim.sweep.points import expand, load_sweep
@@ -370,7 +371,9 @@ def test_a_limit_counts_per_run_in_a_batch_and_stops_only_its_point(tmp_path, fa
 
     def prepared(indices: list[int], runs: int = 1, **process):
         data = yaml.safe_load(path.read_text())
-        data.update(duration=20.0, process=process, controllers=CONTROLLERS[:runs])
+        controllers = [*CONTROLLERS, {"label": "TDCIM2", "class": "tdcim",
+                                      "params": {"Mbar": 0.6}}]
+        data.update(duration=20.0, process=process, controllers=controllers[:runs])
         path.write_text(yaml.safe_dump(data))
         base, spec = load_sweep(path)
         p = plan(base, [expand(spec)[i] for i in indices])
@@ -380,9 +383,9 @@ def test_a_limit_counts_per_run_in_a_batch_and_stops_only_its_point(tmp_path, fa
     one = prepared([0])
     run = min(_seconds(run_points, one) for _ in range(2))  # one point alone: not batched
     made = instances(tmp_path)
-    batch = prepared([1, 2, 4, 5, 6], runs=3, timeout=2 * run, call_timeout=0.5)
-    seconds = _seconds(lambda tasks: _statuses(run_points(tasks), [["ok"] * 3] * 5), batch)
-    assert seconds > 5 * 2 * run and instances(tmp_path) == made + 15, (seconds, run)
+    batch = prepared([1, 2, 4, 5, 6], runs=4, timeout=2 * run, call_timeout=0.5)
+    seconds = _seconds(lambda tasks: _statuses(run_points(tasks), [["ok"] * 4] * 5), batch)
+    assert seconds > 5 * 2 * run and instances(tmp_path) == made + 20, (seconds, run)
     hanging = prepared([7, 8, 9, 3], call_timeout=0.5)
     done = run_points(hanging)
     _statuses(done, [["ok"]] * 3 + [["failed"]])
