@@ -51,11 +51,10 @@ def main() -> None:
         times: dict[tuple[str, str], list[float]] = {
             (b, t): [] for b in BACKENDS for t in trees}
         for r in range(args.repeat):
-            for backend, options in BACKENDS.items():
-                for tree, pythonpath in trees.items():
+            for b, (backend, options) in enumerate(BACKENDS.items()):
+                for t, (tree, pythonpath) in enumerate(trees.items()):
                     env = {**os.environ, "PYTHONPATH": pythonpath}
-                    folder = os.path.join(tmp, f"out-{r}-{len(times[backend, tree])}-"
-                                               f"{abs(hash((backend, tree)))}")
+                    folder = os.path.join(tmp, f"out-{r}-{b}-{t}")
                     times[backend, tree].append(sweep_seconds(options, folder, env))
     print(f"tdcim-cosim sweep of the stability map (300 points), whole command, wall s, "
           f"min / median of {args.repeat}")

@@ -33,7 +33,6 @@ process (:mod:`tdcim_cosim.sweep.dask_worker`), which stops the sweep and closes
 from __future__ import annotations
 
 import contextlib
-import importlib.util
 import logging
 import multiprocessing
 import os
@@ -293,10 +292,6 @@ def _tracked(fn: Callable[[Any], Any], item: Any, flag: Path) -> Any:
     return result
 
 
-def _distributed_installed() -> bool:
-    return importlib.util.find_spec("distributed") is not None
-
-
 def _require_distributed() -> None:
     """Raise UserError when Dask distributed (the ``dask`` extra) is not installed."""
     try:
@@ -338,8 +333,7 @@ class DaskBackend(Backend):
         if n_workers is not None and n_workers < 1:
             raise ValueError(f"n_workers: expected >= 1, got {n_workers}")
         self._context = None  # the forkserver of a local cluster's workers
-        if address is None and _distributed_installed():
-            # started first: it imports for the workers while this process imports Dask
+        if address is None:  # started first: it imports for them while this imports Dask
             self._context = forkserver(["distributed", WORKER_MODULE])
         _require_distributed()
         self.address = address
