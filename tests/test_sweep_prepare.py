@@ -229,3 +229,24 @@ def test_a_local_dask_clusters_workers_are_forked_with_their_imports_done():
     assert server is not None, "no forkserver was started for the local cluster"
     assert sorted(parents.values()) == [server, server]
     assert list(imported.values()) == [True, True]
+
+
+def test_the_worker_module_imports_none_of_the_sweeps_parent_side():
+    """What every forkserver imports before its workers start (a worker imports
+    ``tdcim_cosim.sweep.worker``): not the parent's side of a sweep (the engine with
+    tqdm, the points' expansion, the stability map), which the package's names would
+    pull in if they were imported eagerly; those names still work."""
+    import subprocess
+    import sys
+
+    parent_side = ["tdcim_cosim.sweep.engine", "tdcim_cosim.sweep.points",
+                   "tdcim_cosim.sweep.stability_map", "tdcim_cosim.sweep.spec", "tqdm"]
+    code = ("import sys, tdcim_cosim.sweep.worker\n"
+            f"print([m for m in {parent_side!r} if m in sys.modules])\n"
+            "from tdcim_cosim.sweep import evaluate, load_sweep, stability_limits\n"
+            "print(evaluate.__module__, load_sweep.__module__, stability_limits.__module__)")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         check=True).stdout.splitlines()
+    assert out[0] == "[]", f"the worker module imported {out[0]}"
+    assert out[1] == ("tdcim_cosim.sweep.engine tdcim_cosim.sweep.points "
+                      "tdcim_cosim.sweep.stability_map")

@@ -11,15 +11,36 @@ installs them), :mod:`~tdcim_cosim.sweep.worker` (one point in a worker),
 :mod:`~tdcim_cosim.sweep.plots`, :mod:`~tdcim_cosim.sweep.report`,
 :mod:`~tdcim_cosim.sweep.outputs` (the sweep folder) and
 :mod:`~tdcim_cosim.sweep.stability_map` (limits of Mbar/M against the theory).
+
+The names below are imported on first use, so that importing one module of the package
+(a worker imports :mod:`~tdcim_cosim.sweep.worker`) does not import the others.
 """
 
-from tdcim_cosim.sweep.backends import Backend, DaskBackend, LocalBackend
-from tdcim_cosim.sweep.engine import PointResult, evaluate
-from tdcim_cosim.sweep.overrides import apply_overrides
-from tdcim_cosim.sweep.points import expand, load_sweep
-from tdcim_cosim.sweep.spec import SweepSpec, parse_sweep
-from tdcim_cosim.sweep.stability_map import StabilityLimit, bisect_limits, stability_limits
+from __future__ import annotations
 
-__all__ = ["Backend", "DaskBackend", "LocalBackend", "PointResult", "StabilityLimit",
-           "SweepSpec", "apply_overrides", "bisect_limits", "evaluate", "expand",
-           "load_sweep", "parse_sweep", "stability_limits"]
+import importlib
+from typing import Any
+
+_LAZY = {
+    "Backend": "backends", "DaskBackend": "backends", "LocalBackend": "backends",
+    "PointResult": "engine", "evaluate": "engine",
+    "apply_overrides": "overrides",
+    "expand": "points", "load_sweep": "points",
+    "SweepSpec": "spec", "parse_sweep": "spec",
+    "StabilityLimit": "stability_map", "bisect_limits": "stability_map",
+    "stability_limits": "stability_map",
+}
+
+__all__ = sorted(_LAZY)
+
+
+def __getattr__(name: str) -> Any:
+    if name in _LAZY:
+        value = getattr(importlib.import_module(f"{__name__}.{_LAZY[name]}"), name)
+        globals()[name] = value
+        return value
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+def __dir__() -> list[str]:
+    return sorted({*globals(), *_LAZY})
