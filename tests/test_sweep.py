@@ -373,3 +373,27 @@ def test_a_batch_of_points_in_one_child_equals_each_point_run_alone(tmp_path, mo
     assert [entries for entries, _ in batch] == alone
     assert {r["status"] for entries in alone for r in entries} == {"ok", "failed"}
     assert [r["points"] for r in alone[2]] == [346, 9]  # Mbar = 2: both diverge
+
+
+def test_failed_runs_are_crosses_in_a_strip_above_the_curves(base, coarse_local):
+    """A curve's failed runs are crosses at their Mbar in a strip of their own above the
+    curves (a row per curve with failures, its colour), never among the curves' points."""
+    from tdcim_cosim.sweep.plots import curves_figure
+    from tdcim_cosim.sweep.table import point_rows
+
+    rows = point_rows(coarse_local)
+    fig = curves_figure(rows, MBAR, metric="max_abs_error_deg", experiment=base)
+    strip, ax = fig.axes
+    colour = {line.get_label(): line.get_color() for line in ax.get_lines()}
+    crosses = [(list(line.get_xdata()), list(line.get_ydata()), line.get_color())
+               for line in strip.get_lines()]
+    assert crosses == [([2.1], [0], colour["TDC"]),
+                       ([1.4, 1.9, 2.1], [1, 1, 1], colour["TDCIM"])]
+    assert {label: list(line.get_xdata()) for label, line in
+            zip(colour, ax.get_lines(), strict=True)} == {"TDC": [0.6, 1.3, 1.4, 1.9],
+                                                          "TDCIM": [0.6, 1.3]}
+    assert all(line.get_marker() == "." for line in ax.get_lines())
+    fig.canvas.draw()
+    assert strip.get_window_extent().y0 > ax.get_window_extent().y1  # above, apart
+    ok = [r for r in rows if r["status"] == "ok"]
+    assert len(curves_figure(ok, MBAR, metric="max_abs_error_deg", experiment=base).axes) == 1

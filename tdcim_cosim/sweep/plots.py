@@ -1,7 +1,7 @@
 """Figures of a sweep (PNG, matplotlib without pyplot).
 
 - :func:`plot_curves`: a metric against one swept key, one curve per controller label
-  (and per value of the other varying keys); failed points are crosses on the top edge.
+  (and per value of the other varying keys); failed runs are crosses in a strip above.
 - :func:`plot_heatmap`: a metric over two swept keys for one label; failed cells crossed.
 - :func:`plot_stability_map`: per curve, the largest bounded Mbar/M, with the theory.
 """
@@ -76,11 +76,47 @@ def _number(value: Any) -> float | None:
 def plot_curves(rows: Sequence[dict[str, Any]], x: str, path: Path, *, metric: str,
                 experiment: Experiment, group_by: Sequence[str] = (),
                 joint: int | None = None) -> Path:
-    """``metric`` against swept key ``x``: a curve per label and per value of ``group_by``.
+    """``metric`` against swept key ``x``: a curve per label and per value of ``group_by``
+    (:func:`curves_figure`), written to ``path``."""
+    return save_png(curves_figure(rows, x, metric=metric, experiment=experiment,
+                                  group_by=group_by, joint=joint), path)
 
-    Runs that failed are drawn as crosses on the top edge at their x.
-    """
-    fig, ax = _figure(11.0, 5.5)
+
+def curves_figure(rows: Sequence[dict[str, Any]], x: str, *, metric: str,
+                  experiment: Experiment, group_by: Sequence[str] = (),
+                  joint: int | None = None) -> Figure:
+    """The figure of :func:`plot_curves`. Runs that failed are crosses at their x in a
+    strip above the curves, a row per curve with failed runs (in the legend's order and
+    the curve's colour), so that they never hide a curve's points."""
+    curves = _curves(rows, x, metric, joint, group_by)
+    failing = [name for name, points in curves.items() if not all(ok for *_, ok in points)]
+    fig, ax, strip = _axes_for(len(failing))
+    for name, points in curves.items():
+        points.sort()
+        ok = [(a, b) for a, b, good in points if good]
+        (line,) = ax.plot(*zip(*ok, strict=True) if ok else ([], []), marker=".", label=name)
+        bad = [a for a, _, good in points if not good]
+        if bad:
+            strip.plot(bad, [failing.index(name)] * len(bad), "x", color=line.get_color())
+    _log_if_wide(ax, [b for pts in curves.values() for _, b, good in pts if good])
+    ax.set_xlabel(axis_label(x, experiment))
+    ax.set_ylabel(metric_label(metric, joint))
+    (strip or ax).set_title(f"{experiment.name}: {metric}")
+    ax.grid(True, alpha=0.3)
+    if strip is not None:
+        _failed_strip(strip, len(failing))
+    if curves:
+        ax.legend(fontsize="x-small", loc="upper left", bbox_to_anchor=(1.01, 1.0))
+    return fig
+
+
+STRIP_ROW = 0.14
+"""Height of a row of the failed-runs strip of :func:`plot_curves` [in]."""
+
+
+def _curves(rows: Sequence[dict[str, Any]], x: str, metric: str, joint: int | None,
+            group_by: Sequence[str]) -> dict[str, list[tuple[float, float, bool]]]:
+    """Curve name -> its (x, metric, run ok) points, in the rows' order."""
     curves: dict[str, list[tuple[float, float, bool]]] = {}
     for row in rows:
         xv = _number(row.get(x))
@@ -90,23 +126,28 @@ def plot_curves(rows: Sequence[dict[str, Any]], x: str, path: Path, *, metric: s
                                       for k in group_by)
         curves.setdefault(name, []).append((xv, metric_value(row, metric, joint),
                                             row["status"] == "ok"))
-    top = ax.get_xaxis_transform()
-    for i, (name, points) in enumerate(curves.items()):
-        points.sort()
-        ok = [(a, b) for a, b, good in points if good]
-        bad = [a for a, _, good in points if not good]
-        (line,) = ax.plot(*zip(*ok, strict=True) if ok else ([], []), marker=".", label=name)
-        if bad:
-            ax.plot(bad, [0.98 - 0.025 * i] * len(bad), "x", color=line.get_color(),
-                    transform=top, clip_on=False)
-    _log_if_wide(ax, [b for pts in curves.values() for _, b, good in pts if good])
-    ax.set_xlabel(axis_label(x, experiment))
-    ax.set_ylabel(metric_label(metric, joint))
-    ax.set_title(f"{experiment.name}: {metric} (x at top: run failed/diverged)")
-    ax.grid(True, alpha=0.3)
-    if curves:
-        ax.legend(fontsize="x-small", loc="upper left", bbox_to_anchor=(1.01, 1.0))
-    return save_png(fig, path)
+    return curves
+
+
+def _axes_for(failing: int) -> tuple[Figure, Any, Any]:
+    """(figure, curves axes, failed-runs strip above them or None) for ``failing``
+    curves with failed runs."""
+    if not failing:
+        fig, ax = _figure(11.0, 5.5)
+        return fig, ax, None
+    strip_height = 0.25 + STRIP_ROW * failing
+    fig = Figure(figsize=(11.0, 5.5 + strip_height), dpi=DPI, layout="constrained")
+    FigureCanvasAgg(fig)
+    strip, ax = fig.subplots(2, 1, sharex=True, height_ratios=[strip_height, 5.5])
+    return fig, ax, strip
+
+
+def _failed_strip(strip, rows: int) -> None:
+    strip.set_ylim(rows - 0.5, -0.5)  # the first curve on top, as in the legend
+    strip.set_yticks([])
+    strip.set_ylabel("failed runs\n(legend order)", rotation=0, ha="right", va="center")
+    strip.tick_params(axis="x", labelbottom=False)
+    strip.grid(True, axis="x", alpha=0.3)
 
 
 def short_key(path: str) -> str:
