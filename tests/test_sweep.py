@@ -397,3 +397,13 @@ def test_failed_runs_are_crosses_in_a_strip_above_the_curves(base, coarse_local)
     assert strip.get_window_extent().y0 > ax.get_window_extent().y1  # above, apart
     ok = [r for r in rows if r["status"] == "ok"]
     assert len(curves_figure(ok, MBAR, metric="max_abs_error_deg", experiment=base).axes) == 1
+
+
+def test_no_two_of_twelve_curves_look_alike(base):
+    from tdcim_cosim.sweep.plots import curves_figure
+
+    rows = [{MBAR: m, "label": f"C{i}", "status": "ok", "max_abs_error_deg_1": m * (i + 1)}
+            for i in range(12) for m in (0.5, 1.0)]
+    fig = curves_figure(rows, MBAR, metric="max_abs_error_deg", experiment=base)
+    looks = [(line.get_color(), line.get_linestyle()) for line in fig.axes[0].get_lines()]
+    assert len(looks) == 12 and len(set(looks)) == 12, looks

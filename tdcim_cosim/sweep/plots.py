@@ -91,10 +91,11 @@ def curves_figure(rows: Sequence[dict[str, Any]], x: str, *, metric: str,
     curves = _curves(rows, x, metric, joint, group_by)
     failing = [name for name, points in curves.items() if not all(ok for *_, ok in points)]
     fig, ax, strip = _axes_for(len(failing))
-    for name, points in curves.items():
+    for i, (name, points) in enumerate(curves.items()):
         points.sort()
         ok = [(a, b) for a, b, good in points if good]
-        (line,) = ax.plot(*zip(*ok, strict=True) if ok else ([], []), marker=".", label=name)
+        (line,) = ax.plot(*zip(*ok, strict=True) if ok else ([], []), marker=".", label=name,
+                          color=f"C{i % 10}", linestyle=LINE_STYLES[i // 10 % len(LINE_STYLES)])
         bad = [a for a, _, good in points if not good]
         if bad:
             strip.plot(bad, [failing.index(name)] * len(bad), "x", color=line.get_color())
@@ -109,6 +110,10 @@ def curves_figure(rows: Sequence[dict[str, Any]], x: str, *, metric: str,
         ax.legend(fontsize="x-small", loc="upper left", bbox_to_anchor=(1.01, 1.0))
     return fig
 
+
+LINE_STYLES = ("-", "--", ":", "-.")
+"""Line style of the curves of :func:`plot_curves`, a new one every ten curves (the ten
+colours of matplotlib's cycle), so that no two curves look alike up to forty."""
 
 STRIP_ROW = 0.14
 """Height of a row of the failed-runs strip of :func:`plot_curves` [in]."""
