@@ -2,7 +2,9 @@
 runs it (issue 15): ``tdcim-cosim sweep experiments/stability_map_1dof.yaml -o NEW -q``
 with 2 local workers and on a local Dask cluster of 2 workers, each in a fresh process
 into a new folder: imports, the points prepared, the workers (or cluster) started, the
-300 points run and stored, the linear edges, the figures, sweep.md.
+300 points run and stored, the linear edges, the figures, sweep.md. Then the same command
+with 2 local workers run again into its folder, as after an interrupt or to redraw the
+figures: every point reused, the linear edges read back.
 
 ``--baseline REV`` runs the code of git revision REV too (as ``bench_run.py`` does:
 exported into a temporary folder, first on ``PYTHONPATH``), interleaved with this
@@ -26,6 +28,8 @@ from bench_run import export
 from tdcim_cosim.paths import EXPERIMENTS
 
 BACKENDS = {"local, 2 workers": ["--workers", "2"], "Dask local, 2 workers": ["--dask-local", "2"]}
+AGAIN = "local, 2 workers, run again"
+"""The local sweep run again into its folder (its points and linear edges reused)."""
 COMMAND = "import sys; from tdcim_cosim.cli import entry; sys.argv[0] = 'tdcim-cosim'; entry()"
 
 
@@ -49,19 +53,21 @@ def main() -> None:
         if args.baseline:
             trees[args.baseline] = export(args.baseline, tmp)
         times: dict[tuple[str, str], list[float]] = {
-            (b, t): [] for b in BACKENDS for t in trees}
+            (b, t): [] for b in [*BACKENDS, AGAIN] for t in trees}
         for r in range(args.repeat):
             for b, (backend, options) in enumerate(BACKENDS.items()):
                 for t, (tree, pythonpath) in enumerate(trees.items()):
                     env = {**os.environ, "PYTHONPATH": pythonpath}
                     folder = os.path.join(tmp, f"out-{r}-{b}-{t}")
                     times[backend, tree].append(sweep_seconds(options, folder, env))
+                    if b == 0:
+                        times[AGAIN, tree].append(sweep_seconds(options, folder, env))
     print(f"tdcim-cosim sweep of the stability map (300 points), whole command, wall s, "
           f"min / median of {args.repeat}")
-    for backend in BACKENDS:
+    for backend in [*BACKENDS, AGAIN]:
         cells = [f"{tree} {min(times[backend, tree]):.2f} / "
                  f"{statistics.median(times[backend, tree]):.2f}" for tree in trees]
-        line = f"  {backend:<22} " + ", ".join(cells)
+        line = f"  {backend:<28} " + ", ".join(cells)
         if args.baseline:
             new, old = times[backend, "this checkout"], times[backend, args.baseline]
             line += (f"; this / {args.baseline} {min(new) / min(old):.2f} / "

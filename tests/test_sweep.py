@@ -271,12 +271,56 @@ def test_the_sweep_command_has_its_linear_edges_from_a_helper(base_dict, tmp_pat
     out = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True,
                          timeout=300, check=True)
     assert out.stdout.split() == ["0", "False"], out
-    with open(tmp_path / "out" / "stability_map.csv", newline="") as f:
-        linear = {r["label"]: float(r["linear_ratio"]) for r in csv.DictReader(f)}
+    linear = _linear_ratios(tmp_path / "out")
     assert linear == {"TDC": pytest.approx(linear_edge("tdc", {}, 0.001, 1.0), abs=1e-12),
                       "TDCIM": pytest.approx(linear_edge("tdcim", {}, 0.001, 1.0),
                                              abs=1e-12)}
     assert round(linear["TDCIM"], 3) == 1.329
+
+
+def _linear_ratios(outdir: Path) -> dict[str, float]:
+    with open(outdir / "stability_map.csv", newline="") as f:
+        return {r["label"]: float(r["linear_ratio"]) for r in csv.DictReader(f)}
+
+
+@pytest.mark.parametrize("kept", ["as written", "of another version", "broken"])
+def test_a_sweep_run_again_in_its_folder_takes_its_linear_edges_from_there(
+        base_dict, tmp_path, monkeypatch, kept):
+    """The first run writes linear_edges.json; a second one into the same folder forks
+    no helper for them (python-control neither imported nor asked) when the file is as
+    the first run wrote it, and computes them again, then rewrites the file, when it was
+    written with another package version or is broken. The edges are the same."""
+    from tdcim_cosim.outputs import forked
+    from tdcim_cosim.sweep import linear_edges
+
+    standbys = []
+    real_init = forked.Standby.__init__
+
+    def counted(self, modules):
+        standbys.append(tuple(modules))
+        real_init(self, modules)
+
+    monkeypatch.setattr(forked.Standby, "__init__", counted)
+    path = _write_sweep(tmp_path / "map.yaml", base_dict, {
+        "grid": {MBAR: [1.3, 1.4]}, "stability_map": {"parameter": MBAR}})
+    command = ["sweep", str(path), "-o", str(tmp_path / "out"), "-q", "--workers", "1"]
+    assert cli.main(command) == 0
+    assert standbys == [(linear_edges.LINEAR_CHECK,)]
+    kept_file = tmp_path / "out" / linear_edges.FILE
+    first = json.loads(kept_file.read_text())
+    assert first["stamp"] == linear_edges.stamp() and len(first["edges"]) == 2
+    if kept == "of another version":
+        kept_file.write_text(json.dumps({**first, "stamp": {**first["stamp"],
+                                                             "version": "0.0.1"}}))
+    elif kept == "broken":
+        kept_file.write_text(kept_file.read_text()[:40])
+    standbys.clear()
+    assert cli.main(command) == 0  # every point reused
+    assert standbys == ([] if kept == "as written" else [(linear_edges.LINEAR_CHECK,)])
+    assert json.loads(kept_file.read_text()) == first
+    assert _linear_ratios(tmp_path / "out") == {
+        "TDC": pytest.approx(linear_edge("tdc", {}, 0.001, 1.0), abs=1e-12),
+        "TDCIM": pytest.approx(linear_edge("tdcim", {}, 0.001, 1.0), abs=1e-12)}
 
 
 # -- overrides and spec validation ------------------------------------------------------

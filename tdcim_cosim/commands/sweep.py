@@ -3,26 +3,20 @@
 from __future__ import annotations
 
 import argparse
-import contextlib
-import importlib
-import json
 import logging
 import os
 import sys
 import time
-from collections.abc import Callable, Iterator
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
 
 from tdcim_cosim import __version__
 from tdcim_cosim.commands.run import add_process_arguments, with_process_options
 from tdcim_cosim.errors import UserError
 
 if TYPE_CHECKING:
-    from tdcim_cosim.experiment.schema import Experiment
     from tdcim_cosim.sweep.backends import Backend
     from tdcim_cosim.sweep.engine import PointResult
-    from tdcim_cosim.sweep.spec import SweepSpec
 
 log = logging.getLogger(__name__)
 
@@ -83,6 +77,7 @@ def run(args: argparse.Namespace) -> int:
     from tdcim_cosim.experiment.runner import check_memory
     from tdcim_cosim.interrupts import deferred_interrupt
     from tdcim_cosim.outputs.folders import OutdirLock
+    from tdcim_cosim.sweep import linear_edges
     from tdcim_cosim.sweep.engine import EvaluationInterrupted, evaluate
     from tdcim_cosim.sweep.outputs import write_outputs
     from tdcim_cosim.sweep.points import expand, load_sweep, sweep_id
@@ -93,8 +88,9 @@ def run(args: argparse.Namespace) -> int:
     experiment, spec = load_sweep(args.experiment)
     experiment = with_process_options(experiment, args)
     points = expand(spec)
-    with _linear_edges_meanwhile(experiment, spec, points) as predict:
-        outdir = args.outdir or Path("results") / f"{experiment.name}-sweep"
+    outdir = args.outdir or Path("results") / f"{experiment.name}-sweep"
+    known = {} if args.force else linear_edges.read(outdir)  # from a run into it before
+    with linear_edges.meanwhile(experiment, spec, points, known) as predict:
         identity = {"id": sweep_id(experiment, spec), "experiment": experiment.name,
                     "source": str(args.experiment), "points": len(points),
                     "version": __version__}
@@ -120,6 +116,8 @@ def run(args: argparse.Namespace) -> int:
                 else:
                     outputs = write_outputs(outdir, experiment, spec, results,
                                             backend=where, predict=predict)
+                    if predict is not None:
+                        linear_edges.keep(outdir, predict, known)
     _print_contained(results)
     if interrupted:
         done = sum(not r.interrupted for r in results)
@@ -135,62 +133,6 @@ def run(args: argparse.Namespace) -> int:
     else:
         _print_errors(results)
     return 1 if any(r.status == "error" for r in results) else 0
-
-
-LINEAR_CHECK = "tdcim_cosim.analysis.linear_check"
-
-
-@contextlib.contextmanager
-def _linear_edges_meanwhile(experiment: Experiment, spec: SweepSpec,
-                            points: list[dict[str, Any]]) -> Iterator[Callable | None]:
-    """In the block, the stability map's ``predict`` (None without a map):
-    :func:`~tdcim_cosim.analysis.linear_check.linear_edge`, the edges the map will ask
-    for (:func:`~tdcim_cosim.sweep.stability_map.predicted_edges`) computed by a helper
-    process on standby (:class:`~tdcim_cosim.outputs.forked.Standby`) while the points
-    run: it imports python-control (seconds) on a CPU of its own; in a thread here the
-    import would hold the GIL that this process needs to hand out the points and store
-    them. An edge it does not give is computed here."""
-    from tdcim_cosim.outputs.forked import Standby
-    from tdcim_cosim.sweep.stability_map import predicted_edges
-
-    sm = spec.stability_map
-    if sm is None:
-        yield None
-        return
-    expected = predicted_edges(experiment, sm.parameter, points, inertia=sm.inertia)
-    known: dict[tuple, float | None] | None = None
-    with Standby((LINEAR_CHECK,)) as helper:
-        helper.send(f"{__name__}:linear_edges", expected)  # computed as soon as imported
-
-        def predict(*args: Any) -> float | None:
-            nonlocal known
-            if known is None:
-                known = dict(helper.result())
-            key = _edge_key(*args)
-            if key in known:
-                return known[key]
-            return importlib.import_module(LINEAR_CHECK).linear_edge(*args)
-
-        yield predict
-
-
-def linear_edges(expected: list[tuple]) -> list[tuple[tuple, float | None]]:
-    """(key, edge) for each of the ``expected`` arguments of
-    :func:`~tdcim_cosim.analysis.linear_check.linear_edge` it computes (one it cannot is
-    computed again, and said, at the end)."""
-    linear_edge = importlib.import_module(LINEAR_CHECK).linear_edge
-    out = []
-    for args in expected:
-        with contextlib.suppress(Exception):
-            out.append((_edge_key(*args), linear_edge(*args)))
-    return out
-
-
-def _edge_key(kind: str, params: dict[str, Any], step: float, M: float) -> tuple:
-    """What a linear edge depends on: all but the controller's own Mbar (the edge is
-    searched over it)."""
-    others = {k: v for k, v in params.items() if k != "Mbar"}
-    return kind, json.dumps(others, sort_keys=True, default=str), step, M
 
 
 def _print_contained(results: list[PointResult]) -> None:

@@ -9,8 +9,9 @@ workers by content), :mod:`~tdcim_cosim.sweep.dask_files` (the Dask worker plugi
 installs them), :mod:`~tdcim_cosim.sweep.worker` (one point in a worker),
 :mod:`~tdcim_cosim.sweep.store` (resumable results), :mod:`~tdcim_cosim.sweep.table`,
 :mod:`~tdcim_cosim.sweep.plots`, :mod:`~tdcim_cosim.sweep.report`,
-:mod:`~tdcim_cosim.sweep.outputs` (the sweep folder) and
-:mod:`~tdcim_cosim.sweep.stability_map` (limits of Mbar/M against the theory).
+:mod:`~tdcim_cosim.sweep.outputs` (the sweep folder),
+:mod:`~tdcim_cosim.sweep.stability_map` (limits of Mbar/M against the theory) and
+:mod:`~tdcim_cosim.sweep.linear_edges` (the map's linear edges, kept in the folder).
 
 The names below are imported on first use, so that importing one module of the package
 (a worker imports :mod:`~tdcim_cosim.sweep.worker`) does not import the others.
