@@ -283,13 +283,16 @@ def _linear_ratios(outdir: Path) -> dict[str, float]:
         return {r["label"]: float(r["linear_ratio"]) for r in csv.DictReader(f)}
 
 
-@pytest.mark.parametrize("kept", ["as written", "of another version", "broken"])
+@pytest.mark.parametrize("kept", ["as written", "of another version", "broken",
+                                  "a folder"])
 def test_a_sweep_run_again_in_its_folder_takes_its_linear_edges_from_there(
         base_dict, tmp_path, monkeypatch, kept):
     """The first run writes linear_edges.json; a second one into the same folder forks
     no helper for them (python-control neither imported nor asked) when the file is as
     the first run wrote it, and computes them again, then rewrites the file, when it was
-    written with another package version or is broken. The edges are the same."""
+    written with another package version or is broken; a place where the file cannot be
+    written (a folder of that name) costs the edges, not the sweep. The edges are the
+    same."""
     from tdcim_cosim.outputs import forked
     from tdcim_cosim.sweep import linear_edges
 
@@ -314,10 +317,14 @@ def test_a_sweep_run_again_in_its_folder_takes_its_linear_edges_from_there(
                                                              "version": "0.0.1"}}))
     elif kept == "broken":
         kept_file.write_text(kept_file.read_text()[:40])
+    elif kept == "a folder":
+        kept_file.unlink()
+        kept_file.mkdir()
     standbys.clear()
     assert cli.main(command) == 0  # every point reused
     assert standbys == ([] if kept == "as written" else [(linear_edges.LINEAR_CHECK,)])
-    assert json.loads(kept_file.read_text()) == first
+    assert kept_file.is_dir() if kept == "a folder" else \
+        json.loads(kept_file.read_text()) == first
     assert _linear_ratios(tmp_path / "out") == {
         "TDC": pytest.approx(linear_edge("tdc", {}, 0.001, 1.0), abs=1e-12),
         "TDCIM": pytest.approx(linear_edge("tdcim", {}, 0.001, 1.0), abs=1e-12)}

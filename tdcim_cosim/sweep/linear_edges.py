@@ -130,7 +130,9 @@ def compute(expected: Sequence[EdgeArgs]) -> list[tuple[str, float | None]]:
 
 
 def keep(folder: Path, predict: Predictor, known: Mapping[str, float | None]) -> None:
-    """Write the edges of ``predict`` to ``folder`` when it knows more than ``known``."""
+    """Write the edges of ``predict`` to ``folder`` when it knows more than ``known``
+    (not at all when the file cannot be written: a later run computes them again)."""
     if predict.edges.keys() - known.keys():
-        write_atomic(folder / FILE, json.dumps({"stamp": stamp(), "edges": predict.edges},
-                                               indent=1, sort_keys=True) + "\n")
+        with contextlib.suppress(OSError):
+            write_atomic(folder / FILE, json.dumps({"stamp": stamp(), "edges": predict.edges},
+                                                   indent=1, sort_keys=True) + "\n")
