@@ -74,6 +74,10 @@ def make_backend(args: argparse.Namespace) -> Backend:
 
 
 def run(args: argparse.Namespace) -> int:
+    # options checked, a missing Dask said, before any work; and the workers' imports
+    # begin (see LocalBackend, DaskBackend) while this process makes its own, matplotlib's
+    # for the figures among them
+    backend = make_backend(args)
     from tdcim_cosim.experiment.runner import check_memory
     from tdcim_cosim.interrupts import deferred_interrupt
     from tdcim_cosim.outputs.folders import OutdirLock
@@ -84,7 +88,6 @@ def run(args: argparse.Namespace) -> int:
     from tdcim_cosim.sweep.store import claim_outdir
     from tdcim_cosim.sweep.table import point_rows, write_csv
 
-    backend = make_backend(args)  # options checked, a missing Dask said, before any work
     experiment, spec = load_sweep(args.experiment)
     experiment = with_process_options(experiment, args)
     points = expand(spec)
