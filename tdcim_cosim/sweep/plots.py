@@ -62,10 +62,11 @@ def metric_label(metric: str, joint: int | None) -> str:
     return f"{metric} ({which}) [{METRIC_UNITS[metric]}]"
 
 
-def _figure(width: float = 8.0, height: float = 5.0) -> tuple[Figure, Any]:
+def _figure(width: float = 8.0, height: float = 5.0, **subplots: Any) -> tuple[Figure, Any]:
+    """A figure of ``width`` x ``height`` [in] and its axes (``Figure.subplots``)."""
     fig = Figure(figsize=(width, height), dpi=DPI, layout="constrained")
     FigureCanvasAgg(fig)
-    return fig, fig.subplots()
+    return fig, fig.subplots(**subplots)
 
 
 def _number(value: Any) -> float | None:
@@ -90,6 +91,7 @@ def curves_figure(rows: Sequence[dict[str, Any]], x: str, *, metric: str,
     the curve's colour), so that they never hide a curve's points."""
     curves = _curves(rows, x, metric, joint, group_by)
     failing = [name for name, points in curves.items() if not all(ok for *_, ok in points)]
+    row = {name: i for i, name in enumerate(failing)}  # its row in the strip
     fig, ax, strip = _axes_for(len(failing))
     for i, (name, points) in enumerate(curves.items()):
         points.sort()
@@ -98,7 +100,7 @@ def curves_figure(rows: Sequence[dict[str, Any]], x: str, *, metric: str,
                           color=f"C{i % 10}", linestyle=LINE_STYLES[i // 10 % len(LINE_STYLES)])
         bad = [a for a, _, good in points if not good]
         if bad:
-            strip.plot(bad, [failing.index(name)] * len(bad), "x", color=line.get_color())
+            strip.plot(bad, [row[name]] * len(bad), "x", color=line.get_color())
     _log_if_wide(ax, [b for pts in curves.values() for _, b, good in pts if good])
     ax.set_xlabel(axis_label(x, experiment))
     ax.set_ylabel(metric_label(metric, joint))
@@ -141,9 +143,8 @@ def _axes_for(failing: int) -> tuple[Figure, Any, Any]:
         fig, ax = _figure(11.0, 5.5)
         return fig, ax, None
     strip_height = 0.25 + STRIP_ROW * failing
-    fig = Figure(figsize=(11.0, 5.5 + strip_height), dpi=DPI, layout="constrained")
-    FigureCanvasAgg(fig)
-    strip, ax = fig.subplots(2, 1, sharex=True, height_ratios=[strip_height, 5.5])
+    fig, (strip, ax) = _figure(11.0, 5.5 + strip_height, nrows=2, sharex=True,
+                               height_ratios=[strip_height, 5.5])
     return fig, ax, strip
 
 
