@@ -14,8 +14,11 @@ returning them. CPU time is the parent's plus that of the worker processes (read
 cluster is timed twice: started with the sweep, and already running ("dask started",
 its start-up outside the clock), as a cluster that serves many sweeps is.
 
-The machine is shared and its speed moves: ``--repeat`` rounds, each the ideal and every
-backend in turn, the min of each shown. Also shown: the CPU time of the parent's
+The machine is shared and its speed moves (by a third within a minute here): ``--repeat``
+rounds, each every backend in turn, each sweep just after the ideal measured again. The
+times shown are the min of the rounds; the ratios to the ideal are those of each sweep
+to the ideal measured just before it (seconds apart, not minutes), the min and median
+of the rounds. Also shown: the CPU time of the parent's
 :func:`~tdcim_cosim.sweep.engine.plan` alone (the points prepared, keyed and packed),
 the serial part of its share.
 
@@ -34,6 +37,7 @@ import logging
 import os
 import resource
 import shutil
+import statistics
 import time
 
 from bench_closed_loop import c_loop_limit, make_case
@@ -58,6 +62,11 @@ def ideal_cpu(base, points) -> tuple[float, int]:
             steps += len(q) - 1
     shutil.rmtree(first.unzip, ignore_errors=True)
     return seconds, steps
+
+
+def _min_median(values: list[float]) -> str:
+    """``min (median)`` of ``values``, two decimals."""
+    return f"{min(values):.2f} ({statistics.median(values):.2f})"
 
 
 def _cpu() -> float:
@@ -177,8 +186,7 @@ def main() -> None:
     parser.add_argument("--points", type=int, default=None, help="first N points only")
     parser.add_argument("--dask", action="store_true", help="also a local Dask cluster")
     parser.add_argument("--repeat", type=int, default=2,
-                        help="rounds (ideal and every backend in each, interleaved); the "
-                             "min of each is shown")
+                        help="rounds (every backend in each, each after the ideal)")
     parser.add_argument("--only", metavar="TEXT",
                         help="only the backends whose name has TEXT ('dask started')")
     args = parser.parse_args()
@@ -195,22 +203,22 @@ def main() -> None:
         backends = {k: v for k, v in backends.items() if args.only in k}
     ideals, plans, rows = [], [], {name: [] for name in backends}
     for _ in range(args.repeat):
-        ideal, ideal_steps = ideal_cpu(base, points)
-        ideals.append(ideal)
         cpu = _cpu()
         plan(base, points)
         plans.append(_cpu() - cpu)
         for name, (_, make, started) in backends.items():
+            ideal, ideal_steps = ideal_cpu(base, points)  # just before: the same speed
+            ideals.append(ideal)
             wall, parent, worker_cpu, steps, close = sweep(make, base, points,
                                                            started=started)
             assert steps == ideal_steps, (steps, ideal_steps)  # the same runs, stopped alike
-            rows[name].append((wall, parent, worker_cpu, close))
+            rows[name].append((wall, parent, worker_cpu, close, ideal))
     ideal, n = min(ideals), len(points)
     print(f"stability map: {n} points; C-loop limit {ideal:.2f} s CPU for {ideal_steps} "
-          f"steps ({ideal / ideal_steps * 1e6:.2f} us/step); min of {args.repeat} rounds "
+          f"steps ({ideal / ideal_steps * 1e6:.2f} us/step); min of {len(ideals)} "
           f"(ideal: {', '.join(f'{x:.2f}' for x in ideals)} s)")
     print(f"{'':<24} {'wall [s]':>9} {'CPU [s]':>8} {'wall/pt [ms]':>13} {'CPU/pt [ms]':>12} "
-          f"{'ideal/pt [ms]':>14} {'CPU/ideal':>10} {'wall/ideal':>11}")
+          f"{'CPU/ideal':>14} {'wall/ideal':>14}")
     walls = {}
     for name, (workers, _, _) in backends.items():
         wall = min(r[0] for r in rows[name])
@@ -218,9 +226,13 @@ def main() -> None:
         cpu = parent + worker_cpu
         walls[name] = wall
         close = min(r[3] for r in rows[name])
+        cpu_ratio = _min_median([(r[1] + r[2]) / r[4] for r in rows[name]])
+        wall_ratio = _min_median([r[0] / (r[4] / workers) for r in rows[name]])
         print(f"{name:<24} {wall:9.2f} {cpu:8.2f} {wall / n * 1e3:13.2f} {cpu / n * 1e3:12.2f} "
-              f"{ideal / n * 1e3:14.2f} {cpu / ideal:10.2f} {wall / (ideal / workers):11.2f}"
+              f"{cpu_ratio:>14} {wall_ratio:>14}"
               f"   (parent {parent:.2f} s, workers {worker_cpu:.2f} s; close {close:.2f} s)")
+    print("(ratios: to the ideal measured just before each sweep; min (median) of "
+          f"{args.repeat} rounds)")
     print(f"plan (prepare, key, pack {n} points): {min(plans):.3f} s CPU")
     ratios = []
     for prefix, what in (("local", "local"), ("dask", "dask (cluster started with the "
