@@ -17,7 +17,13 @@ from cli_helpers import cli
 
 from tdcim_cosim.errors import UserError
 from tdcim_cosim.interrupts import deferred_interrupt
-from tdcim_cosim.outputs.folders import MARKER, OutdirLock, check_replaceable, protected_reason
+from tdcim_cosim.outputs.folders import (
+    MARKER,
+    OutdirLock,
+    check_outdir,
+    check_replaceable,
+    protected_reason,
+)
 from tdcim_cosim.paths import EXPERIMENTS
 from tdcim_cosim.sweep.store import claim_outdir
 
@@ -67,6 +73,34 @@ def test_force_refuses_protected_folders(tmp_path, where, reason):
     assert experiment.is_file() and (tmp_path / "home" / MARKER).is_file()
 
 
+def test_without_force_what_force_would_refuse_says_why_at_once(tmp_path, monkeypatch):
+    """A path that ``--force`` would not replace either is refused with that reason, not
+    with a hint to use ``--force``; a folder we wrote gets the hint."""
+    experiment = short_experiment(tmp_path / "exp")
+    notes = tmp_path / "notes.txt"
+    notes.write_text("mine")
+    proc = cli("run", experiment, "-o", notes)
+    assert proc.returncode == 2
+    assert one_line(proc.stderr) == (f"tdcim-cosim run: error: will not replace "
+                                     f"{str(notes)!r}: it is not a folder; choose a folder "
+                                     "with -o")
+    assert notes.read_text() == "mine"
+    thesis = tmp_path / "thesis"
+    thesis.mkdir()
+    (thesis / "chapter1.tex").write_text("years of work")
+    ours = tmp_path / "ours"
+    ours.mkdir()
+    (ours / MARKER).write_text("{}")
+    monkeypatch.chdir(tmp_path)
+    expected = {thesis: f"no {MARKER} marker", Path("."): "the working folder",
+                ours: "already exists; use --force"}
+    for folder, reason in expected.items():
+        with pytest.raises(UserError) as caught:
+            check_outdir(folder)
+        assert reason in str(caught.value)
+        assert ("--force" in str(caught.value)) == (folder == ours)
+
+
 def test_filesystem_root_is_protected():
     assert protected_reason(Path("/")) is not None
     with pytest.raises(UserError, match="will not replace '/'"):
@@ -104,14 +138,21 @@ def test_sweep_and_tune_force_only_empty_their_own_folders(tmp_path):
     mine = tmp_path / "mine"
     mine.mkdir()
     (mine / "data.csv").write_text("1,2\n")
+    notes = tmp_path / "notes.txt"
+    notes.write_text("mine")
     for kind in ("sweep", "tune"):
-        with pytest.raises(UserError, match="not written by tdcim-cosim"):
-            claim_outdir(mine, identity, force=True, kind=kind)
-        assert (mine / "data.csv").is_file()
+        for force in (True, False):  # without --force too: it would not help
+            with pytest.raises(UserError, match="not written by tdcim-cosim"):
+                claim_outdir(mine, identity, force=force, kind=kind)
+            with pytest.raises(UserError, match="it is not a folder; choose a folder"):
+                claim_outdir(notes, identity, force=force, kind=kind)
+        assert (mine / "data.csv").is_file() and notes.read_text() == "mine"
     sweep = tmp_path / "sweep"
     assert claim_outdir(sweep, identity) is False
     (sweep / "points").mkdir()
     assert claim_outdir(sweep, identity) is True  # the same sweep resumes
+    with pytest.raises(UserError, match="holds another sweep; use --force"):
+        claim_outdir(sweep, {"id": "other"})
     assert claim_outdir(sweep, {"id": "other"}, force=True) is False  # ours: emptied
     assert sorted(p.name for p in sweep.iterdir()) == [MARKER, "sweep.json"]
     experiment = short_experiment(tmp_path / "exp")

@@ -89,7 +89,7 @@ def check_replaceable(folder: Path, *, keep: tuple[Path, ...] = ()) -> None:
     where = f"will not replace {str(folder)!r}"
     reason = protected_reason(folder, keep=keep)
     if reason is None and not folder.is_dir():
-        reason = "it is not a folder"
+        reason = "it is not a folder; choose a folder with -o"
     if reason is None and any(folder.iterdir()) and not is_ours(folder):
         reason = (f"it was not written by tdcim-cosim (no {MARKER} marker in it); move "
                   "what it holds away or choose another folder with -o")
@@ -98,16 +98,16 @@ def check_replaceable(folder: Path, *, keep: tuple[Path, ...] = ()) -> None:
 
 
 def check_outdir(outdir: Path, *, force: bool = False, keep: tuple[Path, ...] = ()) -> None:
-    """Refuse an existing ``outdir`` without ``force``, and with ``force`` one that
-    :func:`check_replaceable` refuses."""
+    """Refuse an existing ``outdir``: one that :func:`check_replaceable` refuses for its
+    reason (``--force`` would not help), any other without ``force``."""
     if not (outdir.exists() or outdir.is_symlink()):
         if protected_reason(outdir, keep=keep) is not None:  # e.g. a root or home
             check_replaceable(outdir, keep=keep)
         return
+    check_replaceable(outdir, keep=keep)
     if not force:
         raise UserError(f"results folder {str(outdir)!r} already exists; use --force to "
                         "replace it, or -o to choose another folder")
-    check_replaceable(outdir, keep=keep)
 
 
 def remove_ours(folder: Path, *, keep: tuple[Path, ...] = ()) -> None:

@@ -83,7 +83,9 @@ def claim_outdir(outdir: Path, identity: dict[str, Any], *, force: bool = False,
 
     An existing folder of the same sweep is kept (the sweep resumes); a folder of another
     sweep, or any other non-empty folder, is refused unless ``force``, which empties it
-    if it was written by tdcim-cosim (see :mod:`tdcim_cosim.outputs.folders`). The
+    if it was written by tdcim-cosim (see :mod:`tdcim_cosim.outputs.folders`); what
+    ``force`` would not replace (a file, a folder tdcim-cosim did not write) is refused
+    for that reason with or without it. The
     working or home folder, a root and a folder holding a file of ``keep`` (the
     experiment file) are always refused.
 
@@ -106,9 +108,10 @@ def claim_outdir(outdir: Path, identity: dict[str, Any], *, force: bool = False,
         raise UserError(f"will not write into {str(outdir)!r}: {reason}")
     manifest = outdir / MANIFEST
     if outdir.exists() and not force and (not outdir.is_dir() or any(outdir.iterdir())):
-        if _read_id(manifest) == identity["id"]:
+        if outdir.is_dir() and _read_id(manifest) == identity["id"]:
             folders.mark(outdir, kind)
             return True
+        folders.check_replaceable(outdir, keep=keep)  # what --force would refuse: why, now
         what = "another sweep" if manifest.is_file() else "something that is not a sweep"
         raise UserError(f"folder {str(outdir)!r} holds {what}; use --force to replace it, "
                         "or -o to choose another folder")
