@@ -141,14 +141,14 @@ def run_sweep(experiment: ExperimentLike, *,
         the points (key path -> value, e.g. ``{"controllers[*].params.Mbar": 0.5}``);
         default: the expansion of the experiment's ``sweep`` section
     workers : int, optional
-        local worker processes (default: the number of cores)
+        local worker processes (default: the CPUs this process may use,
+        :func:`tdcim_cosim.cpus.usable_cpus`)
     store : path, optional
         folder of the resumable point store (reused points are not run again)
     progress : bool
         show a progress bar
     """
-    import os
-
+    from tdcim_cosim.cpus import usable_cpus
     from tdcim_cosim.sweep.backends import LocalBackend
     from tdcim_cosim.sweep.engine import evaluate
     from tdcim_cosim.sweep.points import expand, sweep_of
@@ -156,7 +156,7 @@ def run_sweep(experiment: ExperimentLike, *,
     exp = as_experiment(experiment)
     if points is None:
         points = expand(sweep_of(exp))
-    with LocalBackend(workers or os.cpu_count() or 1) as backend:
+    with LocalBackend(workers or usable_cpus()) as backend:
         results = evaluate(exp, list(points), backend=backend,
                            store=Path(store) if store is not None else None, progress=progress)
     return SweepResult(exp, results)

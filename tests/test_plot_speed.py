@@ -27,7 +27,7 @@ from tdcim_cosim.paths import EXPERIMENTS
 @pytest.fixture
 def three_cpus(monkeypatch):
     """Three processes share the tasks, whatever the machine has."""
-    monkeypatch.setattr(forked, "_cpus", lambda: 3)
+    monkeypatch.setattr(forked, "usable_cpus", lambda: 3)
 
 
 def _gone(pid: int) -> bool:
@@ -134,10 +134,10 @@ def test_figures_drawn_by_helpers_are_the_files_drawn_here(short_circle, tmp_pat
     from tdcim_cosim.outputs.plots import write_plots
 
     names = short_circle.experiment.outputs.plots
-    monkeypatch.setattr(forked, "_cpus", lambda: 3)
+    monkeypatch.setattr(forked, "usable_cpus", lambda: 3)
     (tmp_path / "helpers").mkdir()
     shared = write_plots(short_circle, tmp_path / "helpers", names)
-    monkeypatch.setattr(forked, "_cpus", lambda: 1)
+    monkeypatch.setattr(forked, "usable_cpus", lambda: 1)
     (tmp_path / "here").mkdir()
     alone = write_plots(short_circle, tmp_path / "here", names)
     assert [p.name for p in shared] == [p.name for p in alone] == [f"{n}.png" for n in names]

@@ -230,7 +230,7 @@ def test_a_sweeps_figures_are_drawn_side_by_side_as_each_alone(base, coarse_loca
     from tdcim_cosim.outputs import forked
     from tdcim_cosim.sweep import outputs, plots
 
-    monkeypatch.setattr(forked, "_cpus", lambda: 2)
+    monkeypatch.setattr(forked, "usable_cpus", lambda: 2)
     for folder in ("together", "alone"):
         (tmp_path / folder).mkdir()
 
@@ -250,7 +250,7 @@ def test_a_sweeps_figures_are_drawn_side_by_side_as_each_alone(base, coarse_loca
                              predict=linear_edge)
     drawn_by = {name: int((tmp_path / f"{name}.pid").read_text()) for name in ("curves", "map")}
     assert drawn_by["curves"] == os.getpid() != drawn_by["map"]
-    monkeypatch.setattr(forked, "_cpus", lambda: 1)
+    monkeypatch.setattr(forked, "usable_cpus", lambda: 1)
     alone = write_outputs(tmp_path / "alone", base, spec, coarse_local, predict=linear_edge)
     assert [p.name for p in together.plots] == [p.name for p in alone.plots] == [
         "curves_max_abs_error_deg_vs_controllers.params.Mbar.png", "stability_map.png"]

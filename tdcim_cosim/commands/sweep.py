@@ -4,14 +4,15 @@ from __future__ import annotations
 
 import argparse
 import logging
-import os
 import sys
 import time
+import warnings
 from pathlib import Path
 from typing import TYPE_CHECKING
 
 from tdcim_cosim import __version__
 from tdcim_cosim.commands.run import add_process_arguments, with_process_options
+from tdcim_cosim.cpus import usable_cpus
 from tdcim_cosim.errors import UserError
 
 if TYPE_CHECKING:
@@ -43,7 +44,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 def add_backend_arguments(parser: argparse.ArgumentParser) -> None:
     """The options that choose where points run (read by :func:`make_backend`)."""
     parser.add_argument("--workers", type=int, metavar="N",
-                        help=f"local worker processes (default: {os.cpu_count()}, the cores)")
+                        help=f"local worker processes (default: {usable_cpus()}, the CPUs "
+                             "this process may use)")
     dask = parser.add_mutually_exclusive_group()
     dask.add_argument("--scheduler", metavar="ADDRESS",
                       help="run on an existing Dask cluster (tcp://host:8786)")
@@ -70,7 +72,12 @@ def make_backend(args: argparse.Namespace) -> Backend:
         return DaskBackend(address=args.scheduler, ship_code=args.ship_code)
     if args.dask_local:
         return DaskBackend(n_workers=args.dask_local, ship_code=args.ship_code)
-    return LocalBackend(args.workers or os.cpu_count() or 1)
+    cpus = usable_cpus()
+    if args.workers is not None and args.workers > cpus:
+        warnings.warn(f"--workers {args.workers}: more than the {cpus} CPU{'s' * (cpus > 1)} "
+                      f"this process may use; the points run no faster than on {cpus}, and "
+                      "each worker holds its own FMU instances in memory", stacklevel=1)
+    return LocalBackend(args.workers or cpus)
 
 
 def run(args: argparse.Namespace) -> int:

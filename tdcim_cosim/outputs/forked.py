@@ -30,6 +30,7 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import TypeVar
 
+from tdcim_cosim.cpus import usable_cpus
 from tdcim_cosim.experiment.isolation import (
     die_with,
     kill_process,
@@ -57,7 +58,7 @@ def do_all(tasks: Sequence[Callable[[], R]], costs: Sequence[float]) -> list[R]:
     """``[task() for task in tasks]``, the tasks shared out by their ``costs`` (relative
     times) between this process and forked helpers (none where fork is not available,
     one CPU or one task)."""
-    groups = _groups(costs, min(len(tasks), _cpus()) if hasattr(os, "fork") else 1) or [[]]
+    groups = _groups(costs, min(len(tasks), usable_cpus()) if hasattr(os, "fork") else 1) or [[]]
     results: dict[int, R] = {}
     helpers: list[_Helper] = []
     try:
@@ -78,13 +79,6 @@ def do_all(tasks: Sequence[Callable[[], R]], costs: Sequence[float]) -> list[R]:
         for helper in helpers:
             _end(helper)
     return [results[i] if i in results else tasks[i]() for i in range(len(tasks))]
-
-
-def _cpus() -> int:
-    try:
-        return len(os.sched_getaffinity(0))
-    except (AttributeError, OSError):
-        return os.cpu_count() or 1
 
 
 def _groups(costs: Sequence[float], n: int) -> list[list[int]]:

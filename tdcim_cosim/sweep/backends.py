@@ -48,6 +48,7 @@ from pathlib import Path
 from typing import Any
 
 from tdcim_cosim import __version__
+from tdcim_cosim.cpus import usable_cpus
 from tdcim_cosim.errors import UserError
 from tdcim_cosim.sweep.files import FileBundle, install, missing_modules, pack_module, use_cache
 from tdcim_cosim.tempdirs import make_temp_dir
@@ -383,7 +384,7 @@ class DaskBackend(Backend):
 
                 with dask.config.set(self._local_cluster()):
                     self._cluster = LocalCluster(
-                        n_workers=self.n_workers or os.cpu_count() or 1, threads_per_worker=1,
+                        n_workers=self.n_workers or usable_cpus(), threads_per_worker=1,
                         processes=True, dashboard_address=None, silence_logs=logging.WARNING)
                 self._client = Client(self._cluster)
             else:
@@ -419,7 +420,7 @@ class DaskBackend(Backend):
         if threading.current_thread() is not self._starting:
             self._started()
         if self._client is None:
-            return self.n_workers or (os.cpu_count() or 1) if self.address is None else 0
+            return self.n_workers or usable_cpus() if self.address is None else 0
         return self._count_workers()
 
     def _count_workers(self) -> int:

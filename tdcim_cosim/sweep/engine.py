@@ -16,7 +16,6 @@ done so far, and the others as ``error`` "not computed: interrupted"
 from __future__ import annotations
 
 import logging
-import os
 import sys
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field, replace
@@ -26,6 +25,7 @@ from typing import Any, Literal
 from tqdm import tqdm
 
 from tdcim_cosim import __version__
+from tdcim_cosim.cpus import usable_cpus
 from tdcim_cosim.experiment.fmubuild import sources_fixed
 from tdcim_cosim.experiment.schema import Experiment
 from tdcim_cosim.sweep.backends import Backend, Done, LocalBackend
@@ -245,7 +245,7 @@ def _compute(plan: Plan, backend: Backend | None, progress: bool, *, done: int,
     one, so that only the point at fault is in error."""
     own = backend is None
     if backend is None:
-        backend = LocalBackend(min(os.cpu_count() or 1, len(plan.todo)))
+        backend = LocalBackend(min(usable_cpus(), len(plan.todo)))
     try:
         with _Progress(done + len(plan.todo), done, enabled=progress) as bar:
             split = guided_batches if backend.few_calls else batches

@@ -14,13 +14,13 @@ value that failed, and that failed value.
 from __future__ import annotations
 
 import json
-import os
 import re
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from tdcim_cosim.cpus import usable_cpus
 from tdcim_cosim.errors import UserError
 from tdcim_cosim.experiment.schema import Experiment
 from tdcim_cosim.sweep.backends import Backend, LocalBackend
@@ -227,7 +227,7 @@ def bisect_limits(base: Experiment, parameter: str, curves: Sequence[Mapping[str
         per curve, per controller
     """
     own = backend is None
-    backend = backend or LocalBackend(os.cpu_count() or 1)
+    backend = backend or LocalBackend(usable_cpus())
     try:
         run = _Evaluator(base, parameter, backend, store, progress)
         brackets = run.initial(curves, low, high)
