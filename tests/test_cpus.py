@@ -64,3 +64,11 @@ def test_more_workers_than_usable_cpus_are_warned_about(tmp_path):
         "the points run no faster than on 1, and each worker holds its own FMU instances "
         "in memory")
     assert "local processes, 3 workers;" in (tmp_path / "out" / "sweep.md").read_text()
+
+
+def test_a_local_dask_cluster_larger_than_the_usable_cpus_is_warned_about(tmp_path):
+    proc = _sweep_on_one_cpu(tmp_path, "-q", "--dask-local", "2")
+    assert proc.returncode == 0, proc.stderr
+    assert ("tdcim-cosim sweep: warning: --dask-local 2: more than the 1 CPU this process "
+            "may use") in proc.stderr
+    assert "Dask local cluster, 2 workers;" in (tmp_path / "out" / "sweep.md").read_text()

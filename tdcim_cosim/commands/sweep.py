@@ -65,18 +65,19 @@ def make_backend(args: argparse.Namespace) -> Backend:
     if args.ship_code and not (args.scheduler or args.dask_local):
         raise UserError("--ship-code is for Dask workers (--scheduler or --dask-local); "
                         "local processes import the controllers as the client does")
+    cpus = usable_cpus()
     for option, value in (("--workers", args.workers), ("--dask-local", args.dask_local)):
         if value is not None and value < 1:
             raise UserError(f"{option}: expected at least 1, got {value}")
+        if value is not None and value > cpus:
+            warnings.warn(f"{option} {value}: more than the {cpus} CPU{'s' * (cpus > 1)} "
+                          f"this process may use; the points run no faster than on {cpus}, "
+                          "and each worker holds its own FMU instances in memory",
+                          stacklevel=1)
     if args.scheduler:
         return DaskBackend(address=args.scheduler, ship_code=args.ship_code)
     if args.dask_local:
         return DaskBackend(n_workers=args.dask_local, ship_code=args.ship_code)
-    cpus = usable_cpus()
-    if args.workers is not None and args.workers > cpus:
-        warnings.warn(f"--workers {args.workers}: more than the {cpus} CPU{'s' * (cpus > 1)} "
-                      f"this process may use; the points run no faster than on {cpus}, and "
-                      "each worker holds its own FMU instances in memory", stacklevel=1)
     return LocalBackend(args.workers or cpus)
 
 
