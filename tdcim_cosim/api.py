@@ -142,13 +142,13 @@ def run_sweep(experiment: ExperimentLike, *,
         default: the expansion of the experiment's ``sweep`` section
     workers : int, optional
         local worker processes (default: the CPUs this process may use,
-        :func:`tdcim_cosim.cpus.usable_cpus`)
+        :func:`tdcim_cosim.machine.usable_cpus`)
     store : path, optional
         folder of the resumable point store (reused points are not run again)
     progress : bool
         show a progress bar
     """
-    from tdcim_cosim.cpus import usable_cpus
+    from tdcim_cosim.machine import usable_cpus
     from tdcim_cosim.sweep.backends import LocalBackend
     from tdcim_cosim.sweep.engine import evaluate
     from tdcim_cosim.sweep.points import expand, sweep_of

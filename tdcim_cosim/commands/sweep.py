@@ -12,8 +12,8 @@ from typing import TYPE_CHECKING
 
 from tdcim_cosim import __version__
 from tdcim_cosim.commands.run import add_process_arguments, with_process_options
-from tdcim_cosim.cpus import usable_cpus
 from tdcim_cosim.errors import UserError
+from tdcim_cosim.machine import usable_cpus
 
 if TYPE_CHECKING:
     from tdcim_cosim.sweep.backends import Backend

@@ -23,7 +23,6 @@ from their FMUs' units.
 from __future__ import annotations
 
 import contextlib
-import os
 from collections.abc import Callable, Iterator, Sequence
 from contextlib import ExitStack, contextmanager
 from dataclasses import dataclass, field, replace
@@ -49,6 +48,7 @@ from tdcim_cosim.experiment.reuse import start as start_system
 from tdcim_cosim.experiment.reuse import take as take_template
 from tdcim_cosim.experiment.schema import Component, Experiment, Plant, parameter_items
 from tdcim_cosim.experiment.trajectories import Trajectory
+from tdcim_cosim.machine import available_memory
 from tdcim_cosim.master.blocks import ControllerBlock, TrajectoryBlock
 from tdcim_cosim.master.execution import Execution, Failure, Status
 from tdcim_cosim.master.observers import (
@@ -757,18 +757,6 @@ def check_memory(experiment: Experiment, *, runs_at_once: int = 1) -> MemoryNeed
             f"{_size(available)} of memory available; record every k-th step with "
             f"'outputs: {{record_every: {every}}}' (or shorten duration, lengthen step)")
     return need
-
-
-def available_memory() -> int:
-    """Memory available for new processes [bytes] (MemAvailable of /proc/meminfo)."""
-    try:
-        with open("/proc/meminfo") as f:
-            for line in f:
-                if line.startswith("MemAvailable:"):
-                    return int(line.split()[1]) * 1024
-    except (OSError, ValueError, IndexError):
-        pass
-    return os.sysconf("SC_AVPHYS_PAGES") * os.sysconf("SC_PAGE_SIZE")
 
 
 def _size(n: float) -> str:

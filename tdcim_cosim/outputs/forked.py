@@ -30,7 +30,6 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import TypeVar
 
-from tdcim_cosim.cpus import usable_cpus
 from tdcim_cosim.experiment.isolation import (
     die_with,
     kill_process,
@@ -40,6 +39,7 @@ from tdcim_cosim.experiment.isolation import (
     send_message,
 )
 from tdcim_cosim.interrupts import deferred_interrupt
+from tdcim_cosim.machine import usable_cpus
 
 R = TypeVar("R")
 

@@ -48,8 +48,8 @@ from pathlib import Path
 from typing import Any
 
 from tdcim_cosim import __version__
-from tdcim_cosim.cpus import usable_cpus
 from tdcim_cosim.errors import UserError
+from tdcim_cosim.machine import usable_cpus
 from tdcim_cosim.sweep.files import FileBundle, install, missing_modules, pack_module, use_cache
 from tdcim_cosim.tempdirs import make_temp_dir
 

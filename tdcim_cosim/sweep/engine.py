@@ -25,9 +25,9 @@ from typing import Any, Literal
 from tqdm import tqdm
 
 from tdcim_cosim import __version__
-from tdcim_cosim.cpus import usable_cpus
 from tdcim_cosim.experiment.fmubuild import sources_fixed
 from tdcim_cosim.experiment.schema import Experiment
+from tdcim_cosim.machine import usable_cpus
 from tdcim_cosim.sweep.backends import Backend, Done, LocalBackend
 from tdcim_cosim.sweep.files import FileBundle, PointTask, pack
 from tdcim_cosim.sweep.points import PreparedPoint, Preparer, result_data

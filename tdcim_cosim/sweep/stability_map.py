@@ -20,9 +20,9 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from tdcim_cosim.cpus import usable_cpus
 from tdcim_cosim.errors import UserError
 from tdcim_cosim.experiment.schema import Experiment
+from tdcim_cosim.machine import usable_cpus
 from tdcim_cosim.sweep.backends import Backend, LocalBackend
 from tdcim_cosim.sweep.engine import PointResult, evaluate
 from tdcim_cosim.sweep.overrides import SELECT, apply_overrides
