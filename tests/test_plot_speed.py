@@ -425,3 +425,97 @@ def test_ticks_only_in_view_are_made(short_circle, tmp_path, monkeypatch):
                 margin = 1e-9 * (high - low) if ax.get_yscale() == "linear" or \
                     axis is ax.xaxis else 1e-9 * high
                 assert all(low - margin <= v <= high + margin for v in locs), (low, high, locs)
+
+
+# -- long runs ------------------------------------------------------------------------------
+
+def test_a_thinned_series_keeps_every_peak_and_both_ends():
+    from tdcim_cosim.outputs.plots import MAX_POINTS, thinned
+
+    rng = np.random.default_rng(3)
+    m = 1_000_003  # not a multiple of the runs' length: a shorter last run
+    t = np.linspace(0.0, 1000.0, m)
+    y = np.cumsum(rng.standard_normal(m))
+    y[[17, 400_000, m - 2]] = [1e3, -1e3, 2e3]  # spikes of one sample, one near the end
+    y[123_456] = np.nan
+    t2, y2 = thinned(t, y)
+    assert MAX_POINTS / 2 < len(t2) <= MAX_POINTS + 2 and np.all(np.diff(t2) > 0)
+    kept = set(np.flatnonzero(np.isin(t, t2)))
+    assert {0, m - 1, 17, 400_000, m - 2, 123_456} <= kept  # the ends, peaks and the NaN
+    k = -(-m // (MAX_POINTS // 4))
+    for start in range(0, m - m % k, k):  # each run's extremes
+        run = y[start:start + k]
+        if not np.isnan(run).any():
+            assert {start + int(np.argmin(run)), start + int(np.argmax(run))} <= kept
+    short = np.arange(MAX_POINTS, dtype=float)
+    assert thinned(short, short)[0] is short  # a short series as it is
+    a = np.abs(y)
+    a[:5] = [0.0, 1e-12, 1.0, 1.0, 1.0]  # a log axis scales to 1e-12, not to 0
+    assert t[1] not in thinned(t, a)[0] and t[1] in thinned(t, a, log=True)[0]
+
+
+def _long(result, m: int):
+    """``result`` with each recording resampled to ``m`` points, its torque noisy."""
+    import dataclasses
+
+    from tdcim_cosim.master.observers import Recording
+
+    rng = np.random.default_rng(0)
+
+    def longer(run):
+        r = run.recording
+        t = np.linspace(r.time[0], r.time[-1], m)
+        signals = {k: np.column_stack([np.interp(t, r.time, v[:, j])
+                                       for j in range(v.shape[1])])
+                   for k, v in r.signals.items()}
+        signals["tau"] += 0.3 * rng.standard_normal(signals["tau"].shape)
+        return dataclasses.replace(run, recording=Recording(t, signals))
+
+    return dataclasses.replace(result, runs=[longer(r) for r in result.runs])
+
+
+def test_figures_of_a_long_run_look_as_its_every_point_would(short_circle, tmp_path,
+                                                            monkeypatch):
+    """A 2-DOF result of 400 000 points a run: its figures drawn from the thinned series
+    differ from those of every point in antialiasing only, and in a fraction of the time."""
+    from PIL import Image
+
+    from tdcim_cosim.outputs import plots
+
+    long = _long(short_circle, 400_000)
+    names = ("error", "torque", "xy")
+    start = time.perf_counter()
+    thin = [plots.PLOTS[n](long, tmp_path / f"{n}.png") for n in names]
+    thin_time = time.perf_counter() - start
+    monkeypatch.setattr(plots, "thinned", lambda t, y, log=False: (t, y))
+    monkeypatch.setattr(plots, "_every_kth", lambda xy: (xy[:, 0], xy[:, 1]))
+    (tmp_path / "every").mkdir()
+    start = time.perf_counter()
+    every = [plots.PLOTS[n](long, tmp_path / "every" / f"{n}.png") for n in names]
+    every_time = time.perf_counter() - start
+    for a, b in zip(thin, every, strict=True):
+        pa, pb = (np.asarray(Image.open(p).convert("RGB")).astype(int) for p in (a, b))
+        differ = np.abs(pa - pb).max(axis=2)
+        assert np.mean(differ > 0) < 0.02 and np.mean(differ > 64) < 0.003, a.name
+    assert thin_time < 0.5 * every_time, (thin_time, every_time)
+
+
+def test_a_figure_that_cannot_be_drawn_costs_no_other_output(short_circle, tmp_path,
+                                                             monkeypatch):
+    from tdcim_cosim.outputs import plots
+    from tdcim_cosim.outputs.results import write_results
+
+    def overflow(result, path):
+        path.write_bytes(b"half a PNG")
+        raise OverflowError("Exceeded cell block limit in Agg.")
+
+    monkeypatch.setitem(plots.PLOTS, "torque", overflow)
+    monkeypatch.setattr(forked, "usable_cpus", lambda: 1)
+    with pytest.warns(UserWarning, match=r"^torque.png was not drawn \(OverflowError: "
+                                         r"Exceeded cell block limit in Agg.\); the other "
+                                         r"outputs are written$"):
+        out = write_results(short_circle, tmp_path / "out")
+    names = sorted(p.name for p in out.iterdir() if not p.name.startswith("."))
+    assert names == sorted(["TDC.csv", "TDCIM.csv", "summary.json", "report.md", "error.png",
+                            "joints.png", "xy.png", "friction.png", "tracking.png"])
+    assert "torque.png" not in (out / "report.md").read_text()

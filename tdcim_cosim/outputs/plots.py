@@ -9,6 +9,7 @@ from __future__ import annotations
 import functools
 import re
 import textwrap
+import warnings
 from collections.abc import Sequence
 from pathlib import Path
 
@@ -152,8 +153,9 @@ def plot_errors(result: ExperimentResult, path: Path) -> Path:
         lin, log = axes[2 * j], axes[2 * j + 1]
         for run in result.runs:
             t, e = run.recording.time, _error_deg(run)[:, j]
-            lin.plot(t, e, linewidth=1.2, label=_run_label(run, j))
-            log.semilogy(t, np.abs(e), linewidth=1.0, label=run.label)
+            lin.plot(*thinned(t, e), linewidth=1.2, label=_run_label(run, j))
+            log.semilogy(*thinned(t, np.abs(e), log=True), linewidth=1.0,
+                         label=run.label)
         log.yaxis.set_minor_locator(NullLocator())  # dozens of tick objects per decade
         log.yaxis.set_major_formatter(_DecadeFormatter())
         unit = _shown_unit(result, j)
@@ -176,7 +178,8 @@ def plot_torques(result: ExperimentResult, path: Path) -> Path:
     for j, ax in enumerate(axes):
         for run in result.runs:
             peak = run.metrics.max_abs_torque[j]
-            ax.plot(run.recording.time, run.recording.signals["tau"][:, j], linewidth=1.0,
+            ax.plot(*thinned(run.recording.time, run.recording.signals["tau"][:, j]),
+                    linewidth=1.0,
                     label=f"{run.label}: max |tau| = {peak:.3g} {_effort_unit(result, j)}")
         _finish(ax, result, j, "Torque", f"tau [{_effort_unit(result, j)}]")
     axes[-1].set_xlabel("time t [s]")
@@ -194,8 +197,8 @@ def plot_friction(result: ExperimentResult, path: Path) -> Path | None:
                         f"{_setup_line(result)}")
     for j, ax in enumerate(axes):
         for run in runs:
-            ax.plot(run.recording.time, run.recording.signals["tau_f"][:, j], linewidth=1.0,
-                    label=run.label)
+            ax.plot(*thinned(run.recording.time, run.recording.signals["tau_f"][:, j]),
+                    linewidth=1.0, label=run.label)
         _finish(ax, result, j, "Friction torque tau_f (acts against the motion)",
                 f"tau_f [{_effort_unit(result, j)}]")
     axes[-1].set_xlabel("time t [s]")
@@ -210,10 +213,10 @@ def plot_tracking(result: ExperimentResult, path: Path) -> Path:
     for j, ax in enumerate(axes):
         first = result.runs[0].recording if result.runs else None
         if first is not None:
-            ax.plot(first.time, factors[j] * first.signals["q_d"][:, j], "k--",
+            ax.plot(*thinned(first.time, factors[j] * first.signals["q_d"][:, j]), "k--",
                     linewidth=1.5, label="reference q_d")
         for run in result.runs:
-            ax.plot(run.recording.time, factors[j] * run.recording.signals["q"][:, j],
+            ax.plot(*thinned(run.recording.time, factors[j] * run.recording.signals["q"][:, j]),
                     linewidth=1.0, label=f"q, {run.label}")
         _finish(ax, result, j, "Joint angle" if units[j] == "deg" else "Joint position",
                 f"q [{units[j]}]")
@@ -233,8 +236,9 @@ def plot_joints(result: ExperimentResult, path: Path) -> Path:
         for i, run in enumerate(result.runs):
             style = "--" if i == 0 and len(result.runs) > 1 else "-"
             t = run.recording.time
-            err_ax.plot(t, _error_deg(run)[:, j], style, linewidth=1.1, label=_run_label(run, j))
-            tau_ax.plot(t, run.recording.signals["tau"][:, j], style, linewidth=1.0,
+            err_ax.plot(*thinned(t, _error_deg(run)[:, j]), style, linewidth=1.1,
+                        label=_run_label(run, j))
+            tau_ax.plot(*thinned(t, run.recording.signals["tau"][:, j]), style, linewidth=1.0,
                         label=run.label)
         _finish(err_ax, result, j, "Error", f"error e [{_shown_unit(result, j)}]")
         _finish(tau_ax, result, j, "Torque", f"torque tau [{_effort_unit(result, j)}]")
@@ -271,11 +275,11 @@ def plot_xy(result: ExperimentResult, path: Path) -> Path | None:
                             f"magnified x {k:g} — {result.experiment.name}\n"
                             f"{_setup_line(result)}", width=8.0, height=6.9)
     ax = axes[0, 0]
-    ax.plot(1e3 * ref[:, 0], 1e3 * ref[:, 1], "k--", linewidth=1.2, label="reference")
+    ax.plot(*_every_kth(1e3 * ref), "k--", linewidth=1.2, label="reference")
     for run, dev in zip(runs, deviations, strict=True):
         shown = ref[: len(dev)] + k * dev
         peak = 1e6 * float(np.max(np.hypot(dev[:, 0], dev[:, 1])))
-        ax.plot(1e3 * shown[:, 0], 1e3 * shown[:, 1], linewidth=1.2,
+        ax.plot(*_every_kth(1e3 * shown), linewidth=1.2,
                 label=f"{run.label} (max deviation {peak:.3g} µm)")
     ax.set_aspect("equal", adjustable="datalim")
     ax.set_xlabel("x [mm]")
@@ -283,6 +287,46 @@ def plot_xy(result: ExperimentResult, path: Path) -> Path | None:
     ax.grid(True, alpha=0.3)
     ax.legend(loc="upper right", fontsize="small")
     return _save(fig, path)
+
+
+MAX_POINTS = 4000
+"""Points drawn of a time series at most: about 4 per pixel column of a panel."""
+
+
+def thinned(t: np.ndarray, y: np.ndarray, points: int = MAX_POINTS, *, log: bool = False
+            ) -> tuple[np.ndarray, np.ndarray]:
+    """The samples of ``y(t)`` that draw it as all of them would at a panel's resolution:
+    all of them up to ``points``; else, in each of ``points / 4`` runs of consecutive
+    samples, its first and last, its smallest and its largest (NaN where there is one),
+    and with ``log`` (a log axis, which leaves out values <= 0 and scales to the smallest
+    positive one) its smallest positive. The peaks stay where they are. matplotlib draws
+    a run's millions of points slowly and, past Agg's cell limit, not at all."""
+    n = len(t)
+    if n <= points:
+        return t, y
+    k = -(-n // (points // 4))  # samples per run
+    starts = np.arange(0, n, k)
+    ends = np.append(starts[1:], n)
+    picks = [starts, ends - 1]
+    extremes = [np.argmin, np.argmax]
+    if log:
+        extremes.append(lambda v, axis=None: np.argmin(np.where(v > 0, v, np.inf), axis=axis))
+    full = n // k * k
+    runs = y[:full].reshape(-1, k)
+    for arg in extremes:
+        picks.append(starts[:len(runs)] + arg(runs, axis=1))
+        if full < n:  # the last, shorter run
+            picks.append(np.array([full + arg(y[full:])]))
+    index = np.unique(np.concatenate(picks))
+    return t[index], y[index]
+
+
+def _every_kth(xy: np.ndarray, points: int = 5 * MAX_POINTS) -> tuple[np.ndarray, np.ndarray]:
+    """x and y of a path in the plane (shape (m, 2)), every k-th point and the last when
+    there are more than ``points``: a smooth path looks the same."""
+    k = max(1, -(-len(xy) // points))
+    index = np.unique(np.append(np.arange(0, len(xy), k), len(xy) - 1)) if len(xy) else []
+    return xy[index, 0], xy[index, 1]
 
 
 def _xy(run: RunResult) -> np.ndarray:
@@ -306,9 +350,22 @@ def write_plots(result: ExperimentResult, folder: Path, names: Sequence[str]) ->
     The figures are drawn side by side by this process and forked helpers, one per
     further CPU (:mod:`tdcim_cosim.outputs.forked`)."""
     n = result.experiment.plant.n
-    tasks = [functools.partial(PLOTS[name], result, folder / f"{name}.png") for name in names]
+    tasks = [functools.partial(_drawn, name, result, folder / f"{name}.png") for name in names]
     costs = [COSTS[name] * n if name in COSTS else XY_COST for name in names]
     return [p for p in do_all(tasks, costs) if p is not None]
+
+
+def _drawn(name: str, result: ExperimentResult, path: Path) -> Path | None:
+    """``PLOTS[name](result, path)``; a figure that cannot be drawn is left out with a
+    warning naming it and why, so that it costs no other output."""
+    try:
+        return PLOTS[name](result, path)
+    except Exception as err:  # noqa: BLE001 -- any failure of matplotlib's: this figure only
+        path.unlink(missing_ok=True)
+        why = textwrap.shorten(str(err), 200, placeholder="...")
+        warnings.warn(f"{path.name} was not drawn ({type(err).__name__}: {why}); the "
+                      "other outputs are written", stacklevel=1)
+        return None
 
 
 class _InView(Locator):
