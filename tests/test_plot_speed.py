@@ -519,3 +519,21 @@ def test_a_figure_that_cannot_be_drawn_costs_no_other_output(short_circle, tmp_p
     assert names == sorted(["TDC.csv", "TDCIM.csv", "summary.json", "report.md", "error.png",
                             "joints.png", "xy.png", "friction.png", "tracking.png"])
     assert "torque.png" not in (out / "report.md").read_text()
+
+
+def test_a_report_that_fails_costs_no_data(short_circle, tmp_path, monkeypatch):
+    from tdcim_cosim.outputs import report
+    from tdcim_cosim.outputs.results import write_results
+
+    def broken(*args, **kwargs):
+        raise ValueError("a bug in the report")
+
+    monkeypatch.setattr(report, "render_report", broken)
+    monkeypatch.setattr(forked, "usable_cpus", lambda: 1)
+    with pytest.warns(UserWarning, match=r"^the report and figures were not all written "
+                                         r"\(ValueError: a bug in the report\); the data "
+                                         r"is written$"):
+        out = write_results(short_circle, tmp_path / "out")
+    names = {p.name for p in out.iterdir()}
+    assert {"TDC.csv", "TDCIM.csv", "summary.json", "error.png"} <= names
+    assert "report.md" not in names

@@ -15,6 +15,8 @@ import os
 import re
 import shutil
 import tempfile
+import textwrap
+import warnings
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
@@ -42,7 +44,8 @@ def write_results(result: ExperimentResult, outdir: Path, *, force: bool = False
     """Write all outputs of ``result`` into ``outdir`` (atomically); returns ``outdir``.
 
     The CSVs and summary.json are written even through Ctrl-C (which is raised after
-    them, with the folder in place); plots and the report are left out when interrupted.
+    them, with the folder in place); plots and the report are left out when interrupted,
+    and, with a warning saying why, when writing them fails other than for the disk.
 
     Raises
     ------
@@ -70,6 +73,13 @@ def write_results(result: ExperimentResult, outdir: Path, *, force: bool = False
                 _write_documents(result, tmp)
             except KeyboardInterrupt as err:  # keep the data written so far, then stop
                 interrupted = err
+            except OSError:  # a full disk, a lost folder: as when writing the data
+                raise
+            except Exception as err:  # noqa: BLE001 -- a failing document costs no data
+                why = textwrap.shorten(str(err), 200, placeholder="...")
+                warnings.warn(f"the report and figures were not all written "
+                              f"({type(err).__name__}: {why}); the data is written",
+                              stacklevel=1)
         with deferred_interrupt():
             _replace(tmp, outdir, keep=(result.experiment.source,) if
                      result.experiment.source is not None else ())
