@@ -142,8 +142,9 @@ def test_an_impossible_recording_is_refused_with_the_option_that_fixes_it(paper_
     paper_dict["step"] = 1e-12
     experiment = experiment_from_dict(paper_dict)
     with pytest.raises(ExperimentError, match=r"duration / step: a run records 2000000000001 "
-                                              r"points x \d+ values, about [\d.]+ TB, more "
-                                              r"than the .* of memory available; record "
+                                              r"points x \d+ values, about [\d.]+ TB "
+                                              r"\(2 at once\), more than the .* of memory "
+                                              r"available; record "
                                               r"every k-th step with 'outputs: "
                                               r"\{record_every: \d+\}'"):
         run_experiment(experiment)

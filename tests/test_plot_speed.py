@@ -537,3 +537,26 @@ def test_a_report_that_fails_costs_no_data(short_circle, tmp_path, monkeypatch):
     names = {p.name for p in out.iterdir()}
     assert {"TDC.csv", "TDCIM.csv", "summary.json", "error.png"} <= names
     assert "report.md" not in names
+
+
+def test_runs_beyond_the_send_limit_are_drawn_here_not_sent_to_the_helper(short_circle,
+                                                                          tmp_path,
+                                                                          monkeypatch):
+    """A large result is not pickled to the helper on standby (which would hold twice its
+    recordings): the figures are drawn here, the helper killed; small ones go to it."""
+    from tdcim_cosim.outputs import plots, preload
+
+    here = []
+    ours = plots.write_plots
+    monkeypatch.setattr(plots, "write_plots", lambda *a: here.append(1) or ours(*a))
+    names = ["error", "torque"]
+    assert 0 < preload.recorded_bytes(short_circle) <= preload.SEND_LIMIT
+    for limit, drawn_here in ((preload.SEND_LIMIT, False), (0, True)):
+        monkeypatch.setattr(preload, "SEND_LIMIT", limit)
+        here.clear()
+        (tmp_path / str(limit)).mkdir()
+        with preload.standby() as standby:
+            helper = standby.pid
+            files = preload.draw(short_circle, tmp_path / str(limit), names)
+        assert [p.name for p in files] == ["error.png", "torque.png"]
+        assert bool(here) == drawn_here and _gone(helper)

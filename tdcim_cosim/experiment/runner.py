@@ -196,7 +196,7 @@ def run_experiment(experiment: Experiment, *, progress: Progress | None = None
         when the plant cannot be provided or does not match the experiment, or a run's
         recording does not fit in memory (see :func:`check_memory`)
     """
-    check_memory(experiment)
+    check_memory(experiment, runs_at_once=len(experiment.controllers))  # all are kept
     runs: list[RunResult] = []
     with plant_model(experiment) as model, component_models(experiment) as components, \
             _isolation_child(experiment):

@@ -40,11 +40,27 @@ def standby() -> Iterator[Standby]:
         helper.close()
 
 
+SEND_LIMIT = 256 * 1024**2
+"""Bytes of recordings up to which the runs are sent to the helper on standby; beyond,
+the figures are drawn here (the helpers forked then share the runs' memory): the helper
+would hold a pickled copy and its unpickled arrays, twice the recordings, to save the
+0.3-0.5 s of an import that a run of that size does not notice."""
+
+
 def draw(result: ExperimentResult, folder: Path, names: Sequence[str]) -> list[Path]:
     """:func:`tdcim_cosim.outputs.plots.write_plots`, made by the helper on standby if
-    there is one."""
-    if _standby is not None:
+    there is one and the recordings are at most :data:`SEND_LIMIT`."""
+    if _standby is not None and recorded_bytes(result) <= SEND_LIMIT:
         return _standby.call(WRITE_PLOTS, result, folder, list(names))
+    if _standby is not None:
+        _standby.close()
     from tdcim_cosim.outputs.plots import write_plots
 
     return write_plots(result, folder, names)
+
+
+def recorded_bytes(result: ExperimentResult) -> int:
+    """Bytes of the runs' recordings (time and signals)."""
+    return sum(run.recording.time.nbytes + sum(v.nbytes for v in
+                                               run.recording.signals.values())
+               for run in result.runs)
