@@ -24,6 +24,13 @@ FMU_SOURCES = _data_dir("fmus")
 EXPERIMENTS = _data_dir("experiments")
 
 
+def in_folder(path: str | Path, folder: Path) -> Path:
+    """A file named in an experiment whose paths are taken from ``folder``: ``~`` and
+    ``~user`` expanded to the home folder, then a relative path taken from ``folder``;
+    absolute, symbolic links resolved."""
+    return (Path(folder) / Path(path).expanduser()).resolve()
+
+
 def shipped_experiment(path: str | Path) -> Path | None:
     """The shipped experiment a missing ``path`` names, or None.
 

@@ -164,6 +164,22 @@ def test_model_file_relative_to_the_experiment(tmp_path, third_party):
     assert run.metrics.max_abs_error_deg[0] == pytest.approx(0.021, rel=0.1)
 
 
+def test_files_named_from_the_home_folder(tmp_path, third_party, monkeypatch):
+    """``~/...`` in an experiment is the home folder, as in a shell, for every file it
+    names (plant FMU, trajectory table)."""
+    home = tmp_path / "home"
+    (home / "plants").mkdir(parents=True)
+    shutil.move(tmp_path / "models" / "arm.fmu", home / "plants" / "arm.fmu")
+    (home / "q.csv").write_text("t,q1\n0,0\n1,0.1\n2,0\n3,-0.1\n")
+    monkeypatch.setenv("HOME", str(home))
+    third_party["plant"]["fmu"] = "~/plants/arm.fmu"
+    third_party["trajectory"] = {"type": "table", "file": "~/q.csv"}
+    (tmp_path / "elsewhere").mkdir()
+    e = load_experiment(_write(tmp_path / "elsewhere", third_party))
+    assert e.plant.fmu == (home / "plants" / "arm.fmu").resolve()
+    assert e.trajectory.params["file"] == str((home / "q.csv").resolve())
+
+
 BAD_MODEL = [
     pytest.param(("plant.fmu", "models/other.fmu"), r"plant.fmu: no such FMU file "
                  r"'.*models/other.fmu'", id="missing-model-file"),

@@ -14,6 +14,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from tdcim_cosim.errors import UserError
+from tdcim_cosim.paths import in_folder
 
 PACKAGE_DATA = {"example-robot-data": "cmeel.prefix/share/example-robot-data/robots"}
 """Distribution -> folder (relative to its install location) its URDF paths start in."""
@@ -72,7 +73,7 @@ def resolve_urdf(spec: str | Path, base_dir: Path | None = None) -> Path:
                             "(pip install -e '.[robots]')") from None
         path = Path(str(location)) / inner
     else:
-        path = Path(text) if base_dir is None else (Path(base_dir) / text)
+        path = in_folder(text, Path.cwd() if base_dir is None else base_dir)
     if not path.is_file():
         raise UserError(f"URDF {text!r}: no such file {str(path)!r}")
     return path.resolve()

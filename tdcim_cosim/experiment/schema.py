@@ -127,7 +127,7 @@ from tdcim_cosim.experiment.urdf import Chain
 from tdcim_cosim.experiment.urdfmodel import ArmOptions, model_identifier
 from tdcim_cosim.experiment.urdfplant import arm_options, cached_chain, locked_joints
 from tdcim_cosim.master.slave import FMUModel
-from tdcim_cosim.paths import shipped_experiment
+from tdcim_cosim.paths import in_folder, shipped_experiment
 
 Interface = Literal["auto", "co-simulation", "model-exchange"]
 URDF_RECORD = ("x", "y", "z")
@@ -324,7 +324,7 @@ def parameters_text(parameters: dict[str, Any]) -> str:
 def _fmu_path(value: Path | None, info: ValidationInfo, where: str) -> Path | None:
     if value is None:
         return None
-    path = (_base_dir(info) / value).resolve()
+    path = in_folder(value, _base_dir(info))
     if not path.is_file():
         raise _fail(info, f"{where}.fmu", f"no such FMU file {str(path)!r}")
     return path
@@ -398,7 +398,7 @@ class Plant(_Strict):
         except UserError as err:
             raise _fail(info, "plant.urdf", str(err)) from None
         return value if value.partition(":")[0] in PACKAGE_DATA else str(
-            (_base_dir(info) / value).resolve())
+            in_folder(value, _base_dir(info)))
 
     @model_validator(mode="after")
     def _one_source(self, info: ValidationInfo) -> Plant:
@@ -783,7 +783,7 @@ class Experiment(_Strict):
         params = spec.params
         for name in getattr(klass, "path_parameters", ()):
             if isinstance(params.get(name), str):
-                params[name] = str((_base_dir(info) / params[name]).resolve())
+                params[name] = str(in_folder(params[name], _base_dir(info)))
         return TrajectorySpec(type=spec.type, **params)
 
 
@@ -948,8 +948,9 @@ def load_experiment(path: str | Path) -> Experiment:
     Parameters
     ----------
     path : path-like
-        the YAML file; relative paths in it are taken from its folder. A shipped
-        experiment can be named without its folder (``paper_1dof_coulomb``, or
+        the YAML file; relative paths in it are taken from its folder, ``~`` is the
+        home folder (:func:`tdcim_cosim.paths.in_folder`). A shipped experiment can be
+        named without its folder (``paper_1dof_coulomb``, or
         ``experiments/paper_1dof_coulomb.yaml`` where no such file is):
         :func:`tdcim_cosim.paths.shipped_experiment`
 

@@ -34,7 +34,7 @@ from tdcim_cosim.master.portunits import parameter_value
 from tdcim_cosim.master.slave import FMUModel
 from tdcim_cosim.master.system import SystemDescription
 from tdcim_cosim.master.units import BASE_NAMES, KNOWN_UNITS, Unit
-from tdcim_cosim.paths import cache_dir
+from tdcim_cosim.paths import cache_dir, in_folder
 
 SSD = "{http://ssp-standard.org/SSP1/SystemStructureDescription}"
 SSC = "{http://ssp-standard.org/SSP1/SystemStructureCommon}"
@@ -246,7 +246,7 @@ def expand_plant_ssp(data: dict[str, Any], *, base_dir: Path, source: str | None
         if key in plant:
             raise ExperimentError(f"{source or '<experiment>'}: plant.{key}: not with "
                                   "'ssp' (the package holds the plant FMU)")
-    path = (Path(base_dir) / str(plant.pop("ssp"))).resolve()
+    path = in_folder(str(plant.pop("ssp")), base_dir)
     name = plant.pop("component", "plant")
     ssp = read_ssp(path, where)
     if name not in ssp.components:
