@@ -355,10 +355,11 @@ def test_a_crashing_sweep_point_fails_only_itself(tmp_path, fault_fmu, backend, 
 
 def test_a_limit_counts_per_run_in_a_batch_and_stops_only_its_point(tmp_path, fault_fmu,
                                                                     monkeypatch):
-    """Five points of four runs in one batch with a timeout of twice what a run takes:
-    the batch and each point take longer than that, their runs do not, so none is
-    stopped and none is run twice (a margin of 2 both ways, for a machine whose speed
-    moves); then the fourth of four points hangs in a doStep: it alone fails, for its
+    """Five points of four runs in one batch with a timeout of three times what a run
+    takes: the batch and each point take longer than that, their runs do not, so none is
+    stopped and none is run twice (a margin of 3 for a run slower than the fastest of
+    three alone, 4/3 for a point faster: this machine's speed moves by a third within a
+    minute); then the fourth of four points hangs in a doStep: it alone fails, for its
     call_timeout."""
     from tdcim_cosim.sweep import files
     from tdcim_cosim.sweep.engine import plan
@@ -381,11 +382,11 @@ def test_a_limit_counts_per_run_in_a_batch_and_stops_only_its_point(tmp_path, fa
         return p.tasks
 
     one = prepared([0])
-    run = min(_seconds(run_points, one) for _ in range(2))  # one point alone: not batched
+    run = min(_seconds(run_points, one) for _ in range(3))  # one point alone: not batched
     made = instances(tmp_path)
-    batch = prepared([1, 2, 4, 5, 6], runs=4, timeout=2 * run, call_timeout=0.5)
+    batch = prepared([1, 2, 4, 5, 6], runs=4, timeout=3 * run, call_timeout=0.5)
     seconds = _seconds(lambda tasks: _statuses(run_points(tasks), [["ok"] * 4] * 5), batch)
-    assert seconds > 5 * 2 * run and instances(tmp_path) == made + 20, (seconds, run)
+    assert seconds > 5 * 3 * run and instances(tmp_path) == made + 20, (seconds, run)
     hanging = prepared([7, 8, 9, 3], call_timeout=0.5)
     done = run_points(hanging)
     _statuses(done, [["ok"]] * 3 + [["failed"]])
