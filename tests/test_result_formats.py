@@ -95,3 +95,58 @@ def test_two_joint_columns_are_named_as_fmi_arrays(tmp_path):
                                rtol=1e-9, atol=1e-12)
     units = json.loads((out / "summary.json").read_text())["runs"][0]["units"]
     assert units["q[1]"] == "rad" and units["tau[2]"] == "N.m" and units["x"] == "m"
+
+
+def _with_recording(run, time, signals):
+    import dataclasses
+
+    from tdcim_cosim.master.observers import Recording
+
+    return dataclasses.replace(run, recording=Recording(time, signals))
+
+
+@pytest.mark.parametrize("m", [0, 1, 50_001], ids=["empty", "one-row", "chunks"])
+def test_the_csv_is_the_text_numpy_savetxt_writes(written, tmp_path, monkeypatch, m):
+    """Every value as ``%.10g`` (NaN, inf, -0 included), in chunks of rows that join up
+    exactly, for no row, one row and more than a chunk."""
+    from tdcim_cosim.experiment import run_table
+    from tdcim_cosim.outputs import results
+
+    monkeypatch.setattr(results, "CSV_ROWS", 20_000)  # 50 001 rows: three chunks
+    run = written[0].runs[0]
+    rng = np.random.default_rng(m)
+    signals = {k: rng.standard_normal((m, v.shape[1])) * 10.0 ** rng.integers(-9, 4, (m, 1))
+               for k, v in run.recording.signals.items()}
+    if m > 10:
+        signals["q"][3, 0], signals["tau"][4, 0], signals["qd"][5, 0] = np.nan, -np.inf, -0.0
+    run = _with_recording(run, np.arange(m) * 1e-3, signals)
+    ours = results.write_csv(run, tmp_path / "ours.csv")
+    header, table = run_table.columns(run)
+    np.savetxt(tmp_path / "numpy.csv", table, delimiter=",", header=",".join(header),
+               comments="", fmt="%.10g")
+    assert ours.read_bytes() == (tmp_path / "numpy.csv").read_bytes()
+
+
+def test_long_runs_csvs_are_written_side_by_side_as_one_by_one(written, tmp_path,
+                                                              monkeypatch):
+    from tdcim_cosim.outputs import forked, results
+
+    result, _ = written
+    runs = [_with_recording(run, np.linspace(0, 1, 30_000),
+                            {k: np.repeat(v, 150, axis=0)[:30_000]
+                             for k, v in run.recording.signals.items()})
+            for run in result.runs]
+    paths = [tmp_path / "alone" / f"{run.label}.csv" for run in runs]
+    paths[0].parent.mkdir()
+    results._write_csvs(runs, paths)
+    shared = []
+    monkeypatch.setattr(results, "SIDE_BY_SIDE_ROWS", 50_000)  # 60 000 rows: side by side
+    monkeypatch.setattr(forked, "usable_cpus", lambda: 2)
+    ours = forked.do_all
+    monkeypatch.setattr(forked, "do_all", lambda tasks, costs: shared.append(costs) or
+                        ours(tasks, costs))
+    (tmp_path / "shared").mkdir()
+    results._write_csvs(runs, [tmp_path / "shared" / p.name for p in paths])
+    assert shared == [[30_000, 30_000]]
+    for p in paths:
+        assert (tmp_path / "shared" / p.name).read_bytes() == p.read_bytes(), p.name

@@ -10,6 +10,7 @@ failed are written too (what was recorded up to the failure), and ``summary.json
 
 from __future__ import annotations
 
+import functools
 import json
 import os
 import re
@@ -20,8 +21,6 @@ import warnings
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
-
-import numpy as np
 
 from tdcim_cosim.errors import UserError
 from tdcim_cosim.experiment import run_table
@@ -114,8 +113,7 @@ def _write_data(result: ExperimentResult, folder: Path) -> None:
     outputs = result.experiment.outputs
     csv_names = _csv_names(result.runs)
     if outputs.csv:
-        for run, name in zip(result.runs, csv_names, strict=True):
-            write_csv(run, folder / name)
+        _write_csvs(result.runs, [folder / name for name in csv_names])
     _write_validation(result, folder)
     if outputs.mat:
         for run, name in zip(result.runs, csv_names, strict=True):
@@ -190,8 +188,35 @@ def write_csv(run: RunResult, path: Path) -> Path:
     row per point (columns of :mod:`tdcim_cosim.experiment.run_table`; their units are
     in summary.json)."""
     header, table = run_table.columns(run)
-    np.savetxt(path, table, delimiter=",", header=",".join(header), comments="", fmt="%.10g")
+    row = ",".join(["%.10g"] * table.shape[1])  # np.savetxt's text, from Python floats
+    with open(path, "w", encoding="utf-8") as f:
+        f.write(",".join(header) + "\n")
+        for start in range(0, table.shape[0], CSV_ROWS):  # in bounded memory
+            rows = table[start:start + CSV_ROWS].tolist()
+            f.write("\n".join([row % tuple(r) for r in rows]) + "\n")
     return path
+
+
+CSV_ROWS = 50_000
+"""Rows of a CSV formatted at once."""
+SIDE_BY_SIDE_ROWS = 200_000
+"""Rows of all the runs' CSVs from which they are written side by side, by this process
+and forked helpers (:func:`tdcim_cosim.outputs.forked.do_all`): each takes about 10 µs a
+row, longer than its run took to simulate."""
+
+
+def _write_csvs(runs: Sequence[RunResult], paths: Sequence[Path]) -> None:
+    """:func:`write_csv` of each run, side by side when they are long."""
+    tasks = [functools.partial(write_csv, run, path) for run, path in zip(runs, paths,
+                                                                           strict=True)]
+    rows = [len(run.recording) for run in runs]
+    if sum(rows) < SIDE_BY_SIDE_ROWS:
+        for task in tasks:
+            task()
+        return
+    from tdcim_cosim.outputs.forked import do_all
+
+    do_all(tasks, rows)
 
 
 def metric_units(types: Sequence[str]) -> dict[str, list[str]]:
