@@ -83,10 +83,21 @@ class Cluster:
         self._spawn(name, [*args, *([] if self.nanny else ["--no-nanny"])], env)
 
     def wait_for_workers(self, n: int, timeout: float = 60) -> None:
+        """Until ``n`` workers are connected. A client connecting while a worker joins was
+        once answered out of turn (distributed's ``assert msg[0]["op"] ==
+        "stream-start"``): it connects again."""
         from distributed import Client
 
-        with Client(self.address, timeout=timeout) as client:
-            client.wait_for_workers(n, timeout=timeout)
+        deadline = time.monotonic() + timeout
+        while True:
+            try:
+                with Client(self.address, timeout=timeout) as client:
+                    client.wait_for_workers(n, timeout=max(1.0, deadline - time.monotonic()))
+                return
+            except AssertionError:
+                if time.monotonic() > deadline:
+                    raise
+                time.sleep(0.2)
 
     def worker_pids(self) -> dict[str, int]:
         """Worker address -> pid of its worker process (not the nanny)."""
