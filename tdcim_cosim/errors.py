@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import reprlib
+import textwrap
 
 _REPR = reprlib.Repr()
 _REPR.maxstring = _REPR.maxother = 80
@@ -15,6 +16,14 @@ def short_repr(value: object) -> str:
     large or deeply nested the value), for messages that quote user input."""
     text = _REPR.repr(value)
     return text if len(text) <= 300 else text[:297] + "..."
+
+
+def describe(err: BaseException, limit: int | None = None) -> str:
+    """An error as ``ExceptionType: message``; the message shortened to ``limit``
+    characters (whitespace collapsed, ``...`` at the cut) when one is given."""
+    message = str(err) if limit is None else textwrap.shorten(str(err), limit,
+                                                              placeholder="...")
+    return f"{type(err).__name__}: {message}"
 
 
 class UserError(Exception):

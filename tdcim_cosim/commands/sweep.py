@@ -67,9 +67,11 @@ def make_backend(args: argparse.Namespace) -> Backend:
                         "local processes import the controllers as the client does")
     cpus = usable_cpus()
     for option, value in (("--workers", args.workers), ("--dask-local", args.dask_local)):
-        if value is not None and value < 1:
+        if value is None:
+            continue
+        if value < 1:
             raise UserError(f"{option}: expected at least 1, got {value}")
-        if value is not None and value > cpus:
+        if value > cpus:
             warnings.warn(f"{option} {value}: more than the {cpus} CPU{'s' * (cpus > 1)} "
                           f"this process may use; the points run no faster than on {cpus}, "
                           "and each worker holds its own FMU instances in memory",

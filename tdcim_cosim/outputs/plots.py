@@ -20,6 +20,7 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 from matplotlib.ticker import Locator, LogFormatterSciNotation, NullLocator
 
+from tdcim_cosim.errors import describe
 from tdcim_cosim.experiment.joints import effort_units, shown
 from tdcim_cosim.experiment.runner import ExperimentResult, RunResult
 from tdcim_cosim.experiment.schema import parameters_text
@@ -362,9 +363,8 @@ def _drawn(name: str, result: ExperimentResult, path: Path) -> Path | None:
         return PLOTS[name](result, path)
     except Exception as err:  # noqa: BLE001 -- any failure of matplotlib's: this figure only
         path.unlink(missing_ok=True)
-        why = textwrap.shorten(str(err), 200, placeholder="...")
-        warnings.warn(f"{path.name} was not drawn ({type(err).__name__}: {why}); the "
-                      "other outputs are written", stacklevel=1)
+        warnings.warn(f"{path.name} was not drawn ({describe(err, 200)}); the other "
+                      "outputs are written", stacklevel=1)
         return None
 
 

@@ -16,13 +16,12 @@ import os
 import re
 import shutil
 import tempfile
-import textwrap
 import warnings
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
-from tdcim_cosim.errors import UserError
+from tdcim_cosim.errors import UserError, describe
 from tdcim_cosim.experiment import run_table
 from tdcim_cosim.experiment.metrics import METRICS, joint_units
 from tdcim_cosim.experiment.runner import ExperimentResult, RunResult
@@ -75,10 +74,8 @@ def write_results(result: ExperimentResult, outdir: Path, *, force: bool = False
             except OSError:  # a full disk, a lost folder: as when writing the data
                 raise
             except Exception as err:  # noqa: BLE001 -- a failing document costs no data
-                why = textwrap.shorten(str(err), 200, placeholder="...")
                 warnings.warn(f"the report and figures were not all written "
-                              f"({type(err).__name__}: {why}); the data is written",
-                              stacklevel=1)
+                              f"({describe(err, 200)}); the data is written", stacklevel=1)
         with deferred_interrupt():
             _replace(tmp, outdir, keep=(result.experiment.source,) if
                      result.experiment.source is not None else ())

@@ -48,7 +48,7 @@ from pathlib import Path
 from typing import Any
 
 from tdcim_cosim import __version__
-from tdcim_cosim.errors import UserError
+from tdcim_cosim.errors import UserError, describe
 from tdcim_cosim.machine import usable_cpus
 from tdcim_cosim.sweep.files import FileBundle, install, missing_modules, pack_module, use_cache
 from tdcim_cosim.tempdirs import make_temp_dir
@@ -124,11 +124,6 @@ class Backend(ABC):
 
     def __exit__(self, *exc: object) -> None:
         self.close()
-
-
-def describe(err: BaseException) -> str:
-    """An error as ``ExceptionType: message`` (a point's error)."""
-    return f"{type(err).__name__}: {err}"
 
 
 class LocalBackend(Backend):

@@ -15,6 +15,7 @@ from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
+from tdcim_cosim.errors import describe
 from tdcim_cosim.experiment.fmu_checks import check_component_variables, check_plant_variables
 from tdcim_cosim.experiment.runner import (
     ExperimentResult,
@@ -28,7 +29,6 @@ from tdcim_cosim.experiment.schema import Component, Plant
 from tdcim_cosim.master import calls
 from tdcim_cosim.master.slave import FMUModel
 from tdcim_cosim.outputs.results import summary_dict
-from tdcim_cosim.sweep.backends import describe
 from tdcim_cosim.sweep.files import PLANT, PointTask, import_controllers, localise
 
 _MODELS: dict[tuple[Path, tuple[tuple[str, Any], ...]], FMUModel] = {}
