@@ -7,8 +7,9 @@ same FMU, with the point's controller, estimator, friction and divergence bounds
 run of the sweep, summed (diverged runs stop where the guard stops them; a diverging
 plant makes doStep dearer), divided by the workers for the wall time.
 Each sweep is timed whole, as ``tdcim-cosim sweep`` runs it without a store: the parent
-preparing the points, the workers starting (a fresh pool per sweep, forked from a fresh
-forkserver that imports for them, as in a command of its own), running and
+preparing the points, the workers starting (a fresh pool per sweep, as in a command of
+its own: forked from this process, which has the worker's modules imported as the command
+has; a local Dask cluster's from a fresh forkserver that imports for them), running and
 returning them. CPU time is the parent's plus that of the worker processes (read from
 ``/proc`` before the pool closes, their start-up included). With ``--dask`` the local
 cluster is timed twice: started with the sweep, and already running ("dask started",
@@ -110,7 +111,7 @@ def _stop_forkserver() -> None:
 
 def _workers_cpu(backend: Backend) -> float:
     """CPU seconds of the backend's worker processes so far (their start included; for
-    local workers, the forkserver's too: its imports serve them all)."""
+    workers from a forkserver, the server's too: its imports serve them all)."""
     if isinstance(backend, LocalBackend):
         return sum(_process_cpu(pid) for pid in backend._pool._processes) + _server_cpu()
     times = backend._client.run(_tree_cpu)  # this script's function, sent by value

@@ -306,6 +306,20 @@ def _end(child: _Child, kill: bool, status: _Ending | None, remove: bool) -> Non
 atexit.register(_close_all)
 
 
+def _forget_children() -> None:
+    """In a process just forked from this one (a sweep's worker, a figure's helper, a new
+    child): the children are this process's, not the new one's. It lets go of its copies
+    of their pipes, which would keep a child from seeing the end of its jobs."""
+    for child in _CHILDREN.values():
+        for fd in (child.jobs, child.done):
+            with contextlib.suppress(OSError):
+                os.close(fd)
+    _CHILDREN.clear()
+
+
+os.register_at_fork(after_in_child=_forget_children)
+
+
 def send_message(fd: int, message, *, pickled: bool = False) -> None:
     """``message`` (pickled here unless ``pickled``) on a pipe or socket, its length
     first (see :func:`receive_message`)."""

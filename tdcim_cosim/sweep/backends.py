@@ -33,10 +33,13 @@ process (:mod:`tdcim_cosim.sweep.dask_worker`), which stops the sweep and closes
 from __future__ import annotations
 
 import contextlib
+import gc
+import importlib
 import logging
 import multiprocessing
 import os
 import shutil
+import signal
 import tempfile
 import threading
 from abc import ABC, abstractmethod
@@ -127,10 +130,12 @@ class Backend(ABC):
 
 
 class LocalBackend(Backend):
-    """A pool of ``workers`` local processes, each with its own FMU instances: forked from
-    a ``forkserver`` started as the backend is made, which imports the sweep's worker for
-    all of them while this process goes on (where there is none, spawned: a clean
-    interpreter per worker, which imports it itself).
+    """A pool of ``workers`` local processes, each with its own FMU instances, forked from
+    this process as they start, with its modules imported. A process that runs more than
+    one thread (a notebook's kernel) is not forked: its workers come from a ``forkserver``
+    started as the backend is made, which imports the sweep's worker for all of them while
+    this process goes on (where there is none, spawned: a clean interpreter per worker,
+    which imports it itself).
 
     A worker that dies (a point that kills its process) is replaced: the pool is made
     anew and the calls that had not ended are submitted again — those that were not
@@ -152,7 +157,9 @@ class LocalBackend(Backend):
         self._pool: ProcessPoolExecutor | None = None
         self._files: Path | None = None  # the workers' file cache, a temporary folder
         self._starting: threading.Thread | None = None
-        self._context = forkserver([WORKER_MODULE]) or multiprocessing.get_context("spawn")
+        # a process that runs threads now (a notebook's) will not fork its workers: its
+        # forkserver starts now, to import while this process goes on
+        self._server = None if _can_fork_here() else _server_context()
 
     @property
     def workers(self) -> int:
@@ -161,20 +168,34 @@ class LocalBackend(Backend):
     def _executor(self) -> ProcessPoolExecutor:
         if self._pool is None:
             self._files = Path(tempfile.mkdtemp(prefix="tdcim-sweep-files-"))
-            self._pool = ProcessPoolExecutor(max_workers=self._workers, mp_context=self._context,
-                                             initializer=use_cache, initargs=(self._files,))
+            forked = _can_fork_here()
+            if forked:
+                importlib.import_module(WORKER_MODULE)  # once, here, for all the workers
+            context = multiprocessing.get_context("fork") if forked else self._server_context()
+            self._pool = ProcessPoolExecutor(max_workers=self._workers, mp_context=context,
+                                             initializer=_start_worker,
+                                             initargs=(self._files,))
+            if forked:  # forked now, while this process runs one thread
+                with _frozen_objects():
+                    _submit_each(self._pool, self._workers)
         return self._pool
 
+    def _server_context(self) -> multiprocessing.context.BaseContext:
+        if self._server is None:
+            self._server = _server_context()
+        return self._server
+
     def start(self, fn: Callable[[Any], Any]) -> None:
+        if self._pool is None and _can_fork_here():
+            self._executor()  # the workers forked now: milliseconds
+            return
         # in a thread: the first worker waits for the forkserver's imports (a second)
         self._starting = threading.Thread(target=self._start, daemon=True,
                                           name="start the workers")
         self._starting.start()
 
     def _start(self) -> None:
-        pool = self._executor()
-        for _ in range(self._workers):  # a call each: the pool starts its processes
-            pool.submit(os.getpid)
+        _submit_each(self._executor(), self._workers)
 
     def _started(self) -> None:
         """Wait for :meth:`start` (if called) to have made the pool."""
@@ -260,6 +281,48 @@ class LocalBackend(Backend):
 
     def __repr__(self) -> str:
         return f"LocalBackend(workers={self._workers})"
+
+
+def _can_fork_here() -> bool:
+    """Whether the workers may be forked from this process now: where fork is, while it
+    runs one thread (a fork copies the calling thread alone, and with it any lock that
+    another thread holds).
+
+    Forked, a worker starts with this process's modules, which a sweep's command or script
+    has imported by then; from the forkserver, it waits for the server's imports (a
+    second of CPU here, once per sweep)."""
+    return "fork" in multiprocessing.get_all_start_methods() and threading.active_count() == 1
+
+
+def _server_context() -> multiprocessing.context.BaseContext:
+    """A ``forkserver`` that imports the worker module (``spawn`` where there is none)."""
+    return forkserver([WORKER_MODULE]) or multiprocessing.get_context("spawn")
+
+
+def _submit_each(pool: ProcessPoolExecutor, workers: int) -> None:
+    """A call per worker: the pool starts its processes (all at once when forked)."""
+    for _ in range(workers):
+        pool.submit(os.getpid)
+
+
+@contextlib.contextmanager
+def _frozen_objects() -> Iterator[None]:
+    """This process's objects moved out of the collector's reach while workers are forked:
+    a worker's collections then leave them (and so their pages) alone."""
+    gc.freeze()
+    try:
+        yield
+    finally:
+        gc.unfreeze()
+
+
+def _start_worker(files: Path) -> None:
+    """A worker's initialiser: its file cache, and the signal handlers of a new process,
+    which a forked worker would otherwise inherit from this one (Ctrl-C raises
+    KeyboardInterrupt, SIGTERM ends it)."""
+    signal.signal(signal.SIGINT, signal.default_int_handler)
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
+    use_cache(files)
 
 
 def forkserver(preload: list[str]) -> multiprocessing.context.BaseContext | None:
