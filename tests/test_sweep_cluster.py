@@ -250,3 +250,40 @@ def test_ship_code_is_for_dask_workers(foreign, tmp_path, capsys):
     assert cli.main(["sweep", str(exp), "-o", str(tmp_path / "out"), "--ship-code"]) == 2
     assert "--ship-code is for Dask workers" in capsys.readouterr().err
     assert not (tmp_path / "out").exists()
+
+
+def test_a_scheduler_that_answers_out_of_turn_is_asked_again(cluster, foreign, tmp_path,
+                                                              monkeypatch):
+    """distributed's client fails an assertion when the scheduler answers it out of turn
+    (``assert msg[0]["op"] == "stream-start"``, seen once in this suite while a worker
+    joined; it cannot be brought about on purpose, so the first client raises it here):
+    the backend connects again and the sweep runs on the real cluster. A scheduler that
+    keeps doing it is a one-line error naming it, not a traceback."""
+    import distributed
+
+    from tdcim_cosim.sweep import backends
+
+    real, made = distributed.Client, []
+
+    def answered_out_of_turn_first(*args, **kwargs):
+        made.append(args)
+        if len(made) == 1:
+            raise AssertionError
+        return real(*args, **kwargs)
+
+    monkeypatch.setattr(distributed, "Client", answered_out_of_turn_first)
+    base, spec = load_sweep(_experiment(tmp_path / "exp", foreign, {MBAR: [1.0]}, TDC_TDCIM))
+    with DaskBackend(cluster.address) as dask:
+        results = evaluate(base, expand(spec), backend=dask, progress=False)
+    assert len(made) == 2
+    assert [r.status for r in results] == ["ok"], [r.error for r in results]
+
+    def always_out_of_turn(*args, **kwargs):
+        raise AssertionError
+
+    monkeypatch.setattr(distributed, "Client", always_out_of_turn)
+    monkeypatch.setattr(backends, "CONNECT_TIMEOUT", 0.5)
+    said = (rf"^--scheduler {re.escape(cluster.address)}: cannot reach the Dask scheduler "
+            r"within 0.5 s \(AssertionError: \)$")
+    with pytest.raises(UserError, match=said), DaskBackend(cluster.address) as dask:
+        dask._connect()

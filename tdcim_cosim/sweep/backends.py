@@ -42,6 +42,7 @@ import shutil
 import signal
 import tempfile
 import threading
+import time
 from abc import ABC, abstractmethod
 from collections.abc import Callable, Iterable, Iterator
 from concurrent.futures import ProcessPoolExecutor, as_completed
@@ -364,6 +365,34 @@ CONNECT_TIMEOUT = 10
 """Seconds to reach a Dask scheduler before giving up."""
 
 
+def _client_of(address: str):
+    """A Dask client of the scheduler at ``address``, reached within CONNECT_TIMEOUT s.
+
+    A client that a scheduler answers out of turn (distributed's ``assert msg[0]["op"] ==
+    "stream-start"``, seen while a worker joined) connects again.
+
+    Raises
+    ------
+    UserError
+        naming the scheduler, when it cannot be reached in time
+    """
+    from distributed import Client
+
+    deadline = time.monotonic() + CONNECT_TIMEOUT
+    while True:
+        try:
+            return Client(address, timeout=CONNECT_TIMEOUT)
+        except AssertionError as err:  # answered out of turn
+            if time.monotonic() < deadline:
+                time.sleep(0.2)
+                continue
+            error = err
+        except (OSError, TimeoutError) as err:
+            error = err
+        raise UserError(f"--scheduler {address}: cannot reach the Dask scheduler within "
+                        f"{CONNECT_TIMEOUT} s ({describe(error)})") from None
+
+
 class DaskBackend(Backend):
     """Dask distributed: an existing scheduler at ``address``, or a local cluster of
     ``n_workers`` processes with one thread each when ``address`` is None.
@@ -446,12 +475,7 @@ class DaskBackend(Backend):
                         processes=True, dashboard_address=None, silence_logs=logging.WARNING)
                 self._client = Client(self._cluster)
             else:
-                try:
-                    self._client = Client(self.address, timeout=CONNECT_TIMEOUT)
-                except (OSError, TimeoutError) as err:
-                    raise UserError(f"--scheduler {self.address}: cannot reach the Dask "
-                                    f"scheduler within {CONNECT_TIMEOUT} s "
-                                    f"({type(err).__name__}: {err})") from None
+                self._client = _client_of(self.address)
         return self._client
 
     def _local_cluster(self) -> dict[str, Any]:
