@@ -221,6 +221,35 @@ def test_a_call_sent_ahead_is_made_while_this_process_goes_on():
     assert _gone(helper)
 
 
+def _ended(pid: int) -> bool:
+    """The process has ended (a zombie not yet reaped, or gone)."""
+    try:
+        with open(f"/proc/{pid}/stat") as f:
+            return f.read().rsplit(")", 1)[1].split()[0] == "Z"
+    except FileNotFoundError:
+        return True
+
+
+def test_a_result_already_sent_is_taken_without_waiting_or_making_it_here():
+    """Standby.sent_result, for a command that is stopping: the helper's answer if it
+    has sent it, else the default at once (not made here); the helper is reaped."""
+    with forked.Standby(()) as standby:
+        helper = standby.pid
+        standby.send(f"{HERE}:_pid_and_double", 4)
+        deadline = time.monotonic() + 30
+        while not _ended(helper) and time.monotonic() < deadline:
+            time.sleep(0.02)
+        assert standby.sent_result(default="none") == (helper, 8)
+    assert _gone(helper)
+    with forked.Standby(()) as standby:
+        helper = standby.pid
+        standby.send(f"{HERE}:_pid_after", 30.0)
+        start = time.monotonic()
+        assert standby.sent_result(default="none") == "none"
+        assert time.monotonic() - start < 5 and standby.pid is None
+    assert _gone(helper)
+
+
 def test_an_unused_helper_on_standby_is_killed_and_reaped():
     with forked.Standby(()) as standby:
         helper = standby.pid

@@ -6,6 +6,7 @@ simulated time) and coarse grids keep the file under a minute and a half on 2 co
 
 from __future__ import annotations
 
+import contextlib
 import copy
 import csv
 import json
@@ -328,6 +329,54 @@ def test_a_sweep_run_again_in_its_folder_takes_its_linear_edges_from_there(
     assert _linear_ratios(tmp_path / "out") == {
         "TDC": pytest.approx(linear_edge("tdc", {}, 0.001, 1.0), abs=1e-12),
         "TDCIM": pytest.approx(linear_edge("tdcim", {}, 0.001, 1.0), abs=1e-12)}
+
+
+def _children_ended(pid: int) -> bool:
+    """A child of ``pid`` has ended and waits to be reaped: the map's helper on standby,
+    which ends once it has sent its edges (the workers end with the sweep)."""
+    for task in os.listdir(f"/proc/{pid}/task"):
+        with open(f"/proc/{pid}/task/{task}/children") as f:
+            for child in f.read().split():
+                with contextlib.suppress(FileNotFoundError), \
+                        open(f"/proc/{child}/stat") as s:
+                    if s.read().rsplit(")", 1)[1].split()[0] == "Z":
+                        return True
+    return False
+
+
+def test_an_interrupted_sweep_keeps_the_linear_edges_computed_by_then(base_dict, tmp_path):
+    """Ctrl-C once the helper has sent the map's linear edges (python-control imported,
+    the edges computed, seconds): the sweep stops with exit 130 and keeps them beside its
+    points, where a sweep run again reads them (as
+    test_a_sweep_run_again_in_its_folder_takes_its_linear_edges_from_there checks: no
+    helper)."""
+    from tdcim_cosim.sweep import linear_edges
+
+    path = _write_sweep(tmp_path / "map.yaml", {**base_dict, "duration": 10.0}, {
+        "grid": {MBAR: {"start": 0.3, "stop": 1.2, "step": 0.003}},  # 301 stable points
+        "stability_map": {"parameter": MBAR}})
+    out = tmp_path / "out"
+    proc = subprocess.Popen([sys.executable, "-m", "tdcim_cosim.cli", "sweep", str(path),
+                             "-o", str(out), "--workers", "1", "-q"], start_new_session=True,
+                            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    try:
+        deadline = time.monotonic() + 120
+        while proc.poll() is None and not _children_ended(proc.pid) \
+                and time.monotonic() < deadline:
+            time.sleep(0.05)
+        assert proc.poll() is None, "the sweep ended before its helper sent the edges"
+        os.killpg(proc.pid, signal.SIGINT)
+        _, err = proc.communicate(timeout=60)
+    finally:
+        with contextlib.suppress(ProcessLookupError):
+            os.killpg(proc.pid, signal.SIGKILL)
+    assert proc.returncode == 130, err
+    assert "interrupted;" in err and "of 301 points done" in err
+    kept = json.loads((out / linear_edges.FILE).read_text())
+    assert kept["stamp"] == linear_edges.stamp()
+    assert sorted(linear_edges.read(out).values()) == pytest.approx(
+        sorted([linear_edge("tdc", {}, 0.001, 1.0), linear_edge("tdcim", {}, 0.001, 1.0)]),
+        abs=1e-12)
 
 
 # -- overrides and spec validation ------------------------------------------------------

@@ -126,6 +126,9 @@ def run(args: argparse.Namespace) -> int:
             with deferred_interrupt():
                 if interrupted:  # the table only: the figures come with the complete sweep
                     write_csv(point_rows(results), outdir / "points.csv")
+                    if predict is not None:  # and the linear edges known by now
+                        predict.take_sent()
+                        linear_edges.keep(outdir, predict, known)
                 else:
                     outputs = write_outputs(outdir, experiment, spec, results,
                                             backend=where, predict=predict)

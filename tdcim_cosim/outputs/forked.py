@@ -228,6 +228,24 @@ class Standby:
                 return value
         return pkgutil.resolve_name(target)(*args)
 
+    def sent_result(self, default: object = None) -> object:
+        """The value of the call :meth:`send` sent if the helper has answered already,
+        else ``default`` at once, the call not made here (for a process that is stopping:
+        Ctrl-C ends a helper still at work). The helper is ended either way."""
+        self._call = None
+        helper, self._helper = self._helper, None
+        if helper is None:
+            return default
+        try:
+            answer = _answer(helper) if select.select([helper.pipe], [], [], 0)[0] else None
+        finally:
+            _end(helper)
+        if answer is None:
+            return default
+        value, caught = answer
+        reissue(caught)
+        return value
+
     def close(self) -> None:
         """Kill and reap the helper if it has not been used."""
         helper, self._helper = self._helper, None

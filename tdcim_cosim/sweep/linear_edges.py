@@ -96,6 +96,13 @@ class Predictor:
                 kind, params, step, M)
         return self.edges[key]
 
+    def take_sent(self) -> None:
+        """Add the edges the helper has sent already, without waiting for it or computing
+        any here (a sweep that is stopping keeps what is known)."""
+        if self._helper is not None:
+            helper, self._helper = self._helper, None
+            self.edges.update(helper.sent_result(default=[]))
+
 
 @contextlib.contextmanager
 def meanwhile(experiment: Experiment, spec: SweepSpec, points: Sequence[dict[str, Any]],
