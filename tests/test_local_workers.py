@@ -103,3 +103,35 @@ def test_a_forked_process_lets_go_of_its_parents_isolation_children():
         assert isolation.current_child() is child  # the parent's child serves on
     finally:
         isolation.close()
+
+
+TWO_SWEEPS = """
+import json, threading
+from multiprocessing import forkserver
+from tdcim_cosim import api
+from tdcim_cosim.paths import EXPERIMENTS
+if __name__ == "__main__":
+    rows = []
+    for mbar in (0.8, 1.2):
+        sweep = api.run_sweep(EXPERIMENTS / "paper_1dof_coulomb.yaml", workers=2,
+                              points=[{"controllers[*].params.Mbar": mbar}])
+        rows.append([round(r["max_abs_error_deg_1"], 6) for r in sweep.rows()])
+    print(json.dumps({"threads": threading.active_count(), "rows": rows,
+                      "server": forkserver._forkserver._forkserver_pid}))
+"""
+
+
+def test_a_scripts_second_sweep_forks_its_workers_too(tmp_path):
+    """A sweep's progress bar leaves no thread behind (tqdm's monitor would live on), so
+    the next sweep of the script forks its workers too rather than start a forkserver
+    (which would also run the script's main module again, were it not guarded)."""
+    script = tmp_path / "two_sweeps.py"
+    script.write_text(TWO_SWEEPS, encoding="utf-8")
+    out = subprocess.run([sys.executable, str(script)], capture_output=True, text=True,
+                         timeout=300, cwd=tmp_path)
+    assert out.returncode == 0, out.stderr[-2000:]
+    seen = json.loads(out.stdout.splitlines()[-1])
+    assert seen["threads"] == 1
+    assert seen["server"] is None, "the second sweep started a forkserver"
+    assert len(seen["rows"]) == 2 and all(len(r) == 2 and all(e > 0 for e in r)
+                                          for r in seen["rows"])

@@ -111,11 +111,11 @@ def _progress_bar(experiment: Experiment, quiet: bool) -> Iterator[Callable | No
     if quiet or not sys.stderr.isatty():
         yield None
         return
-    from tqdm import tqdm
+    from tdcim_cosim.progress import Bar
 
     total = experiment.n_steps * len(experiment.controllers)
-    with tqdm(total=total, unit="step", desc=experiment.name, file=sys.stderr,
-              leave=False) as bar:
+    with Bar(total=total, unit="step", desc=experiment.name, file=sys.stderr,
+             leave=False) as bar:
         yield bar.update
 
 

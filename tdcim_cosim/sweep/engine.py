@@ -22,12 +22,11 @@ from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any, Literal
 
-from tqdm import tqdm
-
 from tdcim_cosim import __version__
 from tdcim_cosim.experiment.fmubuild import sources_fixed
 from tdcim_cosim.experiment.schema import Experiment
 from tdcim_cosim.machine import usable_cpus
+from tdcim_cosim.progress import Bar
 from tdcim_cosim.sweep.backends import Backend, Done, LocalBackend
 from tdcim_cosim.sweep.files import FileBundle, PointTask, pack
 from tdcim_cosim.sweep.points import PreparedPoint, Preparer, result_data
@@ -298,7 +297,7 @@ class _Progress:
     """tqdm bar on stderr: points done, failed, errors, remaining."""
 
     def __init__(self, total: int, initial: int, *, enabled: bool) -> None:
-        self._bar = tqdm(total=total, initial=initial, unit="point", desc="sweep",
+        self._bar = Bar(total=total, initial=initial, unit="point", desc="sweep",
                          file=sys.stderr, disable=None if enabled else True,
                          dynamic_ncols=True)  # None: off when stderr is not a terminal
         self._counts = {"failed": 0, "error": 0}
