@@ -102,6 +102,10 @@ def _name_error(cls: type, names: tuple[str, ...]) -> str | None:
     """Why keyword arguments called ``names`` do not fit the constructor of ``cls``, or
     None (a question of the names only: asked once per class and names)."""
     accepted = _accepted_parameters(cls)
+    missing = [p.name for p in _signature(cls).parameters.values() if p.name not in names
+               and p.default is p.empty and p.kind in (p.POSITIONAL_OR_KEYWORD, p.KEYWORD_ONLY)]
+    if missing:  # in these words on every Python (3.12's inspect says "keyword-only")
+        return f"missing a required argument: {missing[0]!r}; accepted parameters: {accepted}"
     try:
         _signature(cls).bind(**dict.fromkeys(names))
     except TypeError as err:
