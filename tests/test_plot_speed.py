@@ -505,28 +505,39 @@ def _long(result, m: int):
 
 def test_figures_of_a_long_run_look_as_its_every_point_would(short_circle, tmp_path,
                                                             monkeypatch):
-    """A 2-DOF result of 400 000 points a run: its figures drawn from the thinned series
-    differ from those of every point in antialiasing only, and in a fraction of the time."""
+    """A 2-DOF result of 400 000 points a run: its figures are drawn from at most 4000
+    samples a time series (20 000 a path in the plane), and differ from those of every
+    point in antialiasing only. (How much faster that is, is measured, not asserted:
+    the drawing times of this machine move too much for a test.)"""
     from PIL import Image
 
     from tdcim_cosim.outputs import plots
 
     long = _long(short_circle, 400_000)
     names = ("error", "torque", "xy")
-    start = time.perf_counter()
+    drawn = {"series": [], "paths": []}
+    real_thinned, real_every_kth = plots.thinned, plots._every_kth
+
+    def counted(kind, thin):
+        def wrapper(*args, **kwargs):
+            out = thin(*args, **kwargs)
+            drawn[kind].append(len(out[0]))
+            return out
+        return wrapper
+
+    monkeypatch.setattr(plots, "thinned", counted("series", real_thinned))
+    monkeypatch.setattr(plots, "_every_kth", counted("paths", real_every_kth))
     thin = [plots.PLOTS[n](long, tmp_path / f"{n}.png") for n in names]
-    thin_time = time.perf_counter() - start
+    assert drawn["series"] and max(drawn["series"]) <= plots.MAX_POINTS, drawn
+    assert drawn["paths"] and max(drawn["paths"]) <= 5 * plots.MAX_POINTS + 1, drawn
     monkeypatch.setattr(plots, "thinned", lambda t, y, log=False: (t, y))
     monkeypatch.setattr(plots, "_every_kth", lambda xy: (xy[:, 0], xy[:, 1]))
     (tmp_path / "every").mkdir()
-    start = time.perf_counter()
     every = [plots.PLOTS[n](long, tmp_path / "every" / f"{n}.png") for n in names]
-    every_time = time.perf_counter() - start
     for a, b in zip(thin, every, strict=True):
         pa, pb = (np.asarray(Image.open(p).convert("RGB")).astype(int) for p in (a, b))
         differ = np.abs(pa - pb).max(axis=2)
         assert np.mean(differ > 0) < 0.02 and np.mean(differ > 64) < 0.003, a.name
-    assert thin_time < 0.5 * every_time, (thin_time, every_time)
 
 
 def test_a_figure_that_cannot_be_drawn_costs_no_other_output(short_circle, tmp_path,
