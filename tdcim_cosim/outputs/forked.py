@@ -216,35 +216,33 @@ class Standby:
         """The value of the call :meth:`send` sent: made by the helper (which ends then),
         else here."""
         (target, args), self._call = self._call, None
-        helper, self._helper = self._helper, None
-        if helper is not None:
-            try:
-                answer = _answer(helper)
-            finally:
-                _end(helper)
-            if answer is not None:
-                value, caught = answer
-                reissue(caught)  # the helper's warnings, issued here
-                return value
-        return pkgutil.resolve_name(target)(*args)
+        answered, value = self._take(wait=True)
+        return value if answered else pkgutil.resolve_name(target)(*args)
 
     def sent_result(self, default: object = None) -> object:
         """The value of the call :meth:`send` sent if the helper has answered already,
         else ``default`` at once, the call not made here (for a process that is stopping:
         Ctrl-C ends a helper still at work). The helper is ended either way."""
         self._call = None
+        answered, value = self._take(wait=False)
+        return value if answered else default
+
+    def _take(self, *, wait: bool) -> tuple[bool, object]:
+        """(True, the value the helper sent) or (False, None) when it sent none (or, unless
+        ``wait``, none yet); the helper is ended, its warnings issued here."""
         helper, self._helper = self._helper, None
         if helper is None:
-            return default
+            return False, None
         try:
-            answer = _answer(helper) if select.select([helper.pipe], [], [], 0)[0] else None
+            ready = wait or select.select([helper.pipe], [], [], 0)[0]
+            answer = _answer(helper) if ready else None
         finally:
             _end(helper)
         if answer is None:
-            return default
+            return False, None
         value, caught = answer
-        reissue(caught)
-        return value
+        reissue(caught)  # the helper's warnings, issued here
+        return True, value
 
     def close(self) -> None:
         """Kill and reap the helper if it has not been used."""
