@@ -336,6 +336,48 @@ def test_the_run_command_draws_in_its_helper_without_importing_matplotlib(tmp_pa
     assert r.stdout == "['error.png', 'torque.png']\n"
 
 
+ORDER = r"""
+import sys
+from tdcim_cosim import cli
+experiment, out = sys.argv[1:]
+events = []
+
+def audit(event, args):  # this process's forks (had it imported the runner?) and kills
+    if event == "os.fork":
+        events.append(f"fork{'' if 'tdcim_cosim.experiment.runner' in sys.modules else '*'}")
+    elif event == "os.kill" and args[1] == 9:
+        events.append("kill")
+
+sys.addaudithook(audit)
+sys.argv = ["tdcim-cosim", "run", experiment, "-q", "-o", out]
+try:
+    cli.entry()
+except SystemExit as exit:
+    assert not exit.code, exit.code
+print(" ".join(events[:3]))
+"""
+
+
+@pytest.mark.parametrize(("plots", "events"), [(["error"], "fork* fork kill"),
+                                               ([], "fork* kill fork")],
+                         ids=["plots", "no-plots"])
+def test_the_run_command_forks_its_helper_before_it_imports_the_runner(tmp_path, plots,
+                                                                       events):
+    """The helper (the first fork, *: before the runner's import) imports matplotlib
+    while the command imports the runner; it is ended before the runs (the next fork: the
+    FMUs' child) when the experiment draws nothing."""
+    data = yaml.safe_load((EXPERIMENTS / "paper_1dof_coulomb.yaml").read_text())
+    data.update(duration=0.2, outputs={"plots": plots})
+    path = tmp_path / "e.yaml"
+    path.write_text(yaml.safe_dump(data))
+    r = subprocess.run([sys.executable, "-c", ORDER, str(path), str(tmp_path / "out")],
+                       capture_output=True, text=True, timeout=120)
+    assert r.returncode == 0, r.stderr
+    assert r.stdout == f"{events}\n"
+    assert sorted(p.name for p in (tmp_path / "out").glob("*.png")) == [
+        f"{name}.png" for name in plots]
+
+
 def test_figures_drawn_by_the_helper_on_standby_are_the_files_drawn_here(short_circle,
                                                                          tmp_path):
     from tdcim_cosim.outputs import preload

@@ -12,6 +12,7 @@ from typing import TYPE_CHECKING
 if TYPE_CHECKING:
     from tdcim_cosim.experiment.runner import ExperimentResult
     from tdcim_cosim.experiment.schema import Experiment
+    from tdcim_cosim.outputs.forked import Standby
 
 NAME = "run"
 HELP = ("run an experiment (every controller on the plant) and write CSVs, summary.json, "
@@ -71,38 +72,35 @@ def with_process_options(experiment: Experiment, args: argparse.Namespace) -> Ex
 
 
 def run(args: argparse.Namespace) -> int:
+    from tdcim_cosim.outputs import preload
+
+    # forked first: it imports matplotlib while this process imports the runner
+    with preload.standby() as plotter:
+        return _run(args, plotter)
+
+
+def _run(args: argparse.Namespace, plotter: Standby) -> int:
     from tdcim_cosim.experiment.runner import check_memory, run_experiment
     from tdcim_cosim.experiment.schema import load_experiment
     from tdcim_cosim.outputs.folders import OutdirLock
     from tdcim_cosim.outputs.results import check_outdir, write_results
 
     experiment = with_process_options(load_experiment(args.experiment), args)
+    if not experiment.outputs.plots:
+        plotter.close()
     outdir = args.outdir or Path("results") / experiment.name
     # refused before spending time on the runs; locked until written
     check_outdir(outdir, force=args.force, experiment_file=args.experiment)
     need = check_memory(experiment)
     if not args.quiet:
         print(f"memory: {len(experiment.controllers)} run(s) recording {need} each")
-    with _plotter(experiment), OutdirLock(outdir, "run"):
+    with OutdirLock(outdir, "run"):
         with _progress_bar(experiment, args.quiet) as update:
             result = run_experiment(experiment, progress=update)
         write_results(result, outdir, force=args.force)
     if not args.quiet:
         _print_runs(result, outdir)
     return _exit_status(result, outdir)
-
-
-@contextmanager
-def _plotter(experiment: Experiment) -> Iterator[None]:
-    """When the experiment has plots, a helper that imports matplotlib while the runs go
-    on and draws them (:mod:`tdcim_cosim.outputs.preload`)."""
-    if not experiment.outputs.plots:
-        yield
-        return
-    from tdcim_cosim.outputs import preload
-
-    with preload.standby():
-        yield
 
 
 @contextmanager

@@ -31,7 +31,6 @@ from __future__ import annotations
 
 import atexit
 import contextlib
-import ctypes
 import gc
 import json
 import mmap
@@ -54,6 +53,14 @@ from tdcim_cosim.master import calls
 from tdcim_cosim.master.calls import CallBoard
 from tdcim_cosim.master.execution import Failure
 from tdcim_cosim.master.observers import Recording
+from tdcim_cosim.processes import (
+    die_with,
+    kill_process,
+    reap_process,
+    receive_message,
+    reissue,
+    send_message,
+)
 from tdcim_cosim.tempdirs import make_temp_dir
 
 POLL = 0.1
@@ -320,36 +327,6 @@ def _forget_children() -> None:
 os.register_at_fork(after_in_child=_forget_children)
 
 
-def send_message(fd: int, message, *, pickled: bool = False) -> None:
-    """``message`` (pickled here unless ``pickled``) on a pipe or socket, its length
-    first (see :func:`receive_message`)."""
-    data = message if pickled else pickle.dumps(message)
-    data = len(data).to_bytes(8, "little") + data
-    while data:
-        data = data[os.write(fd, data):]
-
-
-def receive_message(fd: int):
-    """The next message :func:`send_message` sent on ``fd``, unpickled; None at end of
-    file."""
-    head = _read_exactly(fd, 8)
-    if head is None:
-        return None
-    data = _read_exactly(fd, int.from_bytes(head, "little"))
-    return None if data is None else pickle.loads(data)
-
-
-def _read_exactly(fd: int, n: int) -> bytes | None:
-    parts, left = [], n
-    while left:
-        part = os.read(fd, left)
-        if not part:
-            return None
-        parts.append(part)
-        left -= len(part)
-    return b"".join(parts)
-
-
 # -- the child ---------------------------------------------------------------------------
 
 
@@ -397,15 +374,6 @@ def _run_job(target: Callable, shared, job, folder: Path, board: CallBoard) -> b
         sys.stdout.flush()
         sys.stderr.flush()
     return _pickled(outcome, caught)
-
-
-def die_with(parent: int) -> None:
-    """Have the kernel kill this process when its parent ends (Linux)."""
-    with contextlib.suppress(Exception):
-        libc = ctypes.CDLL(None, use_errno=True)
-        libc.prctl(1, signal.SIGKILL)  # PR_SET_PDEATHSIG
-    if os.getppid() != parent:  # the parent ended before that
-        os._exit(70)
 
 
 def _redirect_output(folder: Path) -> None:
@@ -556,25 +524,6 @@ def _outcome(pipe: int) -> tuple | None:
         return None
 
 
-def kill_process(pid: int) -> None:
-    """SIGKILL to process ``pid`` (nothing if it is gone)."""
-    with contextlib.suppress(ProcessLookupError):
-        os.kill(pid, signal.SIGKILL)
-
-
-def reap_process(pid: int) -> int:
-    """Wait for child ``pid`` to end (killing it on Ctrl-C meanwhile); its wait status."""
-    while True:
-        try:
-            return os.waitpid(pid, 0)[1]
-        except InterruptedError:
-            continue
-        except KeyboardInterrupt:  # while reaping: kill and reap
-            kill_process(pid)
-        except ChildProcessError:
-            return 0
-
-
 def _pass_on_output(folder: Path) -> None:
     """Write what the child printed to this process's stdout and stderr."""
     for name, stream in (("stdout", sys.stdout), ("stderr", sys.stderr)):
@@ -611,12 +560,6 @@ def _result(folder: Path, board: CallBoard, ending: _Ending, empty_signals: dict
     failure = Failure(_time(board, recording), _cause(folder, board, ending, recording),
                       contained=status == "failed")
     return stopped(status, failure, recording)
-
-
-def reissue(caught: list[tuple], *, stacklevel: int = 2) -> None:
-    """Issue here the warnings (message, category) a child caught."""
-    for message, category in caught:
-        warnings.warn(message, category, stacklevel=stacklevel + 1)
 
 
 def _recording(folder: Path, board: CallBoard, empty_signals: dict[str, int],

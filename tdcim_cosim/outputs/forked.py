@@ -30,7 +30,9 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import TypeVar
 
-from tdcim_cosim.experiment.isolation import (
+from tdcim_cosim.interrupts import deferred_interrupt
+from tdcim_cosim.machine import usable_cpus
+from tdcim_cosim.processes import (
     die_with,
     kill_process,
     reap_process,
@@ -38,8 +40,6 @@ from tdcim_cosim.experiment.isolation import (
     reissue,
     send_message,
 )
-from tdcim_cosim.interrupts import deferred_interrupt
-from tdcim_cosim.machine import usable_cpus
 
 R = TypeVar("R")
 

@@ -1,9 +1,10 @@
 """The figures drawn by a helper process that imported the plotting modules (matplotlib,
 0.3 s) while the simulation ran.
 
-:func:`standby` forks the helper as soon as a command knows that it will draw (``run``,
-before the simulation): it imports :data:`MODULES` on a CPU of its own, so the import
-takes no time from this process (an import in a thread here would: it holds the GIL that
+:func:`standby` forks the helper as soon as a command may draw (``run``, before it
+imports the runner and loads the experiment; closed if the experiment has no plots): it
+imports :data:`MODULES` on a CPU of its own, so the import takes no time from this
+process (an import in a thread here would: it holds the GIL that
 this process needs to collect the runs and write the CSVs). :func:`draw` then has the
 helper draw (:class:`tdcim_cosim.outputs.forked.Standby`: what it does not answer is done
 here); without a helper on standby it draws here.
