@@ -43,6 +43,7 @@ import sys
 import tarfile
 import tempfile
 import time
+from importlib import metadata
 from pathlib import Path
 
 from tdcim_cosim.paths import EXPERIMENTS
@@ -177,7 +178,8 @@ def main() -> None:
     report(times, names, list(envs), args.repeat)
     idle = f"; {not_idle} process(es) started on a busy machine" if args.idle else ""
     print(f"machine: load average {os.getloadavg()[0]:.2f}, {os.cpu_count()} CPUs{idle}; "
-          "target: the 2-DOF whole command < 1 s")
+          f"matplotlib {metadata.version('matplotlib')} (3.11 shapes text with libraqm: its "
+          "figures cost more CPU than 3.10's); target: the 2-DOF whole command < 1 s")
 
 
 def report(times: dict, names: tuple[str, ...], codes: list[str], repeat: int) -> None:

@@ -21,7 +21,10 @@ times shown are the min of the rounds; the ratios to the ideal are those of each
 to the ideal measured just before it (seconds apart, not minutes), the min and median
 of the rounds. Also shown: the CPU time of the parent's
 :func:`~tdcim_cosim.sweep.engine.plan` alone (the points prepared, keyed and packed),
-the serial part of its share.
+the serial part of its share; and, each round, the speed-up the machine itself gives the
+C loops of the ideal in 2 processes at once (:func:`machine_speedup`), against which
+"2 workers / 1 worker" compares: on a VM whose 2 vCPUs slow each other, 1.8x may be more
+than the machine can give.
 
 With ``--dask`` also: the CPU a local cluster of 2 workers takes while idle (its scheduler
 and nannies in this process, each worker), as the sweep starts it
@@ -39,6 +42,7 @@ import os
 import resource
 import shutil
 import statistics
+import struct
 import time
 
 from bench_closed_loop import c_loop_limit, make_case
@@ -63,6 +67,45 @@ def ideal_cpu(base, points) -> tuple[float, int]:
             steps += len(q) - 1
     shutil.rmtree(first.unzip, ignore_errors=True)
     return seconds, steps
+
+
+def machine_speedup(evaluations: list[tuple], workers: int = 2) -> float:
+    """Wall time of the ideal's C loops (:func:`ideal_cpu`) of the ``evaluations`` (each
+    (base experiment, its points)) in one process over that in ``workers`` processes at
+    once, each an equal share of every evaluation's points: the speed-up this machine
+    gives the closed loop in C itself on ``workers`` CPUs, the most that as many sweep
+    workers can get (the 2 vCPUs of a VM may give less than 2)."""
+    one = _ideal_walls([evaluations])
+    shares = [[(base, points[i::workers]) for base, points in evaluations]
+              for i in range(workers)]
+    return max(one) / max(_ideal_walls(shares))
+
+
+def _ideal_walls(shares: list[list[tuple]]) -> list[float]:
+    """Wall seconds of :func:`ideal_cpu` of each share's evaluations, each share in a
+    process of its own forked from this one, all at once."""
+    children = []
+    for share in shares:
+        read, write = os.pipe()
+        pid = os.fork()
+        if pid == 0:  # the child: its wall time on the pipe, then gone
+            os.close(read)
+            start = time.perf_counter()
+            for base, points in share:
+                ideal_cpu(base, points)
+            os.write(write, struct.pack("d", time.perf_counter() - start))
+            os._exit(0)
+        os.close(write)
+        children.append((pid, read))
+    walls = []
+    for pid, read in children:
+        data = os.read(read, 8)
+        os.close(read)
+        os.waitpid(pid, 0)
+        if len(data) != 8:
+            raise RuntimeError("a C-loop process of the machine's speed-up failed")
+        walls.append(struct.unpack("d", data)[0])
+    return walls
 
 
 def _min_median(values: list[float]) -> str:
@@ -203,10 +246,12 @@ def main() -> None:
     if args.only:
         backends = {k: v for k, v in backends.items() if args.only in k}
     ideals, plans, rows = [], [], {name: [] for name in backends}
+    speedups = []
     for _ in range(args.repeat):
         cpu = _cpu()
         plan(base, points)
         plans.append(_cpu() - cpu)
+        speedups.append(machine_speedup([(base, points)]))
         for name, (_, make, started) in backends.items():
             ideal, ideal_steps = ideal_cpu(base, points)  # just before: the same speed
             ideals.append(ideal)
@@ -244,6 +289,9 @@ def main() -> None:
             ratios.append(f"{what} {walls[one] / walls[two]:.2f}x")
     print(f"2 workers / 1 worker (wall): {', '.join(ratios)} (target >= 1.8x); "
           "CPU/ideal target <= 1.5")
+    print(f"the C loop itself, 2 processes at once / 1 (wall): {max(speedups):.2f}x "
+          f"({statistics.median(speedups):.2f}x), max (median) of {len(speedups)} rounds: "
+          "the machine's own speed-up, the most 2 workers can get here")
     if args.dask:
         _print_idle()
     print(f"machine: load average {os.getloadavg()[0]:.2f}, {os.cpu_count()} CPUs")

@@ -7,7 +7,9 @@ The ideal is the C-loop limit (``benchmarks/c_loop_limit.c``, see
 those :func:`tdcim_cosim.analysis.tuning.tune` hands to the sweep engine, recorded while
 it runs. CPU time is the tune's whole (its reference masses and condition checks
 included): the parent's plus that of the worker processes and their children. The
-machine's speed moves: each tune's ratios are to the ideal measured just after it.
+machine's speed moves: each tune's ratios are to the ideal measured just after it. Each
+round also prints the speed-up the machine itself gives the C loops of the same runs in 2
+processes at once (``bench_stability_map.machine_speedup``), the most 2 workers can get.
 
 Usage: ``python benchmarks/bench_tune.py [--grid N] [--repeat R]``
 """
@@ -16,9 +18,17 @@ from __future__ import annotations
 
 import argparse
 import os
+import statistics
 import time
 
-from bench_stability_map import _cpu, _min_median, _server_cpu, _workers_cpu, ideal_cpu
+from bench_stability_map import (
+    _cpu,
+    _min_median,
+    _server_cpu,
+    _workers_cpu,
+    ideal_cpu,
+    machine_speedup,
+)
 
 from tdcim_cosim.analysis import tuning
 from tdcim_cosim.experiment.schema import load_experiment
@@ -55,11 +65,13 @@ def main() -> None:
     args = parser.parse_args()
     experiment = load_experiment(EXPERIMENTS / "paper_2dof_circle.yaml")
     rows: dict[int, list[tuple[float, float, float]]] = {1: [], 2: []}
+    speedups = []
     for _ in range(args.repeat):
         for workers in rows:
             wall, cpu, calls = timed_tune(experiment, workers, args.grid)
             ideal = sum(ideal_cpu(base, points)[0] for base, points in calls)  # just after
             rows[workers].append((wall, cpu, ideal))
+        speedups.append(machine_speedup(calls))
     ideals = [v[2] for values in rows.values() for v in values]
     runs = sum(len(points) for _, points in calls)
     print(f"tune paper_2dof_circle (grid {args.grid}): {runs} runs; C-loop limit "
@@ -75,7 +87,10 @@ def main() -> None:
               f"{_min_median([v[0] / (v[2] / workers) for v in values]):>14}")
     print("(ratios: to the ideal measured just after each tune; min (median) of "
           f"{args.repeat} rounds)")
-    print(f"2 workers / 1 worker (wall): {walls[1] / walls[2]:.2f}x")
+    print(f"2 workers / 1 worker (wall): {walls[1] / walls[2]:.2f}x; the C loops of the "
+          f"same runs, 2 processes at once / 1: {max(speedups):.2f}x "
+          f"({statistics.median(speedups):.2f}x), max (median) of {len(speedups)} rounds: "
+          "the machine's own speed-up")
     print(f"machine: load average {os.getloadavg()[0]:.2f}, {os.cpu_count()} CPUs")
 
 
