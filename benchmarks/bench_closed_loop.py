@@ -25,7 +25,9 @@ SETUP_STEPS steps (the one-off cost of a run), over the extra steps. Times are p
 CPU time (on a shared machine the time spent waiting for a CPU is not counted). The repeats are
 interleaved — repeat r runs every variant of every case before repeat r + 1 — and each
 figure is printed as min and median over the repeats; the ratio is min / min of the C-loop
-limit of the same case.
+limit of the same case. Below the table, the native executor's time over the limit's of
+the same repeat (measured just before it), min and median over the repeats: steadier
+than min / min where the machine's speed drifts from one repeat to the next.
 
 Usage: ``python benchmarks/bench_closed_loop.py [--steps N] [--repeat R] [--plant P]
 [--fmi-version V]``
@@ -312,10 +314,28 @@ def main() -> None:
               + " ".join(f"{cell:>24}" for cell in cells) + f"  {same_bits[c]}")
     print("worst ratio to the C-loop limit: " + ", ".join(
         f"{v} {worst[v]:.2f}x" for v in VARIANTS[1:]) + " (target for native: <= 1.3x)")
+    _print_paired(cases, times)
     for case in cases:
         shutil.rmtree(case.unzip, ignore_errors=True)
     print(f"machine: load average {load_before:.2f} before, {os.getloadavg()[0]:.2f} after, "
           f"{os.cpu_count()} CPUs; numpy {np.__version__}")
+
+
+def _print_paired(cases: list[Case], times: dict[tuple[int, str], list[float]]) -> None:
+    """The native executor's time over the C-loop limit's of the same repeat (run just
+    before it), min (median) over the repeats: on a machine whose speed drifts between
+    repeats, steadier than min / min."""
+    native, limit = VARIANTS[1], VARIANTS[0]
+    medians, cells = [], []
+    for c, case in enumerate(cases):
+        paired = [n / b for n, b in zip(times[(c, native)], times[(c, limit)], strict=True)]
+        medians.append(statistics.median(paired))
+        cells.append(f"{case.e.plant.builtin} FMI {case.e.plant.version} {case.label} "
+                     f"{min(paired):.2f} ({medians[-1]:.2f})")
+    print(f"{native} / {limit}, paired per repeat, min (median):")
+    for cell in cells:
+        print(f"  {cell}")
+    print(f"worst median of the paired ratios: {max(medians):.2f}x")
 
 
 if __name__ == "__main__":
