@@ -7,7 +7,10 @@ repository's ``fmus/`` and ``experiments/``; a wheel carries them inside the pac
 
 from __future__ import annotations
 
+import contextlib
 import os
+import shutil
+import time
 from pathlib import Path
 
 _PACKAGE = Path(__file__).resolve().parent
@@ -52,3 +55,28 @@ def cache_dir() -> Path:
     base = Path(env) if env else Path.home() / ".cache" / "tdcim-cosim"
     base.mkdir(parents=True, exist_ok=True)
     return base
+
+
+def mark_used(entry: Path) -> Path:
+    """``entry`` (a folder in the cache) marked as used now (its modification time), so
+    that :func:`prune` keeps it."""
+    with contextlib.suppress(OSError):  # removed meanwhile: made again by its user
+        os.utime(entry)
+    return entry
+
+
+def prune(folder: Path, *, keep: int, recent: float = 86400.0) -> list[Path]:
+    """Remove the entries (sub-folders) of the cache folder ``folder`` beyond the ``keep``
+    most recently used (:func:`mark_used`), except those used within the last ``recent``
+    seconds, which another process may be using; the entries removed."""
+    try:
+        entries = sorted(((e.stat().st_mtime, e) for e in folder.iterdir() if e.is_dir()),
+                         reverse=True)
+    except OSError:  # removed meanwhile, unreadable: nothing to prune
+        return []
+    now, removed = time.time(), []
+    for used, entry in entries[keep:]:
+        if now - used > recent:
+            shutil.rmtree(entry, ignore_errors=True)
+            removed.append(entry)
+    return removed

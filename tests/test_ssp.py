@@ -5,7 +5,9 @@ packages we cannot use."""
 
 from __future__ import annotations
 
+import os
 import re
+import time
 import zipfile
 from pathlib import Path
 
@@ -21,10 +23,11 @@ from tdcim_cosim.experiment.reference_fmu import reference_fmu, reference_table
 from tdcim_cosim.experiment.runner import run_controller
 from tdcim_cosim.experiment.schema import experiment_from_dict, load_experiment
 from tdcim_cosim.experiment.ssp_export import export_ssp
-from tdcim_cosim.experiment.ssp_import import read_ssp, system_description
+from tdcim_cosim.experiment.ssp_import import KEPT_PACKAGES, read_ssp, system_description
 from tdcim_cosim.master.execution import Execution
 from tdcim_cosim.master.observers import Recorder
-from tdcim_cosim.paths import PROJECT_ROOT
+from tdcim_cosim.paths import PROJECT_ROOT, prune
+from tests.cache_helpers import used_entries
 from tests.cli_helpers import cli
 from tests.test_controller_fmus import fmi2_callbacks
 
@@ -240,3 +243,29 @@ def test_ssp_path_relative_to_the_experiment_file(drive, tmp_path):
     # (the last point of a run holds the drive's torque of the step before: compare to it)
     assert_array_equal(run.recording.signals["tau"][:100],
                        drive[2].recording.signals["tau"][:100])
+
+
+# --------------------------------------------------------------------------- the cache
+
+
+def test_the_cache_keeps_the_most_recently_used_and_those_of_the_last_day(tmp_path):
+    day = 86400.0
+    stale = used_entries(tmp_path, [2 * day + i for i in range(40)])  # stale[0] the newest
+    fresh = used_entries(tmp_path, [60.0, 120.0], prefix="fresh")
+    assert sorted(prune(tmp_path, keep=32)) == stale[30:]
+    assert sorted(tmp_path.iterdir()) == sorted(fresh + stale[:30])
+    assert sorted(prune(tmp_path, keep=0)) == stale[:30]  # what was used today stays
+    assert sorted(tmp_path.iterdir()) == fresh
+
+
+def test_extracted_packages_are_kept_by_use_not_forever(drive, tmp_path, monkeypatch):
+    monkeypatch.setenv("TDCIM_COSIM_CACHE", str(tmp_path / "cache"))
+    folder = tmp_path / "cache" / "ssp"
+    stale = used_entries(folder, [2 * 86400.0 + i for i in range(40)])
+    read_ssp(drive[0])
+    extracted = [p for p in folder.iterdir() if p not in stale]
+    assert len(extracted) == 1 and (extracted[0] / "SystemStructure.ssd").is_file()
+    assert sorted(p for p in folder.iterdir() if p in stale) == stale[:KEPT_PACKAGES - 1]
+    os.utime(extracted[0], (0, 0))  # used long ago; read again: used now
+    read_ssp(drive[0])
+    assert time.time() - extracted[0].stat().st_mtime < 3600

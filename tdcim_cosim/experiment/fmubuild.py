@@ -45,7 +45,7 @@ from tdcim_cosim.compiler import run as _run_compiler
 from tdcim_cosim.compiler import with_headers as _with_headers
 from tdcim_cosim.errors import BuildError
 from tdcim_cosim.experiment import controller_fmus
-from tdcim_cosim.paths import FMU_SOURCES, cache_dir
+from tdcim_cosim.paths import FMU_SOURCES, cache_dir, mark_used, prune
 
 FMI_VERSIONS: tuple[int, ...] = (2, 3)
 log = logging.getLogger(__name__)
@@ -457,15 +457,22 @@ def _files_digest(digest, paths: Iterable[Path]) -> str:
     return digest.hexdigest()[:20]
 
 
+KEPT_SOURCES = 32
+"""Generated source roots kept per kind (controllers, URDF arms) beyond those used within
+a day (:func:`tdcim_cosim.paths.prune`): each edit of an arm's options gives a new one."""
+
+
 def _generate_once(root: Path, fmu_sources: Path, models: Sequence[str], write) -> None:
     """Writes the source root ``root`` if missing: ``write(folder)`` fills the model folders
     ``models`` of a temporary folder, which gets a copy of ``fmu_sources/src`` and is then
     renamed to ``root`` (so that processes generating at the same time never see a
-    partial folder)."""
+    partial folder); the roots of its kind beyond :data:`KEPT_SOURCES` not used within a
+    day are removed."""
     def complete() -> bool:
         return all((root / m / "sources.txt").is_file() for m in models)
 
     if complete():
+        mark_used(root)
         return
     root.parent.mkdir(parents=True, exist_ok=True)
     with tempfile.TemporaryDirectory(prefix=f".gen-{root.name}-", dir=cache_dir()) as work:
@@ -477,6 +484,8 @@ def _generate_once(root: Path, fmu_sources: Path, models: Sequence[str], write) 
         except OSError:  # another process generated it first
             if not complete():
                 raise
+    prune(root.parent, keep=KEPT_SOURCES)
+    mark_used(root)
 
 
 def _controller_inputs(fmu_sources: Path) -> tuple[Path, ...]:

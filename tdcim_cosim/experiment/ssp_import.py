@@ -18,10 +18,10 @@ mappings, connections with a transformation, components that are not FMUs.
 
 from __future__ import annotations
 
-import contextlib
 import hashlib
 import os
 import re
+import shutil
 import tempfile
 import xml.etree.ElementTree as ET
 import zipfile
@@ -34,7 +34,7 @@ from tdcim_cosim.master.portunits import parameter_value
 from tdcim_cosim.master.slave import FMUModel
 from tdcim_cosim.master.system import SystemDescription
 from tdcim_cosim.master.units import BASE_NAMES, KNOWN_UNITS, Unit
-from tdcim_cosim.paths import cache_dir, in_folder
+from tdcim_cosim.paths import cache_dir, in_folder, mark_used, prune
 
 SSD = "{http://ssp-standard.org/SSP1/SystemStructureDescription}"
 SSC = "{http://ssp-standard.org/SSP1/SystemStructureCommon}"
@@ -96,11 +96,17 @@ def read_ssp(path: Path, where: str = "ssp") -> SspSystem:
     return ssp
 
 
+KEPT_PACKAGES = 32
+"""Extracted SSP packages kept in the cache beyond those used within a day: a package
+edited and run again is extracted anew, and the cache must not grow without end."""
+
+
 def _extracted(path: Path, where: str) -> Path:
+    """The folder in the cache that ``path`` is extracted into (once per content)."""
     digest = hashlib.sha256(path.read_bytes()).hexdigest()[:20]
     folder = cache_dir() / "ssp" / digest
     if folder.is_dir():
-        return folder
+        return mark_used(folder)
     try:
         with zipfile.ZipFile(path) as zf:
             names = zf.namelist()
@@ -113,9 +119,12 @@ def _extracted(path: Path, where: str) -> Path:
             zf.extractall(tmp)
     except zipfile.BadZipFile:
         raise SspError(f"{where}: {path.name} is not an SSP package (not a ZIP file)") from None
-    with contextlib.suppress(OSError):  # OSError: extracted by another process meanwhile
+    try:
         os.replace(tmp, folder)
-    return folder
+    except OSError:  # extracted by another process meanwhile
+        shutil.rmtree(tmp, ignore_errors=True)
+    prune(folder.parent, keep=KEPT_PACKAGES)
+    return mark_used(folder)
 
 
 def _validate(path: Path, where: str) -> None:
