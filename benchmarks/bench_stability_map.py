@@ -42,12 +42,12 @@ import os
 import resource
 import shutil
 import statistics
-import struct
 import time
 
 from bench_closed_loop import c_loop_limit, make_case
 
 from tdcim_cosim.paths import EXPERIMENTS
+from tdcim_cosim.processes import reap_process, receive_message, send_message
 from tdcim_cosim.sweep import load_sweep
 from tdcim_cosim.sweep.backends import LOCAL_CLUSTER, Backend, DaskBackend, LocalBackend
 from tdcim_cosim.sweep.engine import evaluate, plan
@@ -93,18 +93,16 @@ def _ideal_walls(shares: list[list[tuple]]) -> list[float]:
             start = time.perf_counter()
             for base, points in share:
                 ideal_cpu(base, points)
-            os.write(write, struct.pack("d", time.perf_counter() - start))
+            send_message(write, time.perf_counter() - start)
             os._exit(0)
         os.close(write)
         children.append((pid, read))
-    walls = []
+    walls = [receive_message(read) for _, read in children]
     for pid, read in children:
-        data = os.read(read, 8)
         os.close(read)
-        os.waitpid(pid, 0)
-        if len(data) != 8:
-            raise RuntimeError("a C-loop process of the machine's speed-up failed")
-        walls.append(struct.unpack("d", data)[0])
+        reap_process(pid)
+    if None in walls:
+        raise RuntimeError("a C-loop process of the machine's speed-up failed")
     return walls
 
 

@@ -65,7 +65,13 @@ def mark_used(entry: Path) -> Path:
     return entry
 
 
-def prune(folder: Path, *, keep: int, recent: float = 86400.0) -> list[Path]:
+KEPT_ENTRIES = 32
+"""Entries of one kind kept in the cache (extracted SSP packages, generated source roots)
+beyond those used within a day: each edit of a package or an arm's options makes a new
+one, and the cache must not grow without end."""
+
+
+def prune(folder: Path, *, keep: int = KEPT_ENTRIES, recent: float = 86400.0) -> list[Path]:
     """Remove the entries (sub-folders) of the cache folder ``folder`` beyond the ``keep``
     most recently used (:func:`mark_used`), except those used within the last ``recent``
     seconds, which another process may be using; the entries removed."""

@@ -35,7 +35,7 @@ from tdcim_cosim.controllers.tdcim import TDCIM
 from tdcim_cosim.experiment import controller_fmus, fmubuild
 from tdcim_cosim.experiment.controller_fmus import CONTROLLER_FMUS, INPUTS, fmu_parameters
 from tdcim_cosim.experiment.fmubuild import builtin_fmu
-from tdcim_cosim.paths import FMU_SOURCES
+from tdcim_cosim.paths import FMU_SOURCES, KEPT_ENTRIES
 from tests.cache_helpers import used_entries
 
 L = 1e-3
@@ -85,13 +85,13 @@ def test_generated_controller_sources_follow_their_inputs(tmp_path, monkeypatch)
 
 
 def test_generated_sources_not_used_for_long_are_removed(tmp_path, monkeypatch):
-    """Beyond the KEPT_SOURCES roots used last, those not used within a day go when a new
+    """Beyond the KEPT_ENTRIES roots used last, those not used within a day go when a new
     root is generated; a root found again counts as used now."""
     monkeypatch.setenv("TDCIM_COSIM_CACHE", str(tmp_path / "cache"))
     folder = tmp_path / "cache" / "controller-sources"
     stale = used_entries(folder, [2 * 86400.0 + i for i in range(40)])
     root = fmubuild.controller_sources()
-    assert sorted(p for p in folder.iterdir() if p != root) == stale[:fmubuild.KEPT_SOURCES - 1]
+    assert sorted(p for p in folder.iterdir() if p != root) == stale[:KEPT_ENTRIES - 1]
     os.utime(root, (0, 0))
     assert fmubuild.controller_sources() == root
     assert time.time() - root.stat().st_mtime < 3600

@@ -23,10 +23,10 @@ from tdcim_cosim.experiment.reference_fmu import reference_fmu, reference_table
 from tdcim_cosim.experiment.runner import run_controller
 from tdcim_cosim.experiment.schema import experiment_from_dict, load_experiment
 from tdcim_cosim.experiment.ssp_export import export_ssp
-from tdcim_cosim.experiment.ssp_import import KEPT_PACKAGES, read_ssp, system_description
+from tdcim_cosim.experiment.ssp_import import read_ssp, system_description
 from tdcim_cosim.master.execution import Execution
 from tdcim_cosim.master.observers import Recorder
-from tdcim_cosim.paths import PROJECT_ROOT, prune
+from tdcim_cosim.paths import KEPT_ENTRIES, PROJECT_ROOT, prune
 from tests.cache_helpers import used_entries
 from tests.cli_helpers import cli
 from tests.test_controller_fmus import fmi2_callbacks
@@ -265,7 +265,7 @@ def test_extracted_packages_are_kept_by_use_not_forever(drive, tmp_path, monkeyp
     read_ssp(drive[0])
     extracted = [p for p in folder.iterdir() if p not in stale]
     assert len(extracted) == 1 and (extracted[0] / "SystemStructure.ssd").is_file()
-    assert sorted(p for p in folder.iterdir() if p in stale) == stale[:KEPT_PACKAGES - 1]
+    assert sorted(p for p in folder.iterdir() if p in stale) == stale[:KEPT_ENTRIES - 1]
     os.utime(extracted[0], (0, 0))  # used long ago; read again: used now
     read_ssp(drive[0])
     assert time.time() - extracted[0].stat().st_mtime < 3600

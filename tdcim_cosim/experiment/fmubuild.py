@@ -457,17 +457,12 @@ def _files_digest(digest, paths: Iterable[Path]) -> str:
     return digest.hexdigest()[:20]
 
 
-KEPT_SOURCES = 32
-"""Generated source roots kept per kind (controllers, URDF arms) beyond those used within
-a day (:func:`tdcim_cosim.paths.prune`): each edit of an arm's options gives a new one."""
-
-
 def _generate_once(root: Path, fmu_sources: Path, models: Sequence[str], write) -> None:
     """Writes the source root ``root`` if missing: ``write(folder)`` fills the model folders
     ``models`` of a temporary folder, which gets a copy of ``fmu_sources/src`` and is then
     renamed to ``root`` (so that processes generating at the same time never see a
-    partial folder); the roots of its kind beyond :data:`KEPT_SOURCES` not used within a
-    day are removed."""
+    partial folder); the roots of its kind beyond
+    :data:`~tdcim_cosim.paths.KEPT_ENTRIES` not used within a day are removed."""
     def complete() -> bool:
         return all((root / m / "sources.txt").is_file() for m in models)
 
@@ -484,7 +479,7 @@ def _generate_once(root: Path, fmu_sources: Path, models: Sequence[str], write) 
         except OSError:  # another process generated it first
             if not complete():
                 raise
-    prune(root.parent, keep=KEPT_SOURCES)
+    prune(root.parent)
     mark_used(root)
 
 

@@ -96,11 +96,6 @@ def read_ssp(path: Path, where: str = "ssp") -> SspSystem:
     return ssp
 
 
-KEPT_PACKAGES = 32
-"""Extracted SSP packages kept in the cache beyond those used within a day: a package
-edited and run again is extracted anew, and the cache must not grow without end."""
-
-
 def _extracted(path: Path, where: str) -> Path:
     """The folder in the cache that ``path`` is extracted into (once per content)."""
     digest = hashlib.sha256(path.read_bytes()).hexdigest()[:20]
@@ -123,7 +118,7 @@ def _extracted(path: Path, where: str) -> Path:
         os.replace(tmp, folder)
     except OSError:  # extracted by another process meanwhile
         shutil.rmtree(tmp, ignore_errors=True)
-    prune(folder.parent, keep=KEPT_PACKAGES)
+    prune(folder.parent)
     return mark_used(folder)
 
 
